@@ -1,0 +1,11 @@
+add_library(hexshape_cli STATIC
+  arguments.cpp
+  command_convert.cpp
+  command_generate.cpp
+  command_quality.cpp
+  mesh_input.cpp)
+target_link_libraries(hexshape_cli PUBLIC hexshape_metrics hexshape_mesh)
+
+add_executable(hexshape main.cpp)
+target_link_libraries(hexshape PRIVATE hexshape_cli)
+target_compile_definitions(hexshape PRIVATE HEXSHAPE_VERSION="${PROJECT_VERSION}")

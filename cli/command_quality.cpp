@@ -1,0 +1,92 @@
+#include "cli/arguments.hpp"
+#include "cli/commands.hpp"
+#include "cli/mesh_input.hpp"
+#include "mesh/mesh_file.hpp"
+#include "metrics/quality.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+namespace hexshape::cli {
+namespace {
+
+std::string fixed3(double v) {
+  if (std::isnan(v)) return "-";
+  if (std::isinf(v)) return "inf";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4f", v);
+  return buffer;
+}
+
+void print_report(const std::string& source, const metrics::QualitySummary& s, bool hex) {
+  const char* n = hex ? "3" : "2";
+  std::cout << "mesh: " << source << "\n"
+            << "cells: " << s.cells << (hex ? " hexahedra" : " quadrilaterals") << "   nodes: " << s.nodes
+            << "   tangled: " << s.tangled << "\n\n";
+  std::printf("%-34s %10s %10s %10s\n", "", "min", "mean", "max");
+  auto row = [](const std::string& name, const metrics::Stats& st) {
+    std::printf("%-34s %10s %10s %10s\n", name.c_str(), fixed3(st.min).c_str(), fixed3(st.mean).c_str(),
+                fixed3(st.max).c_str());
+  };
+  std::cout << std::flush;
+  row(std::string("condition (worst corner kappa/") + n + ")", s.condition);
+  row(std::string("condition (RMS corner kappa/") + n + ")", s.rms_condition);
+  row("shape f", s.shape);
+  row("scaled Jacobian", s.scaled_jacobian);
+  std::printf("\nobjective F = (1/N) sum 1/f - 1: %s\n", fixed3(s.objective).c_str());
+  std::printf("(condition and shape over %d untangled cells; scaled Jacobian over all %d)\n\n", s.condition.count,
+              s.cells);
+  std::printf("worst-corner kappa/%s histogram:\n", n);
+  int most = 1;
+  for (const auto& b : s.condition_histogram) most = std::max(most, b.count);
+  for (const auto& b : s.condition_histogram) {
+    char range[40];
+    if (std::isinf(b.hi)) std::snprintf(range, sizeof range, "[%g, inf)", b.lo);
+    else std::snprintf(range, sizeof range, "[%g, %g)", b.lo, b.hi);
+    std::printf("  %-12s %8d  %s\n", range, b.count, std::string(static_cast<std::size_t>(40.0 * b.count / most), '#').c_str());
+  }
+  if (s.tangled) std::printf("  %-12s %8d\n", "tangled", s.tangled);
+  std::cout << std::flush;
+}
+
+}  // namespace
+
+int command_quality(const Args& argv) {
+  std::string input, kind = "auto", vtu;
+  bool json = false;
+  Arguments args("quality", "MESH [options]",
+                 "Reports the shape quality of the hexahedra (or quadrilaterals) of a mesh: cell, node and\n"
+                 "tangled counts; min/mean/max of worst-corner kappa/3, RMS-corner kappa/3, shape f and\n"
+                 "scaled Jacobian; the paper's objective F; a histogram of worst-corner kappa/3.\n"
+                 "Reads .vtk (legacy ASCII/binary), .vtu, .mesh (MEDIT), and .obj/.off/.ply/.stl quads.");
+  args.positional("MESH", "the mesh file", &input);
+  args.flag("--json", "print one JSON object instead of the table", &json);
+  args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
+  args.option("--vtu", "FILE", "also write the mesh with per-cell quality arrays (ParaView)", &vtu);
+  if (!args.parse(argv)) return kExitOk;
+
+  const InputMesh mesh = load_mesh(input, kind, json);
+  std::vector<metrics::ElementQuality> q =
+      mesh.hex ? metrics::cell_qualities(*mesh.hex) : metrics::cell_qualities(*mesh.quad);
+  const int nodes = mesh.hex ? mesh::count_used_nodes(*mesh.hex) : mesh::count_used_nodes(*mesh.quad);
+  const metrics::QualitySummary summary = metrics::summarize(q, nodes);
+  if (!vtu.empty()) {
+    mesh::WriteOptions options;
+    options.cell_fields = metrics::quality_fields(q);
+    if (mesh.hex) mesh::write_mesh(vtu, *mesh.hex, options);
+    else mesh::write_mesh(vtu, *mesh.quad, options);
+  }
+  if (json) {
+    nlohmann::json j = metrics::to_json(summary);
+    j["mesh"] = mesh.source;
+    j["kind"] = mesh.hex ? "hex" : "quad";
+    j["skipped_cells"] = mesh.skipped;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    print_report(mesh.source, summary, mesh.hex.has_value());
+  }
+  return kExitOk;
+}
+
+}  // namespace hexshape::cli

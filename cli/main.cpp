@@ -1,0 +1,69 @@
+// hexshape: shape optimization of hexahedral and quadrilateral meshes (Knupp 2003 and beyond).
+#include "cli/arguments.hpp"
+#include "cli/commands.hpp"
+#include "mesh/error.hpp"
+
+#include <iostream>
+#include <string>
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(const hexshape::cli::Args&);
+};
+
+constexpr Command kCommands[] = {
+    {"quality", "report the shape quality of a mesh (table or --json)", hexshape::cli::command_quality},
+    {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
+    {"convert", "convert a mesh between formats (.vtk .vtu .mesh .obj .off .ply .stl)", hexshape::cli::command_convert},
+    {"surface", "extract the boundary quad surface of a hex mesh (OpenMesh)", hexshape::cli::command_surface},
+};
+
+void print_help() {
+  std::cout << "usage: hexshape COMMAND [options]\n\n"
+               "Shape optimization of hexahedral and quadrilateral meshes by node movement.\n\ncommands:\n";
+  for (const auto& c : kCommands) std::cout << "  " << c.name << std::string(12 - std::string(c.name).size(), ' ') << c.summary << '\n';
+  std::cout << "\n`hexshape COMMAND --help` describes each command's options.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hexshape::cli;
+  if (argc < 2) {
+    print_help();
+    return kExitUsage;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    print_help();
+    return kExitOk;
+  }
+  if (name == "--version") {
+    std::cout << "hexshape " << HEXSHAPE_VERSION << "\n";
+    return kExitOk;
+  }
+  const Args args(argv + 2, argv + argc);
+  for (const auto& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const UsageError& e) {
+      std::cerr << "hexshape: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const hexshape::InputError& e) {
+      std::cerr << "hexshape: error: " << e.what() << "\n";
+      return kExitInputError;
+    } catch (const std::bad_alloc&) {
+      std::cerr << "hexshape: error: out of memory\n";
+      return kExitInputError;
+    } catch (const std::exception& e) {
+      std::cerr << "hexshape: internal error: " << e.what() << "\n";
+      return kExitInputError;
+    }
+  }
+  std::cerr << "hexshape: unknown command '" << name << "' (see hexshape --help)\n";
+  return kExitUsage;
+}

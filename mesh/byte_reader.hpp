@@ -1,0 +1,84 @@
+#pragma once
+// A cursor over a whole file held in memory, for the text and binary mesh readers. It knows the
+// file name and the current line (or byte offset, once binary data has been read), so every
+// error it raises is one line naming the place in the file.
+#include "mesh/error.hpp"
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace hexshape::mesh {
+
+class ByteReader {
+ public:
+  ByteReader(std::string label, std::string data, int first_line = 1);
+  // Reads the whole file; fails with "<path>: cannot open" or "<path>: empty file".
+  static ByteReader from_file(const std::filesystem::path& path);
+
+  // Skips blanks, tabs, CR and LF (counting lines).
+  void skip_whitespace();
+  bool at_end();
+  // The rest of the current line (CR stripped); the cursor moves to the next line.
+  std::string_view line();
+  // The next whitespace-separated token; fails at the end of the file.
+  std::string_view token();
+  // The next token without consuming it (empty at the end of the file).
+  std::string_view peek_token();
+  double real();
+  long long integer();
+  template <class T>
+  T big_endian();
+  template <class T>
+  T little_endian();
+  void skip_bytes(std::size_t n);
+  std::size_t remaining() const { return data_.size() - pos_; }
+  std::size_t position() const { return pos_; }
+  // Moves the cursor, keeping the line count right.
+  void seek(std::size_t pos);
+  int line_number() const { return line_; }
+  const std::string& data() const { return data_; }
+  const std::string& label() const { return label_; }
+
+  // Fails unless `count` items of at least `bytes_each` bytes can still follow: a header that
+  // announces more than the file can hold is rejected before anything is allocated.
+  void require_room(std::size_t count, std::size_t bytes_each, std::string_view what);
+  std::string where() const;
+  [[noreturn]] void fail(std::string_view what) const;
+
+ private:
+  std::string label_;
+  std::string data_;
+  std::size_t pos_ = 0;
+  int line_ = 1;
+  bool binary_seen_ = false;
+};
+
+template <class T>
+T ByteReader::big_endian() {
+  if (remaining() < sizeof(T)) fail("unexpected end of file in binary data");
+  unsigned char bytes[sizeof(T)];
+  for (std::size_t i = 0; i < sizeof(T); ++i)
+    bytes[i] = static_cast<unsigned char>(data_[pos_ + sizeof(T) - 1 - i]);
+  pos_ += sizeof(T);
+  binary_seen_ = true;
+  T value;
+  std::memcpy(&value, bytes, sizeof(T));
+  return value;
+}
+
+template <class T>
+T ByteReader::little_endian() {
+  if (remaining() < sizeof(T)) fail("unexpected end of file in binary data");
+  T value;
+  std::memcpy(&value, data_.data() + pos_, sizeof(T));
+  pos_ += sizeof(T);
+  binary_seen_ = true;
+  return value;
+}
+
+bool iequals(std::string_view a, std::string_view b);
+
+}  // namespace hexshape::mesh

@@ -1,0 +1,189 @@
+#include "mesh/medit.hpp"
+
+#include "mesh/atomic_file.hpp"
+#include "mesh/byte_reader.hpp"
+#include "mesh/reader_checks.hpp"
+#include "mesh/text_format.hpp"
+
+#include <string>
+
+namespace hexshape::mesh {
+namespace {
+
+// Sections whose entries are skipped: (keyword, integers per entry incl. the reference, reals).
+struct Skip {
+  std::string_view keyword;
+  int integers;
+  int reals;
+};
+constexpr Skip kSkipped[] = {
+    {"Edges", 3, 0},          {"Triangles", 4, 0},      {"Tetrahedra", 5, 0},
+    {"Prisms", 7, 0},         {"Pyramids", 6, 0},       {"Corners", 1, 0},
+    {"Ridges", 1, 0},         {"RequiredEdges", 1, 0},  {"RequiredTriangles", 1, 0},
+    {"RequiredQuadrilaterals", 1, 0}, {"Normals", 0, 3}, {"Tangents", 0, 3},
+    {"NormalAtVertices", 2, 0}, {"TangentAtVertices", 2, 0}, {"TangentAtEdges", 3, 0},
+    {"NormalAtTriangleVertices", 3, 0}, {"NormalAtQuadrilateralVertices", 3, 0},
+    {"EdgesP2", 4, 0},        {"TrianglesP2", 7, 0},    {"TetrahedraP2", 11, 0},
+    {"QuadrilateralsQ2", 10, 0}, {"HexahedraQ2", 28, 0}, {"Identifier", 0, 0}};
+constexpr int kElementSkips = 10;  // the first entries of kSkipped that are cells
+
+class Parser {
+ public:
+  Parser(std::string label, std::string content) : in_(std::move(label), std::move(content)) {}
+
+  MeshFile parse() {
+    file_.source = in_.label();
+    if (in_.data().rfind("MeshVersion", 0) != 0 && in_.data().find("MeshVersionFormatted") == std::string::npos) {
+      if (in_.data().size() >= 4 && in_.data()[0] == 1 && in_.data()[1] == 0)
+        in_.fail("binary MEDIT (.meshb) files are not supported; convert to ASCII .mesh");
+      in_.fail("not a MEDIT mesh (no MeshVersionFormatted)");
+    }
+    std::vector<long long> required;
+    while (true) {
+      skip_comments();
+      if (in_.at_end()) break;
+      const std::string keyword(in_.token());
+      if (iequals(keyword, "End")) break;
+      if (iequals(keyword, "MeshVersionFormatted")) {
+        in_.integer();
+      } else if (iequals(keyword, "Dimension")) {
+        dimension_ = in_.integer();
+        if (dimension_ != 2 && dimension_ != 3) in_.fail("Dimension must be 2 or 3");
+      } else if (iequals(keyword, "Vertices")) {
+        vertices();
+      } else if (iequals(keyword, "Hexahedra")) {
+        cells(file_.hexes);
+      } else if (iequals(keyword, "Quadrilaterals")) {
+        cells(file_.quads);
+      } else if (iequals(keyword, "RequiredVertices")) {
+        const long long n = count();
+        for (long long i = 0; i < n; ++i) required.push_back(index());
+      } else {
+        skip_section(keyword);
+      }
+    }
+    if (!have_vertices_) in_.fail("no Vertices section");
+    if (!required.empty()) {
+      file_.fixed.assign(file_.points.cols(), 0);
+      for (long long v : required) file_.fixed[v] = 1;
+    }
+    return std::move(file_);
+  }
+
+ private:
+  void skip_comments() {
+    while (true) {
+      in_.skip_whitespace();
+      if (in_.remaining() == 0 || in_.data()[in_.position()] != '#') return;
+      in_.line();
+    }
+  }
+
+  long long count() {
+    skip_comments();
+    const long long n = in_.integer();
+    if (n < 0) in_.fail("negative count");
+    return n;
+  }
+
+  long long index() {
+    skip_comments();
+    const long long id = in_.integer() - 1;
+    if (!have_vertices_) in_.fail("element section before Vertices");
+    return checked_index(in_, id, file_.points.cols());
+  }
+
+  void vertices() {
+    if (have_vertices_) in_.fail("a second Vertices section");
+    const long long n = count();
+    if (n > INT32_MAX) in_.fail("too many vertices");
+    in_.require_room(static_cast<std::size_t>(n), static_cast<std::size_t>(2 * (dimension_ + 1)), "Vertices");
+    file_.points.setZero(3, n);
+    for (long long i = 0; i < n; ++i) {
+      skip_comments();
+      for (int d = 0; d < dimension_; ++d) file_.points(d, i) = checked_coordinate(in_, in_.real());
+      in_.integer();  // reference
+    }
+    have_vertices_ = true;
+  }
+
+  template <std::size_t K>
+  void cells(std::vector<std::array<int, K>>& out) {
+    const long long n = count();
+    in_.require_room(static_cast<std::size_t>(n), 2 * (K + 1), "element section");
+    out.reserve(out.size() + n);
+    for (long long c = 0; c < n; ++c) {
+      std::array<int, K> cell;
+      for (auto& v : cell) v = static_cast<int>(index());
+      in_.integer();  // reference
+      check_distinct_nodes(in_, cell, c);
+      out.push_back(cell);
+    }
+  }
+
+  void skip_section(const std::string& keyword) {
+    for (int s = 0; s < static_cast<int>(std::size(kSkipped)); ++s) {
+      const Skip& skip = kSkipped[s];
+      if (!iequals(skip.keyword, keyword)) continue;
+      if (skip.keyword == "Identifier") {
+        in_.line();
+        return;
+      }
+      const long long n = count();
+      const int per = skip.integers + skip.reals;
+      in_.require_room(static_cast<std::size_t>(n), static_cast<std::size_t>(2 * per), keyword);
+      for (long long i = 0; i < n * per; ++i) in_.token();
+      if (s < kElementSkips) file_.other_cells += static_cast<std::size_t>(n);
+      return;
+    }
+    in_.fail("unknown MEDIT section '" + keyword.substr(0, 40) + "'");
+  }
+
+  ByteReader in_;
+  MeshFile file_;
+  long long dimension_ = 3;
+  bool have_vertices_ = false;
+};
+
+}  // namespace
+
+MeshFile parse_medit(std::string label, std::string content) {
+  return Parser(std::move(label), std::move(content)).parse();
+}
+
+MeshFile read_medit(const std::filesystem::path& path) {
+  ByteReader file = ByteReader::from_file(path);
+  return parse_medit(path.string(), file.data());
+}
+
+template <int K>
+void write_medit(const std::filesystem::path& path, const CellMesh<K>& mesh) {
+  AtomicFile file(path);
+  std::ostream& out = file.stream();
+  std::string text;
+  out << "MeshVersionFormatted 2\nDimension 3\nVertices\n" << mesh.num_points() << '\n';
+  for (int i = 0; i < mesh.num_points(); ++i) {
+    text.clear();
+    for (int d = 0; d < 3; ++d) append_real(text, mesh.points(d, i), ' ');
+    out << text << "0\n";
+  }
+  out << (K == 8 ? "Hexahedra\n" : "Quadrilaterals\n") << mesh.num_cells() << '\n';
+  for (const auto& cell : mesh.cells) {
+    for (int v : cell) out << v + 1 << ' ';
+    out << "0\n";
+  }
+  if (mesh.has_fixed()) {
+    int count = 0;
+    for (auto f : mesh.fixed) count += f != 0;
+    out << "RequiredVertices\n" << count << '\n';
+    for (int i = 0; i < mesh.num_points(); ++i)
+      if (mesh.fixed[i]) out << i + 1 << '\n';
+  }
+  out << "End\n";
+  file.commit();
+}
+
+template void write_medit(const std::filesystem::path&, const CellMesh<8>&);
+template void write_medit(const std::filesystem::path&, const CellMesh<4>&);
+
+}  // namespace hexshape::mesh

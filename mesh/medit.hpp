@@ -1,0 +1,16 @@
+#pragma once
+// MEDIT ASCII meshes (.mesh, as written by Gmsh, MMG, Tetgen and most public hex datasets):
+// Vertices, Hexahedra and Quadrilaterals (1-based, same corner order as VTK), other element
+// sections skipped and counted. RequiredVertices map to the `fixed` flag. Binary .meshb is not
+// read (the error says so).
+#include "mesh/mesh_file.hpp"
+
+namespace hexshape::mesh {
+
+MeshFile read_medit(const std::filesystem::path& path);
+MeshFile parse_medit(std::string label, std::string content);
+
+template <int K>
+void write_medit(const std::filesystem::path& path, const CellMesh<K>& mesh);
+
+}  // namespace hexshape::mesh

@@ -1,0 +1,59 @@
+#pragma once
+// What a mesh file holds, independent of its format, and the format dispatch by extension:
+// .vtk (legacy, ASCII or binary), .vtu (XML), .mesh (MEDIT), and .obj/.off/.ply/.stl for quad
+// surface meshes through OpenMesh. A file may mix cell kinds: hexes and quads are kept, other
+// cells are counted and skipped.
+#include "mesh/cell_mesh.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hexshape::mesh {
+
+struct MeshFile {
+  std::string source;
+  Eigen::Matrix3Xd points;
+  std::vector<std::array<int, 8>> hexes;
+  std::vector<std::array<int, 4>> quads;
+  std::vector<std::uint8_t> fixed;  // empty when the file has no `fixed` point flag
+  std::size_t other_cells = 0;      // cells of other kinds, skipped
+};
+
+// A per-cell or per-point array for the writers (ParaView colours by these).
+struct Field {
+  std::string name;
+  std::vector<double> values;
+  int components = 1;
+};
+
+struct WriteOptions {
+  bool binary = true;  // legacy VTK: big-endian binary; VTU: base64 inline. false: ASCII
+  std::vector<Field> cell_fields;
+  std::vector<Field> point_fields;
+};
+
+// Reads any supported format, chosen by extension. Throws InputError naming the file (and line).
+MeshFile read_mesh_file(const std::filesystem::path& path);
+
+// The hexes (or quads) of a file as a mesh, all points kept so node ids match the file.
+// Throws InputError when the file has none of that kind.
+HexMesh take_hex_mesh(MeshFile&& file);
+QuadMesh take_quad_mesh(MeshFile&& file);
+
+template <int K>
+const std::vector<std::array<int, K>>& cells_of(const MeshFile& file);
+
+// Writes by extension (.vtk, .vtu, .mesh; quads also .obj/.off/.ply/.stl), atomically.
+template <int K>
+void write_mesh(const std::filesystem::path& path, const CellMesh<K>& mesh,
+                const WriteOptions& options = {});
+
+// "2097 points, 1548 hexes, 0 quads, 12 other cells skipped".
+std::string describe(const MeshFile& file);
+
+}  // namespace hexshape::mesh

@@ -1,0 +1,147 @@
+#include "mesh/topology.hpp"
+
+#include "mesh/element_geometry.hpp"
+
+#include <algorithm>
+
+namespace hexshape::mesh {
+namespace {
+
+template <int K>
+struct Local;
+template <>
+struct Local<8> {
+  static constexpr int kFaces = 6;
+  static constexpr auto& faces = kHexFaces;
+  static constexpr int kEdges = 12;
+  static constexpr auto& edges = kHexEdges;
+};
+template <>
+struct Local<4> {
+  static constexpr int kFaces = 4;
+  static constexpr int faces[4][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  static constexpr int kEdges = 4;
+  static constexpr auto& edges = kQuadEdges;
+};
+
+// Fills a CSR structure from the (key, value) pairs that `emit(cell, out)` passes to `out`.
+template <class Value, class Emit>
+void build_csr(int num_keys, int num_cells, Emit emit, std::vector<int>& offsets,
+               std::vector<Value>& values) {
+  offsets.assign(num_keys + 1, 0);
+  for (int c = 0; c < num_cells; ++c) emit(c, [&](int key, const Value&) { ++offsets[key + 1]; });
+  for (int v = 0; v < num_keys; ++v) offsets[v + 1] += offsets[v];
+  values.resize(offsets[num_keys]);
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (int c = 0; c < num_cells; ++c) emit(c, [&](int key, const Value& value) { values[fill[key]++] = value; });
+}
+
+}  // namespace
+
+template <int K>
+Topology<K> build_topology(const CellMesh<K>& mesh) {
+  using L = Local<K>;
+  constexpr int F = Topology<K>::kFaceSize;
+  Topology<K> t;
+  const int n = mesh.num_points();
+  const int m = mesh.num_cells();
+
+  // node -> (cell, corner), filled in cell order so each node's list is sorted by cell.
+  t.node_offsets.assign(n + 1, 0);
+  for (const auto& cell : mesh.cells)
+    for (int v : cell) ++t.node_offsets[v + 1];
+  for (int v = 0; v < n; ++v) t.node_offsets[v + 1] += t.node_offsets[v];
+  t.node_cells.resize(t.node_offsets[n]);
+  t.node_corners.resize(t.node_offsets[n]);
+  {
+    std::vector<int> fill(t.node_offsets.begin(), t.node_offsets.end() - 1);
+    for (int c = 0; c < m; ++c)
+      for (int k = 0; k < K; ++k) {
+        const int slot = fill[mesh.cells[c][k]]++;
+        t.node_cells[slot] = c;
+        t.node_corners[slot] = static_cast<std::uint8_t>(k);
+      }
+  }
+
+  // Edge neighbours: both directions of every cell edge, then sort and deduplicate per node.
+  build_csr<int>(
+      n, m,
+      [&](int c, auto&& out) {
+        for (const auto& e : L::edges) {
+          out(mesh.cells[c][e[0]], mesh.cells[c][e[1]]);
+          out(mesh.cells[c][e[1]], mesh.cells[c][e[0]]);
+        }
+      },
+      t.edge_offsets, t.edge_neighbors);
+  {
+    int write = 0;
+    for (int v = 0; v < n; ++v) {
+      const int begin = t.edge_offsets[v], end = t.edge_offsets[v + 1];
+      std::sort(t.edge_neighbors.begin() + begin, t.edge_neighbors.begin() + end);
+      t.edge_offsets[v] = write;
+      for (int i = begin; i < end; ++i)
+        if (i == begin || t.edge_neighbors[i] != t.edge_neighbors[i - 1])
+          t.edge_neighbors[write++] = t.edge_neighbors[i];
+    }
+    t.edge_offsets[n] = write;
+    t.edge_neighbors.resize(write);
+  }
+
+  // Boundary faces: bucket every face by its smallest node, then a face is on the boundary when
+  // no other face in its bucket has the same node set.
+  struct FaceRef {
+    std::array<int, F> sorted;
+    int cell;
+    int local;
+  };
+  std::vector<int> bucket_offsets;
+  std::vector<FaceRef> faces;
+  build_csr<FaceRef>(
+      n, m,
+      [&](int c, auto&& out) {
+        for (int f = 0; f < L::kFaces; ++f) {
+          FaceRef ref{{}, c, f};
+          for (int i = 0; i < F; ++i) ref.sorted[i] = mesh.cells[c][L::faces[f][i]];
+          std::sort(ref.sorted.begin(), ref.sorted.end());
+          out(ref.sorted[0], ref);
+        }
+      },
+      bucket_offsets, faces);
+  t.boundary_node.assign(n, 0);
+  for (int v = 0; v < n; ++v) {
+    const int begin = bucket_offsets[v], end = bucket_offsets[v + 1];
+    for (int i = begin; i < end; ++i) {
+      int uses = 0;
+      for (int j = begin; j < end; ++j) uses += faces[j].sorted == faces[i].sorted;
+      if (uses != 1) continue;
+      typename Topology<K>::Face face;
+      for (int q = 0; q < F; ++q) face[q] = mesh.cells[faces[i].cell][L::faces[faces[i].local][q]];
+      t.boundary_faces.push_back(face);
+      for (int node : face) t.boundary_node[node] = 1;
+    }
+  }
+  return t;
+}
+
+template <int K>
+FreeNodes free_nodes(const CellMesh<K>& mesh, const Topology<K>& topology) {
+  FreeNodes free;
+  const int n = mesh.num_points();
+  free.index.assign(n, -1);
+  for (int v = 0; v < n; ++v) {
+    const bool used = topology.node_offsets[v + 1] > topology.node_offsets[v];
+    const bool fixed = mesh.has_fixed() && mesh.fixed[v] != 0;
+    if (used && !fixed && !topology.boundary_node[v]) {
+      free.index[v] = free.size();
+      free.nodes.push_back(v);
+    }
+  }
+  return free;
+}
+
+template Topology<8> build_topology(const CellMesh<8>&);
+template Topology<4> build_topology(const CellMesh<4>&);
+template FreeNodes free_nodes(const CellMesh<8>&, const Topology<8>&);
+template FreeNodes free_nodes(const CellMesh<4>&, const Topology<4>&);
+
+}  // namespace hexshape::mesh

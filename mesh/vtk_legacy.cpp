@@ -1,0 +1,498 @@
+#include "mesh/vtk_legacy.hpp"
+
+#include "mesh/atomic_file.hpp"
+#include "mesh/byte_reader.hpp"
+#include "mesh/reader_checks.hpp"
+#include "mesh/text_format.hpp"
+
+#include <bit>
+#include <cstring>
+#include <cstdint>
+#include <string>
+
+namespace hexshape::mesh {
+namespace {
+
+constexpr int kVtkQuad = 9;
+constexpr int kVtkHex = 12;
+
+enum class Scalar { kBit, kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kInt64, kUInt64, kFloat, kDouble };
+
+Scalar parse_scalar(ByteReader& in, std::string_view name) {
+  struct Entry {
+    std::string_view name;
+    Scalar scalar;
+  };
+  static constexpr Entry kTable[] = {
+      {"bit", Scalar::kBit},          {"char", Scalar::kInt8},        {"signed_char", Scalar::kInt8},
+      {"unsigned_char", Scalar::kUInt8}, {"short", Scalar::kInt16},   {"unsigned_short", Scalar::kUInt16},
+      {"int", Scalar::kInt32},        {"unsigned_int", Scalar::kUInt32}, {"long", Scalar::kInt64},
+      {"unsigned_long", Scalar::kUInt64}, {"vtktypeint64", Scalar::kInt64},
+      {"vtktypeuint64", Scalar::kUInt64}, {"vtkidtype", Scalar::kInt64},
+      {"float", Scalar::kFloat},      {"double", Scalar::kDouble}};
+  for (const auto& e : kTable)
+    if (iequals(e.name, name)) return e.scalar;
+  in.fail("unknown data type '" + std::string(name) + "'");
+}
+
+std::size_t scalar_bytes(Scalar s) {
+  switch (s) {
+    case Scalar::kBit: return 0;
+    case Scalar::kInt8: case Scalar::kUInt8: return 1;
+    case Scalar::kInt16: case Scalar::kUInt16: return 2;
+    case Scalar::kInt32: case Scalar::kUInt32: case Scalar::kFloat: return 4;
+    default: return 8;
+  }
+}
+
+class Parser {
+ public:
+  Parser(std::string label, std::string content) : in_(std::move(label), std::move(content)) {}
+
+  MeshFile parse() {
+    file_.source = in_.label();
+    header();
+    while (!in_.at_end()) section();
+    if (!have_points_) in_.fail("no POINTS section");
+    if (!have_cells_) in_.fail("no CELLS section");
+    if (!have_types_) in_.fail("no CELL_TYPES section");
+    assemble();
+    return std::move(file_);
+  }
+
+ private:
+  void header() {
+    const std::string_view first = in_.line();
+    if (first.rfind("# vtk DataFile", 0) != 0) in_.fail("not a legacy VTK file (no '# vtk DataFile' header)");
+    version5_ = first.find("5.") != std::string_view::npos;
+    in_.line();  // title
+    const std::string_view mode = in_.token();
+    if (iequals(mode, "BINARY")) {
+      binary_ = true;
+    } else if (!iequals(mode, "ASCII")) {
+      in_.fail("expected ASCII or BINARY, found '" + std::string(mode) + "'");
+    }
+    in_.line();
+    if (!iequals(in_.token(), "DATASET")) in_.fail("expected DATASET");
+    const std::string_view kind = in_.token();
+    if (!iequals(kind, "UNSTRUCTURED_GRID"))
+      in_.fail("dataset " + std::string(kind) + " is not supported (only UNSTRUCTURED_GRID)");
+    in_.line();
+  }
+
+  std::size_t count(std::string_view what) {
+    const long long n = in_.integer();
+    if (n < 0) in_.fail(std::string(what) + ": negative count");
+    return static_cast<std::size_t>(n);
+  }
+
+  // After a keyword line in a binary file the data starts right after its newline.
+  void end_keyword_line() {
+    const std::string_view rest = in_.line();
+    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + std::string(rest) + "'");
+  }
+
+  double read_real(Scalar s) {
+    if (!binary_) return in_.real();
+    switch (s) {
+      case Scalar::kFloat: return std::bit_cast<float>(in_.big_endian<std::uint32_t>());
+      case Scalar::kDouble: return std::bit_cast<double>(in_.big_endian<std::uint64_t>());
+      default: return static_cast<double>(read_integer(s));
+    }
+  }
+
+  long long read_integer(Scalar s) {
+    if (!binary_) {
+      if (s == Scalar::kFloat || s == Scalar::kDouble) {
+        const double v = in_.real();
+        if (v != static_cast<double>(static_cast<long long>(v))) in_.fail("expected an integer value");
+        return static_cast<long long>(v);
+      }
+      return in_.integer();
+    }
+    switch (s) {
+      case Scalar::kInt8: return static_cast<std::int8_t>(in_.big_endian<std::uint8_t>());
+      case Scalar::kUInt8: return in_.big_endian<std::uint8_t>();
+      case Scalar::kInt16: return static_cast<std::int16_t>(in_.big_endian<std::uint16_t>());
+      case Scalar::kUInt16: return in_.big_endian<std::uint16_t>();
+      case Scalar::kInt32: return static_cast<std::int32_t>(in_.big_endian<std::uint32_t>());
+      case Scalar::kUInt32: return in_.big_endian<std::uint32_t>();
+      case Scalar::kInt64: return static_cast<long long>(in_.big_endian<std::uint64_t>());
+      case Scalar::kUInt64: {
+        const std::uint64_t v = in_.big_endian<std::uint64_t>();
+        if (v > static_cast<std::uint64_t>(INT64_MAX)) in_.fail("integer out of range");
+        return static_cast<long long>(v);
+      }
+      case Scalar::kFloat: case Scalar::kDouble: {
+        const double v = read_real(s);
+        return static_cast<long long>(v);
+      }
+      case Scalar::kBit: break;
+    }
+    in_.fail("bit arrays are only supported as point flags");
+  }
+
+  void require(std::size_t values, Scalar s, std::string_view what) {
+    in_.require_room(values, binary_ ? std::max<std::size_t>(scalar_bytes(s), 1) : 2, what);
+  }
+
+  // Reads `n` values of a point or cell array, keeping them only when `keep` is given.
+  void values(std::size_t n, Scalar s, std::vector<double>* keep, std::string_view what) {
+    if (binary_ && s == Scalar::kBit) {
+      const std::size_t bytes = (n + 7) / 8;
+      in_.require_room(bytes, 1, what);
+      const std::size_t start = in_.position();
+      if (keep) {
+        keep->resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto byte = static_cast<unsigned char>(in_.data()[start + i / 8]);
+          (*keep)[i] = (byte >> (7 - i % 8)) & 1;
+        }
+      }
+      in_.skip_bytes(bytes);
+      return;
+    }
+    require(n, s, what);
+    if (binary_ && !keep) {
+      in_.skip_bytes(n * scalar_bytes(s));
+      return;
+    }
+    if (keep) keep->resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!binary_ && !keep) {
+        in_.token();
+        continue;
+      }
+      const double v = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
+      (*keep)[i] = v;
+    }
+  }
+
+  void section() {
+    const std::string keyword(in_.token());
+    if (iequals(keyword, "POINTS")) return points();
+    if (iequals(keyword, "CELLS")) return cells();
+    if (iequals(keyword, "CELL_TYPES")) return cell_types();
+    if (iequals(keyword, "POINT_DATA")) {
+      attribute_size_ = count("POINT_DATA");
+      if (have_points_ && attribute_size_ != static_cast<std::size_t>(file_.points.cols()))
+        in_.fail("POINT_DATA " + std::to_string(attribute_size_) + " does not match POINTS " +
+                 std::to_string(file_.points.cols()));
+      point_mode_ = true;
+      return end_keyword_line();
+    }
+    if (iequals(keyword, "CELL_DATA")) {
+      attribute_size_ = count("CELL_DATA");
+      point_mode_ = false;
+      return end_keyword_line();
+    }
+    if (iequals(keyword, "SCALARS")) return scalars();
+    if (iequals(keyword, "VECTORS") || iequals(keyword, "NORMALS")) return attribute(3);
+    if (iequals(keyword, "TENSORS")) return attribute(9);
+    if (iequals(keyword, "TEXTURE_COORDINATES")) {
+      in_.token();
+      const std::size_t dim = count("TEXTURE_COORDINATES");
+      return attribute_data(dim, parse_scalar(in_, in_.token()), nullptr);
+    }
+    if (iequals(keyword, "COLOR_SCALARS")) {
+      in_.token();
+      const std::size_t dim = count("COLOR_SCALARS");
+      return attribute_data(dim, binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr);
+    }
+    if (iequals(keyword, "LOOKUP_TABLE")) {
+      in_.token();
+      const std::size_t size = count("LOOKUP_TABLE");
+      end_keyword_line();
+      return values(4 * size, binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr, "LOOKUP_TABLE");
+    }
+    if (iequals(keyword, "FIELD")) return field();
+    if (iequals(keyword, "METADATA")) return metadata();
+    if (iequals(keyword, "GLOBAL_IDS") || iequals(keyword, "PEDIGREE_IDS")) return attribute(1);
+    in_.fail("unknown section '" + keyword.substr(0, 40) + "'");
+  }
+
+  void points() {
+    const std::size_t n = count("POINTS");
+    const Scalar s = parse_scalar(in_, in_.token());
+    end_keyword_line();
+    if (n > static_cast<std::size_t>(INT32_MAX)) in_.fail("too many points");
+    require(3 * n, s, "POINTS");
+    file_.points.resize(3, static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) file_.points(d, static_cast<Eigen::Index>(i)) = checked_coordinate(in_, read_real(s));
+    have_points_ = true;
+  }
+
+  void cells() {
+    if (!have_points_) in_.fail("CELLS before POINTS");
+    const std::size_t n = count("CELLS");
+    const std::size_t size = count("CELLS");
+    end_keyword_line();
+    if (iequals(in_.peek_token(), "OFFSETS")) return cells_v5(n, size);
+    if (size < n) in_.fail("CELLS size is smaller than the number of cells");
+    require(size, Scalar::kInt32, "CELLS");
+    cell_offsets_.resize(n + 1);
+    cell_offsets_[0] = 0;
+    connectivity_.clear();
+    connectivity_.reserve(size - n);
+    for (std::size_t c = 0; c < n; ++c) {
+      const long long npts = read_integer(Scalar::kInt32);
+      if (npts < 0 || static_cast<std::size_t>(npts) > size) in_.fail("cell " + std::to_string(c) + ": bad node count");
+      if (connectivity_.size() + n + static_cast<std::size_t>(npts) > size)
+        in_.fail("cell " + std::to_string(c) + ": cell list longer than the CELLS size");
+      for (long long i = 0; i < npts; ++i)
+        connectivity_.push_back(checked_index(in_, read_integer(Scalar::kInt32), file_.points.cols()));
+      cell_offsets_[c + 1] = connectivity_.size();
+    }
+    if (connectivity_.size() + n != size) in_.fail("CELLS size does not match the cell list");
+    have_cells_ = true;
+  }
+
+  void cells_v5(std::size_t num_offsets, std::size_t num_connectivity) {
+    if (num_offsets == 0) in_.fail("CELLS: no offsets");
+    in_.token();  // OFFSETS
+    Scalar s = parse_scalar(in_, in_.token());
+    end_keyword_line();
+    require(num_offsets, s, "OFFSETS");
+    cell_offsets_.resize(num_offsets);
+    for (std::size_t i = 0; i < num_offsets; ++i) {
+      const long long v = read_integer(s);
+      if (v < 0 || static_cast<std::size_t>(v) > num_connectivity ||
+          (i > 0 && static_cast<std::size_t>(v) < cell_offsets_[i - 1]))
+        in_.fail("OFFSETS: offset " + std::to_string(v) + " out of order or range");
+      cell_offsets_[i] = static_cast<std::size_t>(v);
+    }
+    if (cell_offsets_.front() != 0 || cell_offsets_.back() != num_connectivity)
+      in_.fail("OFFSETS do not span the connectivity");
+    if (!iequals(in_.token(), "CONNECTIVITY")) in_.fail("expected CONNECTIVITY");
+    s = parse_scalar(in_, in_.token());
+    end_keyword_line();
+    require(num_connectivity, s, "CONNECTIVITY");
+    connectivity_.resize(num_connectivity);
+    for (std::size_t i = 0; i < num_connectivity; ++i)
+      connectivity_[i] = checked_index(in_, read_integer(s), file_.points.cols());
+    have_cells_ = true;
+  }
+
+  void cell_types() {
+    if (!have_cells_) in_.fail("CELL_TYPES before CELLS");
+    const std::size_t n = count("CELL_TYPES");
+    end_keyword_line();
+    if (n + 1 != cell_offsets_.size())
+      in_.fail("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(cell_offsets_.size() - 1));
+    require(n, Scalar::kInt32, "CELL_TYPES");
+    types_.resize(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      types_[c] = static_cast<int>(read_integer(Scalar::kInt32));
+      const std::size_t npts = cell_offsets_[c + 1] - cell_offsets_[c];
+      if ((types_[c] == kVtkHex && npts != 8) || (types_[c] == kVtkQuad && npts != 4))
+        in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(types_[c]) + " has " +
+                 std::to_string(npts) + " nodes");
+    }
+    have_types_ = true;
+  }
+
+  void scalars() {
+    const std::string name(in_.token());
+    const Scalar s = parse_scalar(in_, in_.token());
+    std::size_t components = 1;
+    const std::string rest(in_.line());
+    if (!rest.empty()) {
+      ByteReader sub(in_.label(), rest);
+      components = static_cast<std::size_t>(sub.integer());
+      if (components < 1 || components > 4) in_.fail("SCALARS: bad number of components");
+    }
+    if (iequals(in_.peek_token(), "LOOKUP_TABLE")) {
+      in_.token();
+      in_.token();
+      end_keyword_line();
+    }
+    const bool wanted = point_mode_ && name == "fixed" && components == 1;
+    attribute_values(components, s, wanted);
+  }
+
+  void attribute(std::size_t components) {
+    in_.token();  // name
+    const Scalar s = parse_scalar(in_, in_.token());
+    end_keyword_line();
+    attribute_values(components, s, false);
+  }
+
+  void attribute_data(std::size_t components, Scalar s, std::vector<double>* keep) {
+    end_keyword_line();
+    values(components * attribute_size_, s, keep, "attribute data");
+  }
+
+  void attribute_values(std::size_t components, Scalar s, bool is_fixed) {
+    if (!is_fixed) return values(components * attribute_size_, s, nullptr, "attribute data");
+    std::vector<double> flags;
+    values(attribute_size_, s, &flags, "fixed");
+    file_.fixed.resize(flags.size());
+    for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
+  }
+
+  void field() {
+    in_.token();  // name
+    const std::size_t arrays = count("FIELD");
+    end_keyword_line();
+    for (std::size_t a = 0; a < arrays; ++a) {
+      if (iequals(in_.peek_token(), "METADATA")) {
+        in_.token();
+        metadata();
+      }
+      const std::string name(in_.token());
+      const std::size_t components = count("FIELD array");
+      const std::size_t tuples = count("FIELD array");
+      const Scalar s = parse_scalar(in_, in_.token());
+      end_keyword_line();
+      if (point_mode_ && name == "fixed" && components == 1 && tuples == attribute_size_) {
+        std::vector<double> flags;
+        values(tuples, s, &flags, "fixed");
+        file_.fixed.resize(flags.size());
+        for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
+      } else {
+        if (tuples != 0 && components > SIZE_MAX / tuples) in_.fail("FIELD array too large");
+        values(components * tuples, s, nullptr, "FIELD array");
+      }
+    }
+  }
+
+  // METADATA blocks (VTK 5.x) run until an empty line.
+  void metadata() {
+    in_.line();
+    while (in_.remaining() > 0) {
+      const std::string_view l = in_.line();
+      if (l.empty()) break;
+    }
+  }
+
+  void assemble() {
+    const std::size_t n = types_.size();
+    for (std::size_t c = 0; c < n; ++c) {
+      const int* ids = connectivity_.data() + cell_offsets_[c];
+      if (types_[c] == kVtkHex) {
+        std::array<int, 8> cell;
+        std::copy(ids, ids + 8, cell.begin());
+        check_distinct_nodes(in_, cell, static_cast<long long>(c));
+        file_.hexes.push_back(cell);
+      } else if (types_[c] == kVtkQuad) {
+        std::array<int, 4> cell;
+        std::copy(ids, ids + 4, cell.begin());
+        check_distinct_nodes(in_, cell, static_cast<long long>(c));
+        file_.quads.push_back(cell);
+      } else {
+        ++file_.other_cells;
+      }
+    }
+    if (!file_.fixed.empty() && file_.fixed.size() != static_cast<std::size_t>(file_.points.cols()))
+      in_.fail("the fixed array does not have one value per point");
+  }
+
+  ByteReader in_;
+  MeshFile file_;
+  bool binary_ = false;
+  bool version5_ = false;
+  bool have_points_ = false, have_cells_ = false, have_types_ = false;
+  bool point_mode_ = true;
+  std::size_t attribute_size_ = 0;
+  std::vector<std::size_t> cell_offsets_;
+  std::vector<int> connectivity_;
+  std::vector<int> types_;
+};
+
+template <class T>
+void put_big_endian(std::ostream& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  if constexpr (std::endian::native == std::endian::little)
+    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(bytes[i], bytes[sizeof(T) - 1 - i]);
+  out.write(bytes, sizeof(T));
+}
+
+}  // namespace
+
+MeshFile parse_vtk_legacy(std::string label, std::string content) {
+  return Parser(std::move(label), std::move(content)).parse();
+}
+
+MeshFile read_vtk_legacy(const std::filesystem::path& path) {
+  ByteReader file = ByteReader::from_file(path);
+  return parse_vtk_legacy(path.string(), file.data());
+}
+
+template <int K>
+void write_vtk_legacy(const std::filesystem::path& path, const CellMesh<K>& mesh,
+                      const WriteOptions& options) {
+  AtomicFile file(path, true);
+  std::ostream& out = file.stream();
+  const bool bin = options.binary;
+  const int n = mesh.num_points();
+  const int m = mesh.num_cells();
+  out << "# vtk DataFile Version 3.0\nhexshape\n" << (bin ? "BINARY" : "ASCII")
+      << "\nDATASET UNSTRUCTURED_GRID\nPOINTS " << n << " double\n";
+  std::string text;
+  for (int i = 0; i < n; ++i) {
+    if (bin) {
+      for (int d = 0; d < 3; ++d) put_big_endian(out, mesh.points(d, i));
+    } else {
+      text.clear();
+      for (int d = 0; d < 3; ++d) append_real(text, mesh.points(d, i), d == 2 ? '\n' : ' ');
+      out << text;
+    }
+  }
+  out << (bin ? "\n" : "") << "CELLS " << m << ' ' << m * (K + 1) << '\n';
+  for (const auto& cell : mesh.cells) {
+    if (bin) {
+      put_big_endian<std::int32_t>(out, K);
+      for (int v : cell) put_big_endian<std::int32_t>(out, v);
+    } else {
+      out << K;
+      for (int v : cell) out << ' ' << v;
+      out << '\n';
+    }
+  }
+  out << (bin ? "\n" : "") << "CELL_TYPES " << m << '\n';
+  for (int c = 0; c < m; ++c) {
+    if (bin) put_big_endian<std::int32_t>(out, K == 8 ? kVtkHex : kVtkQuad);
+    else out << (K == 8 ? kVtkHex : kVtkQuad) << '\n';
+  }
+  if (bin) out << '\n';
+  auto write_fields = [&](const std::vector<Field>& fields, int size) {
+    for (const Field& f : fields) {
+      out << "SCALARS " << f.name << " double " << f.components << "\nLOOKUP_TABLE default\n";
+      for (std::size_t i = 0; i < f.values.size(); ++i) {
+        if (bin) {
+          put_big_endian(out, f.values[i]);
+        } else {
+          text.clear();
+          append_real(text, f.values[i], '\n');
+          out << text;
+        }
+      }
+      if (bin) out << '\n';
+    }
+    (void)size;
+  };
+  if (mesh.has_fixed() || !options.point_fields.empty()) {
+    out << "POINT_DATA " << n << '\n';
+    if (mesh.has_fixed()) {
+      out << "SCALARS fixed int 1\nLOOKUP_TABLE default\n";
+      for (int i = 0; i < n; ++i) {
+        if (bin) put_big_endian<std::int32_t>(out, mesh.fixed[i]);
+        else out << int(mesh.fixed[i]) << '\n';
+      }
+      if (bin) out << '\n';
+    }
+    write_fields(options.point_fields, n);
+  }
+  if (!options.cell_fields.empty()) {
+    out << "CELL_DATA " << m << '\n';
+    write_fields(options.cell_fields, m);
+  }
+  file.commit();
+}
+
+template void write_vtk_legacy(const std::filesystem::path&, const CellMesh<8>&, const WriteOptions&);
+template void write_vtk_legacy(const std::filesystem::path&, const CellMesh<4>&, const WriteOptions&);
+
+}  // namespace hexshape::mesh

@@ -1,0 +1,29 @@
+#pragma once
+// Shape metrics by name. The built-in ones are listed in registry.cpp; a program or test can add
+// its own at run time with register_metric, and every optimizer, experiment and comparison then
+// finds it by name like the others.
+#include "metrics/shape_metric.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hexshape::metrics {
+
+using MetricFactory = std::function<std::unique_ptr<ShapeMetric>()>;
+
+// Throws std::invalid_argument when the name is taken.
+void register_metric(const std::string& name, MetricFactory factory);
+// Throws InputError naming the known metrics when `name` is unknown.
+std::unique_ptr<ShapeMetric> make_metric(const std::string& name);
+bool has_metric(const std::string& name);
+std::vector<std::string> metric_names();
+
+// The built-in metrics (one source file each).
+std::unique_ptr<ShapeMetric> make_condition_number();
+std::unique_ptr<ShapeMetric> make_mean_ratio();
+std::unique_ptr<ShapeMetric> make_modified_winslow();
+std::unique_ptr<ShapeMetric> make_inverse_condition();
+
+}  // namespace hexshape::metrics

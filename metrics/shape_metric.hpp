@@ -1,0 +1,44 @@
+#pragma once
+// A shape metric maps one corner matrix T (3x3 for a hex corner, 2x2 for a quad corner, columns
+// = the corner's edge vectors, paper Table I) to a distortion mu(T) >= 1 that equals 1 exactly
+// when T is a scaled rotation and is +infinity when det T <= 0, with its analytic gradient
+// d mu / d T. The element quality is f = K / sum_k mu(T_k) (K corners).
+//
+// The element-level entry points are what the optimizers call in their hot loop: they build the
+// corner matrices from node coordinates, apply a per-corner floor, and return the gradient with
+// respect to the element's nodes. Implement a new metric as a kernel (see kernel_metric.hpp).
+#include <Eigen/Core>
+
+#include <string_view>
+
+namespace hexshape::metrics {
+
+class ShapeMetric {
+ public:
+  virtual ~ShapeMetric() = default;
+  virtual std::string_view name() const = 0;
+  // One line, e.g. "mu = (|T| |T^-1| / 3)^2" (for reports and --help).
+  virtual std::string_view formula() const = 0;
+
+  virtual double corner(const Eigen::Matrix3d& T, Eigen::Matrix3d* dmu_dT) const = 0;
+  virtual double corner(const Eigen::Matrix2d& T, Eigen::Matrix2d* dmu_dT) const = 0;
+
+  // sum_k max(mu(T_k), corner_floor) over the element's corners, for node coordinates x (node i
+  // at x[3i .. 3i+2]: 8 nodes for a hex, 4 for a quad). When `grad` is given it receives the
+  // gradient with respect to x (floored corners contribute nothing). Returns +infinity for a
+  // tangled element, leaving `grad` unspecified.
+  //
+  // Quad corners are measured in the element's own plane: the plane normal to the cross product
+  // of the diagonals, with an orthonormal in-plane frame. The gradient holds that frame fixed,
+  // which is exact for planar quads (moving a node out of the plane changes mu only at second
+  // order).
+  virtual double hex_sum(const double* x, double corner_floor, double* grad) const = 0;
+  virtual double quad_sum(const double* x, double corner_floor, double* grad) const = 0;
+
+  // The same for n hexes at once: x holds 24 values per hex, sums n values, grads 24 per hex.
+  virtual void hex_sums(int n, const double* x, double corner_floor, double* sums, double* grads) const {
+    for (int e = 0; e < n; ++e) sums[e] = hex_sum(x + 24 * e, corner_floor, grads ? grads + 24 * e : nullptr);
+  }
+};
+
+}  // namespace hexshape::metrics
