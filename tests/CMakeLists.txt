@@ -1,1 +1,30 @@
+include(GoogleTest)
 
+if(NOT EXISTS "${HEXSHAPE_SHARED_DIR}/meshes")
+  message(WARNING "HEXSHAPE_SHARED_DIR (${HEXSHAPE_SHARED_DIR}) has no meshes/ folder: tests that need the shared meshes will fail")
+endif()
+
+add_library(hexshape_test_support STATIC support/test_support.cpp)
+target_link_libraries(hexshape_test_support PUBLIC GTest::gtest hexshape_mesh)
+target_compile_definitions(hexshape_test_support PUBLIC
+  HEXSHAPE_SHARED_DIR="${HEXSHAPE_SHARED_DIR}"
+  HEXSHAPE_BINARY="$<TARGET_FILE:hexshape>"
+  HEXSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Every tests/<folder>/test_*.cpp is one test program; each of its test cases is one ctest test
+# carrying the folder's labels.
+function(hexshape_tests folder labels)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp")
+  foreach(source ${sources})
+    get_filename_component(name "${source}" NAME_WE)
+    set(target "${folder}_${name}")
+    add_executable(${target} "${source}")
+    target_link_libraries(${target} PRIVATE hexshape_test_support GTest::gtest_main ${ARGN})
+    add_dependencies(${target} hexshape)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  endforeach()
+endfunction()
+
+hexshape_tests(mesh "unit" hexshape_mesh)
+hexshape_tests(metrics "unit" hexshape_metrics)
+hexshape_tests(cli "unit;cli" hexshape_metrics)
