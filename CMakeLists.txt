@@ -30,6 +30,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports uninitialized vector lanes inside Eigen's AVX-512 reductions (maxCoeff and
+  # friends) that are never read: a known false positive that would otherwise bury real warnings.
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(HEXSHAPE_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -45,6 +50,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 # reproductions. The CLI (cli/) sits on top of all of them.
 add_subdirectory(mesh)
 add_subdirectory(metrics)
+add_subdirectory(optimizers)
 add_subdirectory(cli)
 
 if(HEXSHAPE_BUILD_TESTS)

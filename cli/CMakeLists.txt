@@ -2,9 +2,11 @@ add_library(hexshape_cli STATIC
   arguments.cpp
   command_convert.cpp
   command_generate.cpp
+  command_optimize.cpp
   command_quality.cpp
+  interrupt.cpp
   mesh_input.cpp)
-target_link_libraries(hexshape_cli PUBLIC hexshape_metrics hexshape_mesh)
+target_link_libraries(hexshape_cli PUBLIC hexshape_optimizers hexshape_metrics hexshape_mesh)
 
 add_executable(hexshape main.cpp)
 target_link_libraries(hexshape PRIVATE hexshape_cli)

@@ -11,6 +11,7 @@ int command_quality(const Args& args);
 int command_generate(const Args& args);
 int command_convert(const Args& args);
 int command_surface(const Args& args);
+int command_optimize(const Args& args);
 
 // Exit codes shared by all commands.
 inline constexpr int kExitOk = 0;

@@ -15,6 +15,7 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
+    {"optimize", "improve the shape of a mesh by moving its interior nodes", hexshape::cli::command_optimize},
     {"quality", "report the shape quality of a mesh (table or --json)", hexshape::cli::command_quality},
     {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
     {"convert", "convert a mesh between formats (.vtk .vtu .mesh .obj .off .ply .stl)", hexshape::cli::command_convert},

@@ -1,0 +1,114 @@
+#include "cli/arguments.hpp"
+#include "cli/commands.hpp"
+#include "cli/mesh_input.hpp"
+#include "mesh/error.hpp"
+#include "mesh/mesh_file.hpp"
+#include "optimizers/optimize.hpp"
+#include "optimizers/registry.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace hexshape::cli {
+namespace {
+
+void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
+  const auto& s = r.summary;
+  std::fprintf(stderr,
+               "%s: %s (%s)\n  %d iterations, %ld evaluations (%ld with gradient), %.3f s wall, %.3f s CPU\n"
+               "  culled: %d cells in the objective, %d free nodes\n"
+               "  worst-corner condition %.4f -> %.4f, mean %.4f -> %.4f\n"
+               "  min scaled Jacobian    %.4f -> %.4f, tangled %d -> %d\n"
+               "  wrote %s\n",
+               s.optimizer.c_str(), optimizers::to_string(s.status).c_str(), s.reason.c_str(), s.iterations,
+               s.evaluations, s.gradient_evaluations, s.wall_seconds, s.cpu_seconds, r.active_cells, r.free_nodes,
+               r.before.condition.max, r.after.condition.max, r.before.condition.mean, r.after.condition.mean,
+               r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled,
+               output.c_str());
+}
+
+template <int K>
+optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeRequest& request,
+                               const std::string& output) {
+  optimizers::OptimizeResult result = optimizers::optimize(m, request);
+  mesh::WriteOptions write;
+  write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+  mesh::write_mesh(output, m, write);
+  return result;
+}
+
+}  // namespace
+
+int command_optimize(const Args& argv) {
+  std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
+  optimizers::OptimizeRequest request;
+  double floor = -1.0;
+  bool json = false, quiet = false, no_cull = false, in_place = false, to_convergence = false;
+  Arguments args("optimize", "IN OUT [options]",
+                 "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
+                 "nodes flagged `fixed` stay. Writes OUT as .vtk or .vtu (by extension) with per-cell quality\n"
+                 "arrays. Progress goes to stderr, a summary at the end (or one JSON object with --json).");
+  args.positional("IN", "input mesh (.vtk, .vtu, .mesh, ...)", &input);
+  args.positional("OUT", "output mesh (.vtk or .vtu; .mesh also works)", &output);
+  args.option("--metric", "NAME", "shape metric: condition (default), mean-ratio, modified-winslow, inverse-condition",
+              &request.metric);
+  args.option("--optimizer", "NAME", "paper-cg (default) or another registered optimizer", &request.optimizer);
+  args.option("--p", "P", "target: stop when the worst element condition (kappa/n) is below P (default 2)",
+              &request.problem.p);
+  args.option("--floor", "F", "floor on the metric's corner distortion (default P^2 for condition, else 0)", &floor);
+  args.option("--measure", "worst|rms", "element condition driving P, floor and culling (default worst corner)",
+              &measure);
+  args.flag("--no-cull", "optimize over all elements instead of culling good regions", &no_cull);
+  args.flag("--converge", "ignore P as a stopping test and run to the optimizer's own convergence", &to_convergence);
+  args.option("--gradient", "analytic|numerical", "gradient: analytic (default) or finite differences (the paper's)",
+              &gradient);
+  args.option("--time-limit", "SECONDS", "stop after this much wall time (the paper's q)",
+              &request.options.time_limit);
+  args.option("--max-iterations", "N", "stop after N iterations", &request.options.max_iterations);
+  args.option("--threads", "N", "threads for element loops (default: all)", &request.problem.threads);
+  args.option("--settings", "JSON", "optimizer-specific settings as a JSON object", &settings_text);
+  args.option("--trace", "FILE.csv", "write the per-iteration trace (the paper's Table III columns)", &trace);
+  args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
+  args.flag("--json", "print one JSON object with status, iterations, evaluations, seconds, before, after", &json);
+  args.flag("--quiet", "no progress on stderr", &quiet);
+  args.flag("--in-place", "allow OUT to be the same file as IN", &in_place);
+  if (!args.parse(argv)) return kExitOk;
+
+  std::error_code ec;
+  if (!in_place && std::filesystem::exists(output, ec) && std::filesystem::equivalent(input, output, ec))
+    throw UsageError("optimize: OUT is the input file; pass --in-place to overwrite it");
+  if (args.given("--floor")) {
+    if (floor < 0) throw UsageError("--floor: must be >= 0");
+    request.problem.floor = floor;
+  }
+  request.problem.cull = !no_cull;
+  request.problem.measure = optimizers::parse_element_measure(measure);
+  request.problem.gradient = optimizers::parse_gradient_mode(gradient);
+  request.options.stop_at_target = !to_convergence;
+  request.options.progress = !quiet && !json;
+  if (!settings_text.empty()) {
+    try {
+      request.options.settings = nlohmann::json::parse(settings_text);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw UsageError(std::string("--settings: not valid JSON: ") + e.what());
+    }
+  }
+  optimizers::make_optimizer(request.optimizer);  // unknown names fail before reading the mesh
+
+  InputMesh m = load_mesh(input, kind, quiet || json);
+  const optimizers::OptimizeResult result = m.hex ? run(*m.hex, request, output) : run(*m.quad, request, output);
+  if (!trace.empty()) optimizers::write_trace_csv(trace, result.summary.trace);
+  if (json) {
+    nlohmann::json j = optimizers::to_json(result);
+    j["input"] = input;
+    j["output"] = output;
+    std::cout << j.dump(2) << "\n";
+  } else if (!quiet) {
+    print_summary(result, output);
+  }
+  return kExitOk;
+}
+
+}  // namespace hexshape::cli

@@ -1,0 +1,9 @@
+add_library(hexshape_optimizers
+  feasible_line_search.cpp
+  iteration_monitor.cpp
+  optimize.cpp
+  optimizer.cpp
+  paper_cg.cpp
+  problem.cpp
+  registry.cpp)
+target_link_libraries(hexshape_optimizers PUBLIC hexshape_metrics ${HEXSHAPE_NLOPT} OpenMP::OpenMP_CXX)

@@ -1,0 +1,447 @@
+#include "optimizers/problem.hpp"
+
+#include "mesh/element_geometry.hpp"
+#include "mesh/error.hpp"
+#include "metrics/quality.hpp"
+#include "metrics/registry.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hexshape::optimizers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Sums are taken over fixed blocks of cells so that the result does not depend on the number
+// of threads.
+constexpr int kBlock = 256;
+// Below this many blocks a loop runs on one thread: fork/join costs more than it saves.
+constexpr int kParallelBlocks = 8;
+
+double element_condition(const metrics::ElementQuality& q, ElementMeasure m) {
+  return m == ElementMeasure::kWorstCorner ? q.worst_condition : q.rms_condition;
+}
+
+template <int K>
+metrics::ElementQuality quality_of(const double* x) {
+  if constexpr (K == 8) return metrics::hex_quality(Eigen::Map<const Eigen::Matrix<double, 3, 8>>(x));
+  else return metrics::quad_quality(Eigen::Map<const Eigen::Matrix<double, 3, 4>>(x));
+}
+
+// Statistics over a set of cells, combinable in a fixed order.
+struct QualityAccumulator {
+  double max_worst = 0, max_rms = 0, sum_worst = 0, sum_rms = 0;
+  double min_sj = kInf;
+  int untangled = 0, tangled = 0, above = 0;
+
+  void add(const metrics::ElementQuality& q, double p, ElementMeasure m) {
+    min_sj = std::min(min_sj, q.scaled_jacobian);
+    if (q.tangled) {
+      ++tangled;
+      ++above;
+      return;
+    }
+    ++untangled;
+    max_worst = std::max(max_worst, q.worst_condition);
+    max_rms = std::max(max_rms, q.rms_condition);
+    sum_worst += q.worst_condition;
+    sum_rms += q.rms_condition;
+    above += element_condition(q, m) >= p;
+  }
+  void add(const QualityAccumulator& o) {
+    max_worst = std::max(max_worst, o.max_worst);
+    max_rms = std::max(max_rms, o.max_rms);
+    sum_worst += o.sum_worst;
+    sum_rms += o.sum_rms;
+    min_sj = std::min(min_sj, o.min_sj);
+    untangled += o.untangled;
+    tangled += o.tangled;
+    above += o.above;
+  }
+};
+
+template <int K>
+class CellProblem final : public Problem {
+ public:
+  CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options)
+      : cells_(mesh.cells), topology_(mesh::build_topology(mesh)) {
+    options_ = options;
+    if (!(options.p >= 1.0)) throw InputError("p must be >= 1 (it bounds kappa/n, which is >= 1)");
+    if (!(options.fd_step > 0.0)) throw InputError("numerical gradient step must be positive");
+    metric_ = metrics::make_metric(metric_name);
+    floor_ = options.floor.value_or(metric_name == "condition" ? options.p * options.p : 0.0);
+    if (!(floor_ >= 0.0)) throw InputError("floor must be >= 0");
+    threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
+    points_ = mesh.points;
+    const mesh::FreeNodes all_free = mesh::free_nodes(mesh, topology_);
+
+    // Qualities of every cell at the start: culling, the tangle check, and the statistics of
+    // the cells that never move.
+    const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
+    const int m = mesh.num_cells();
+    std::vector<std::uint8_t> in_e(m, 0);
+    if (!options.cull) {
+      std::fill(in_e.begin(), in_e.end(), 1);
+    } else {
+      for (int c = 0; c < m; ++c) {
+        if (q[c].tangled || element_condition(q[c], options.measure) >= options.p) {
+          for (int v : cells_[c])
+            for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i)
+              in_e[topology_.node_cells[i]] = 1;
+        }
+      }
+    }
+    for (int c = 0; c < m; ++c)
+      if (in_e[c]) active_.push_back(c);
+
+    // Free nodes: the mesh's free nodes that belong to a cell of E.
+    std::vector<std::uint8_t> node_in_e(mesh.num_points(), 0);
+    for (int c : active_)
+      for (int v : cells_[c]) node_in_e[v] = 1;
+    free_.index.assign(mesh.num_points(), -1);
+    for (int v : all_free.nodes)
+      if (node_in_e[v]) {
+        free_.index[v] = free_.size();
+        free_.nodes.push_back(v);
+      }
+
+    // Cells that can move: those with a free node. Tangled ones are refused.
+    std::vector<std::uint8_t> touched(m, 0);
+    for (int v : free_.nodes)
+      for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i) touched[topology_.node_cells[i]] = 1;
+    int tangled_movable = 0;
+    for (int c = 0; c < m; ++c) {
+      if (touched[c]) {
+        touched_.push_back(c);
+        if (!in_e[c]) guard_.push_back(c);
+        tangled_movable += q[c].tangled;
+      } else {
+        fixed_quality_.add(q[c], options.p, options.measure);
+      }
+    }
+    if (tangled_movable > 0)
+      throw InputError("the mesh has " + std::to_string(tangled_movable) +
+                       " tangled elements that the optimizer would move; untangle it first");
+
+    x0_.resize(3 * free_.size());
+    for (int i = 0; i < free_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_.nodes[i]);
+
+    // Gather lists: free node -> (active slot, corner); free node -> touched cells around it.
+    std::vector<int> slot_of(m, -1);
+    for (int s = 0; s < static_cast<int>(active_.size()); ++s) slot_of[active_[s]] = s;
+    gather_offsets_.assign(free_.size() + 1, 0);
+    around_offsets_.assign(free_.size() + 1, 0);
+    for (int i = 0; i < free_.size(); ++i) {
+      const int v = free_.nodes[i];
+      for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
+        const int c = topology_.node_cells[e];
+        around_.push_back({c, slot_of[c], topology_.node_corners[e]});
+        if (slot_of[c] >= 0) gather_.push_back(slot_of[c] * K + topology_.node_corners[e]);
+      }
+      gather_offsets_[i + 1] = static_cast<int>(gather_.size());
+      around_offsets_[i + 1] = static_cast<int>(around_.size());
+    }
+
+    // Shortest edge at each free node, for the finite-difference step.
+    shortest_edge_.assign(free_.size(), kInf);
+    for (int i = 0; i < free_.size(); ++i) {
+      const int v = free_.nodes[i];
+      for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
+        shortest_edge_[i] = std::min(shortest_edge_[i], (points_.col(topology_.edge_neighbors[e]) - points_.col(v)).norm());
+    }
+    if (free_.size() > 0) {
+      double sum = 0.0;
+      for (double h : shortest_edge_) sum += h;
+      typical_edge_ = sum / free_.size();
+    }
+
+    cell_grad_.resize(active_.size() * 3 * K);
+    block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
+    quality_blocks_.resize((touched_.size() + kBlock - 1) / kBlock);
+  }
+
+  int num_cells() const override { return static_cast<int>(cells_.size()); }
+  int num_active_cells() const override { return static_cast<int>(active_.size()); }
+  int corners_per_cell() const override { return K; }
+  const std::vector<int>& active_cells() const override { return active_; }
+
+  std::span<const int> edge_neighbors(int i) const override {
+    const int v = free_.nodes[i];
+    return {topology_.edge_neighbors.data() + topology_.edge_offsets[v],
+            static_cast<std::size_t>(topology_.edge_offsets[v + 1] - topology_.edge_offsets[v])};
+  }
+
+  double local_worst_condition(int i, const double* x) const override {
+    double worst = 0.0;
+    double xc[3 * K];
+    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
+      gather_at(around_[a].cell, x, xc);
+      const metrics::ElementQuality q = quality_of<K>(xc);
+      if (q.tangled) return kInf;
+      worst = std::max(worst, element_condition(q, options_.measure));
+    }
+    return worst;
+  }
+
+  double local_value(int i, const double* x) const override {
+    double sum = 0.0;
+    double xc[3 * K];
+    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
+      gather_at(around_[a].cell, x, xc);
+      if (around_[a].slot < 0) {
+        if (mesh::cell_tangled(Eigen::Matrix<double, 3, K>(Eigen::Map<const Eigen::Matrix<double, 3, K>>(xc)))) return kInf;
+        continue;
+      }
+      const double c = contribution(xc, nullptr);
+      if (!(c < kInf)) return kInf;
+      sum += c;
+    }
+    return sum;
+  }
+
+ protected:
+  double evaluate(const double* x, double* g) override {
+    sync(x);
+    const int n = static_cast<int>(active_.size());
+    if (n == 0) return 0.0;
+    const int blocks = static_cast<int>(block_sums_.size());
+    int tangled = 0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (blocks >= kParallelBlocks)
+    for (int b = 0; b < blocks; ++b) {
+      double xc[3 * K];
+      double sum = 0.0;
+      const int end = std::min(n, (b + 1) * kBlock);
+      for (int s = b * kBlock; s < end; ++s) {
+        gather(active_[s], xc);
+        const double c = contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr);
+        if (!(c < kInf)) {
+          ++tangled;
+          break;
+        }
+        sum += c;
+      }
+      block_sums_[b] = sum;
+    }
+    if (tangled == 0 && !guard_.empty()) {
+      const int guards = static_cast<int>(guard_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (guards >= kParallelBlocks * kBlock)
+      for (int s = 0; s < guards; ++s) {
+        double xc[3 * K];
+        gather(guard_[s], xc);
+        tangled += mesh::cell_tangled(Eigen::Matrix<double, 3, K>(Eigen::Map<const Eigen::Matrix<double, 3, K>>(xc)));
+      }
+    }
+    if (tangled > 0) return kInf;
+    double total = 0.0;
+    for (double s : block_sums_) total += s;
+    if (g) {
+      const double scale = 1.0 / n;
+      const int nf = free_.size();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
+      for (int i = 0; i < nf; ++i) {
+        double gx = 0, gy = 0, gz = 0;
+        for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e) {
+          const double* ge = cell_grad_.data() + 3 * gather_[e];
+          gx += ge[0];
+          gy += ge[1];
+          gz += ge[2];
+        }
+        g[3 * i] = gx * scale;
+        g[3 * i + 1] = gy * scale;
+        g[3 * i + 2] = gz * scale;
+      }
+    }
+    return total / n - 1.0;
+  }
+
+  // Central differences of the local sum around each node (the other cells do not change), so
+  // one gradient costs 6 local sums per free node instead of 6 global evaluations.
+  void numerical_gradient(const double* x, double* g) override {
+    sync(x);
+    const int nf = free_.size();
+    const double scale = active_.empty() ? 0.0 : 1.0 / static_cast<double>(active_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock / 8)
+    for (int i = 0; i < nf; ++i) {
+      for (int d = 0; d < 3; ++d) {
+        const double h = options_.fd_step * shortest_edge_[i];
+        const double plus = shifted_local_sum(i, d, h);
+        const double minus = shifted_local_sum(i, d, -h);
+        double derivative;
+        if (plus < kInf && minus < kInf) {
+          derivative = (plus - minus) / (2 * h);
+        } else {
+          const double centre = shifted_local_sum(i, d, 0.0);
+          derivative = plus < kInf ? (plus - centre) / h : minus < kInf ? (centre - minus) / h : 0.0;
+        }
+        g[3 * i + d] = derivative * scale;
+      }
+    }
+  }
+
+  IterateQuality compute_quality(const double* x) override {
+    sync(x);
+    const int t = static_cast<int>(touched_.size());
+    const int blocks = static_cast<int>(quality_blocks_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
+    for (int b = 0; b < blocks; ++b) {
+      QualityAccumulator acc;
+      double xc[3 * K];
+      const int end = std::min(t, (b + 1) * kBlock);
+      for (int s = b * kBlock; s < end; ++s) {
+        gather(touched_[s], xc);
+        acc.add(quality_of<K>(xc), options_.p, options_.measure);
+      }
+      quality_blocks_[b] = acc;
+    }
+    QualityAccumulator all = fixed_quality_;
+    for (const auto& b : quality_blocks_) all.add(b);
+    IterateQuality q;
+    const bool worst = options_.measure == ElementMeasure::kWorstCorner;
+    q.max_worst_corner = all.tangled ? kInf : all.max_worst;
+    q.max_rms_corner = all.tangled ? kInf : all.max_rms;
+    q.mean_worst_corner = all.untangled ? all.sum_worst / all.untangled : 0.0;
+    q.mean_rms_corner = all.untangled ? all.sum_rms / all.untangled : 0.0;
+    q.max_condition = worst ? q.max_worst_corner : q.max_rms_corner;
+    q.mean_condition = worst ? q.mean_worst_corner : q.mean_rms_corner;
+    q.min_scaled_jacobian = all.min_sj;
+    q.tangled = all.tangled;
+    q.above_target = all.above;
+    return q;
+  }
+
+ private:
+  struct Around {
+    int cell;
+    int slot;  // position in active_, or -1 for a guard cell
+    std::uint8_t corner;
+  };
+
+  void sync(const double* x) {
+    const int nf = free_.size();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
+    for (int i = 0; i < nf; ++i) points_.col(free_.nodes[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+  }
+
+  void gather(int cell, double* xc) const {
+    for (int k = 0; k < K; ++k) {
+      const double* p = points_.col(cells_[cell][k]).data();
+      xc[3 * k] = p[0];
+      xc[3 * k + 1] = p[1];
+      xc[3 * k + 2] = p[2];
+    }
+  }
+
+  void gather_at(int cell, const double* x, double* xc) const {
+    for (int k = 0; k < K; ++k) {
+      const int v = cells_[cell][k];
+      const int i = free_.index[v];
+      const double* p = i >= 0 ? x + 3 * i : points_.col(v).data();
+      xc[3 * k] = p[0];
+      xc[3 * k + 1] = p[1];
+      xc[3 * k + 2] = p[2];
+    }
+  }
+
+  // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
+  double contribution(const double* xc, double* grad) const {
+    const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
+    double sum;
+    if constexpr (K == 8) sum = metric_->hex_sum(xc, corner_floor ? floor_ : 0.0, grad);
+    else sum = metric_->quad_sum(xc, corner_floor ? floor_ : 0.0, grad);
+    if (!(sum < kInf)) return kInf;
+    double c = sum / K;
+    if (grad) {
+      if (!corner_floor && c <= floor_) std::fill(grad, grad + 3 * K, 0.0);
+      else for (int j = 0; j < 3 * K; ++j) grad[j] /= K;
+    }
+    if (!corner_floor) c = std::max(c, floor_);
+    return c;
+  }
+
+  // The local sum around free node i with its coordinate d moved by h (points_ in sync with x).
+  double shifted_local_sum(int i, int d, double h) const {
+    double sum = 0.0;
+    double xc[3 * K];
+    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
+      if (around_[a].slot < 0) continue;
+      gather(around_[a].cell, xc);
+      xc[3 * around_[a].corner + d] += h;
+      const double c = contribution(xc, nullptr);
+      if (!(c < kInf)) return kInf;
+      sum += c;
+    }
+    return sum;
+  }
+
+  std::vector<std::array<int, K>> cells_;
+  mesh::Topology<K> topology_;
+  int threads_ = 1;
+  std::vector<int> active_, guard_, touched_;
+  std::vector<int> gather_offsets_, gather_;
+  std::vector<int> around_offsets_;
+  std::vector<Around> around_;
+  std::vector<double> shortest_edge_;
+  std::vector<double> cell_grad_;
+  std::vector<double> block_sums_;
+  std::vector<QualityAccumulator> quality_blocks_;
+  QualityAccumulator fixed_quality_;
+};
+
+}  // namespace
+
+double Problem::value(const double* x) {
+  ++evaluations_;
+  return evaluate(x, nullptr);
+}
+
+double Problem::value_and_gradient(const double* x, double* g) {
+  ++evaluations_;
+  ++gradient_evaluations_;
+  if (options_.gradient == GradientMode::kAnalytic) return evaluate(x, g);
+  const double f = evaluate(x, nullptr);
+  if (f < std::numeric_limits<double>::infinity()) numerical_gradient(x, g);
+  return f;
+}
+
+IterateQuality Problem::quality(const double* x) { return compute_quality(x); }
+
+Eigen::Vector3d Problem::position(int node, const double* x) const {
+  const int i = free_.index[node];
+  return i >= 0 ? Eigen::Vector3d(x[3 * i], x[3 * i + 1], x[3 * i + 2]) : Eigen::Vector3d(points_.col(node));
+}
+
+Eigen::Matrix3Xd Problem::points_at(const double* x) const {
+  Eigen::Matrix3Xd p = points_;
+  for (int i = 0; i < free_.size(); ++i) p.col(free_.nodes[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+  return p;
+}
+
+std::string to_string(ElementMeasure m) { return m == ElementMeasure::kWorstCorner ? "worst" : "rms"; }
+
+ElementMeasure parse_element_measure(const std::string& text) {
+  if (text == "worst") return ElementMeasure::kWorstCorner;
+  if (text == "rms") return ElementMeasure::kRmsCorner;
+  throw InputError("element measure: expected 'worst' or 'rms', got '" + text + "'");
+}
+
+std::string to_string(GradientMode m) { return m == GradientMode::kAnalytic ? "analytic" : "numerical"; }
+
+GradientMode parse_gradient_mode(const std::string& text) {
+  if (text == "analytic") return GradientMode::kAnalytic;
+  if (text == "numerical") return GradientMode::kNumerical;
+  throw InputError("gradient: expected 'analytic' or 'numerical', got '" + text + "'");
+}
+
+template <int K>
+std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
+                                      const ProblemOptions& options) {
+  return std::make_unique<CellProblem<K>>(mesh, metric, options);
+}
+
+template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<8>&, const std::string&, const ProblemOptions&);
+template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<4>&, const std::string&, const ProblemOptions&);
+
+}  // namespace hexshape::optimizers

@@ -1,0 +1,138 @@
+#pragma once
+// The optimization problem of the paper's Sections 3-4: minimize
+//   F(x) = (1/N) sum_{n in E} c_n(x) - 1
+// over the coordinates x of the free nodes, subject to no corner determinant <= 0, where E is
+// the (culled) element list, N = |E| and c_n the element's contribution built from the shape
+// metric's corner distortions mu_k (K corners):
+//   worst-corner measure: c_n = (1/K) sum_k max(mu_k, floor)   (floor per corner)
+//   RMS-corner measure:   c_n = max((1/K) sum_k mu_k, floor)   (floor per element, the paper's
+//                                                               "kappa^2(element) < floor")
+// With the condition metric and floor 0 this is exactly the paper's F = (1/N) sum 1/f_n - 1.
+//
+// The element condition number that drives the target p, the floor and culling is either the
+// worst corner kappa/n (Verdict's hex condition; the default, because "the worst condition number
+// is below p" then holds at every corner) or the RMS over corners, sqrt(1/f_n).
+//
+// Culling (paper, Section 4): E holds the elements whose condition is >= p and every element
+// sharing a node with one of them; the free nodes are the non-boundary, non-fixed nodes of E.
+// Elements outside E that touch a free node are not in F but are still checked for tangling, so
+// value() is +infinity exactly when some element that can move is tangled.
+//
+// Evaluation is parallel over elements (OpenMP) and allocation-free; the gradient is gathered
+// per node from per-element contributions, and sums are taken over fixed blocks, so results are
+// bit-identical for any thread count.
+#include "mesh/cell_mesh.hpp"
+#include "mesh/topology.hpp"
+#include "metrics/shape_metric.hpp"
+
+#include <Eigen/Core>
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace hexshape::optimizers {
+
+enum class ElementMeasure { kWorstCorner, kRmsCorner };
+enum class GradientMode { kAnalytic, kNumerical };
+
+std::string to_string(ElementMeasure m);
+ElementMeasure parse_element_measure(const std::string& text);  // "worst" | "rms"
+std::string to_string(GradientMode m);
+GradientMode parse_gradient_mode(const std::string& text);  // "analytic" | "numerical"
+
+struct ProblemOptions {
+  double p = 2.0;  // target on the element condition number (kappa/n scale)
+  // Floor on the metric's distortion mu. Unset: p^2 for the condition metric (the paper's
+  // floor = p^2 on (kappa/n)^2) and none for the other metrics (their mu is on another scale).
+  std::optional<double> floor;
+  bool cull = true;
+  ElementMeasure measure = ElementMeasure::kWorstCorner;
+  GradientMode gradient = GradientMode::kAnalytic;
+  // Central-difference step of the numerical gradient, relative to the node's shortest edge.
+  double fd_step = 1e-6;
+  int threads = 0;  // 0: OpenMP's default
+};
+
+// Quality of the whole mesh at an iterate (all elements, not only E).
+struct IterateQuality {
+  double mean_condition = 0;  // mean element condition (by the problem's measure), untangled only
+  double max_condition = 0;   // max element condition (by the problem's measure)
+  double max_worst_corner = 0;
+  double max_rms_corner = 0;
+  double mean_worst_corner = 0;
+  double mean_rms_corner = 0;
+  double min_scaled_jacobian = 0;
+  int tangled = 0;
+  int above_target = 0;  // elements whose condition is >= p
+};
+
+class Problem {
+ public:
+  virtual ~Problem() = default;
+
+  int num_variables() const { return 3 * free_.size(); }
+  int num_free_nodes() const { return free_.size(); }
+  const mesh::FreeNodes& free_nodes() const { return free_; }
+  const Eigen::VectorXd& initial_point() const { return x0_; }
+  const ProblemOptions& options() const { return options_; }
+  double floor() const { return floor_; }
+  double target() const { return options_.p; }
+  // Mean shortest edge at the free nodes: the length scale for initial steps.
+  double typical_edge() const { return typical_edge_; }
+  const metrics::ShapeMetric& metric() const { return *metric_; }
+  virtual int num_cells() const = 0;         // all cells of the mesh
+  virtual int num_active_cells() const = 0;  // |E|
+  virtual int corners_per_cell() const = 0;
+  // The cells of E, in increasing order.
+  virtual const std::vector<int>& active_cells() const = 0;
+
+  // F(x); +infinity when an element that can move is tangled.
+  double value(const double* x);
+  // F(x) and dF/dx (analytic or numerical per the options); g has num_variables() entries.
+  double value_and_gradient(const double* x, double* g);
+  bool feasible(const double* x) { return value(x) < std::numeric_limits<double>::infinity(); }
+  IterateQuality quality(const double* x);
+
+  long evaluations() const { return evaluations_; }
+  long gradient_evaluations() const { return gradient_evaluations_; }
+
+  // Node-local access for node-by-node methods (Laplace, smart Laplace, local Newton):
+  // the edge neighbours (mesh node ids) of free node i, the position of any mesh node at x,
+  // and the worst element condition (by the problem's measure) among the cells around free
+  // node i at x (+infinity when one is tangled).
+  virtual std::span<const int> edge_neighbors(int free_node) const = 0;
+  Eigen::Vector3d position(int node, const double* x) const;
+  virtual double local_worst_condition(int free_node, const double* x) const = 0;
+  // sum over the active cells around free node i of their contributions c_n (not normalized).
+  virtual double local_value(int free_node, const double* x) const = 0;
+
+  // The full point set at x (fixed nodes from the mesh).
+  Eigen::Matrix3Xd points_at(const double* x) const;
+
+ protected:
+  virtual double evaluate(const double* x, double* g) = 0;
+  virtual void numerical_gradient(const double* x, double* g) = 0;
+  virtual IterateQuality compute_quality(const double* x) = 0;
+
+  ProblemOptions options_;
+  std::unique_ptr<metrics::ShapeMetric> metric_;
+  double floor_ = 0;
+  double typical_edge_ = 1.0;
+  mesh::FreeNodes free_;
+  Eigen::VectorXd x0_;
+  Eigen::Matrix3Xd points_;  // the mesh's points; free columns overwritten at each evaluation
+  long evaluations_ = 0, gradient_evaluations_ = 0;
+};
+
+// Builds the problem for a mesh and a metric (by registry name). Throws InputError when an
+// element that can move is tangled (untangle first). A mesh already below the target after
+// culling gives a problem with no variables.
+template <int K>
+std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
+                                      const ProblemOptions& options);
+
+}  // namespace hexshape::optimizers
