@@ -15,28 +15,20 @@ struct ConditionNumber {
   static constexpr std::string_view kName = "condition";
   static constexpr std::string_view kFormula = "mu = (|T| |T^-1| / n)^2 (Frobenius norm; n = 3 hex, 2 quad)";
 
-  template <int n>
-  static double mu(const Eigen::Matrix<double, n, n>& T, Eigen::Matrix<double, n, n>* g) {
-    if constexpr (n == 3) {
-      const Eigen::Matrix3d C = cofactor(T);
-      const double tau = T.col(0).dot(C.col(0));
-      if (!(tau > 0.0)) return kInfinity;
-      const double a = T.squaredNorm();
-      const double b = C.squaredNorm();
-      const double inv = 1.0 / (9.0 * tau * tau);
-      const double mu = a * b * inv;
-      if (g) {
-        const Eigen::Matrix3d db = 2.0 * (a * T - T * (T.transpose() * T));
-        *g = (2.0 * b * inv) * T + (a * inv) * db - (2.0 * mu / tau) * C;
-      }
-      return mu;
-    } else {
-      const double tau = T.determinant();
-      if (!(tau > 0.0)) return kInfinity;
-      const double r = T.squaredNorm() / (2.0 * tau);
-      if (g) *g = (2.0 * r / tau) * (T - r * cofactor(T));
-      return r * r;
-    }
+  template <class S>
+  static S mu3(const CornerTerms<S>& t, M3<S>* g) {
+    const S inv = 1.0 / (9.0 * t.tau * t.tau);
+    const S mu = t.a * t.b * inv;
+    if (g) combine_gradient<S>(t, 2.0 * t.a * inv, 2.0 * t.b * inv, -2.0 * mu / t.tau, *g);
+    return mu;
+  }
+
+  static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) {
+    const double tau = T.determinant();
+    if (!(tau > 0.0)) return kInfinity;
+    const double r = T.squaredNorm() / (2.0 * tau);
+    if (g) *g = (2.0 * r / tau) * (T - r * cofactor(T));
+    return r * r;
   }
 };
 

@@ -13,24 +13,23 @@ struct InverseCondition {
   static constexpr std::string_view kName = "inverse-condition";
   static constexpr std::string_view kFormula = "mu = |T| |T^-1| / n (quality n / kappa)";
 
-  template <int n>
-  static double mu(const Eigen::Matrix<double, n, n>& T, Eigen::Matrix<double, n, n>* g) {
-    const Eigen::Matrix<double, n, n> C = cofactor(T);
-    const double tau = (T.transpose() * C).trace() / n;
-    if (!(tau > 0.0)) return kInfinity;
-    const double a = T.squaredNorm();
-    if constexpr (n == 3) {
-      const double b = C.squaredNorm();
-      const double root = std::sqrt(a * b);
-      const double mu = root / (3.0 * tau);
-      if (g)
-        *g = (1.0 / (3.0 * tau * root)) * (b * T + (a * T - T * (T.transpose() * T)) * a) - (mu / tau) * C;
-      return mu;
-    } else {
-      const double mu = a / (2.0 * tau);
-      if (g) *g = T / tau - (mu / tau) * C;
-      return mu;
+  template <class S>
+  static S mu3(const CornerTerms<S>& t, M3<S>* g) {
+    const S root = lane_sqrt(t.a * t.b);
+    const S mu = root / (3.0 * t.tau);
+    if (g) {
+      const S s = 1.0 / (3.0 * t.tau * root);
+      combine_gradient<S>(t, t.a * s, t.b * s, -mu / t.tau, *g);
     }
+    return mu;
+  }
+
+  static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) {
+    const double tau = T.determinant();
+    if (!(tau > 0.0)) return kInfinity;
+    const double mu = T.squaredNorm() / (2.0 * tau);
+    if (g) *g = T / tau - (mu / tau) * cofactor(T);
+    return mu;
   }
 };
 

@@ -2,12 +2,15 @@
 // Turns a metric kernel into a ShapeMetric. A kernel is a struct with
 //
 //   static constexpr std::string_view kName, kFormula;
-//   template <int n> static double mu(const Eigen::Matrix<double, n, n>& T,
-//                                     Eigen::Matrix<double, n, n>* dmu_dT);
+//   template <class S> static S mu3(const CornerTerms<S>& t, M3<S>* dmu_dT);   // hex corner
+//   static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* dmu_dT);     // quad corner
 //
-// returning +infinity when det T <= 0. Everything else (corner matrices from node coordinates,
-// the floor, the chain rule to node coordinates) is written once here and inlined per kernel.
+// mu3 is written once for S = double and S = Lanes (see corner_algebra.hpp): it may assume
+// det T > 0 (other lanes are masked here), must not branch on values, and fills dmu_dT when
+// given. mu2 returns +infinity when det T <= 0. Everything else (corner matrices from node
+// coordinates, the floor, the chain rule to node coordinates) is written once here.
 #include "mesh/element_geometry.hpp"
+#include "metrics/corner_algebra.hpp"
 #include "metrics/shape_metric.hpp"
 
 #include <Eigen/Geometry>
@@ -39,14 +42,33 @@ class KernelMetric final : public ShapeMetric {
   std::string_view name() const override { return Kernel::kName; }
   std::string_view formula() const override { return Kernel::kFormula; }
 
-  double corner(const Eigen::Matrix3d& T, Eigen::Matrix3d* g) const override { return Kernel::template mu<3>(T, g); }
-  double corner(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) const override { return Kernel::template mu<2>(T, g); }
+  double corner(const Eigen::Matrix3d& T, Eigen::Matrix3d* g) const override {
+    M3<double> m;
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) m.c[j][i] = T(i, j);
+    const CornerTerms<double> t = corner_terms(m);
+    if (!(t.tau > 0.0)) return kInfinity;
+    M3<double> d;
+    const double mu = Kernel::template mu3<double>(t, g ? &d : nullptr);
+    if (g)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) (*g)(i, j) = d.c[j][i];
+    return mu;
+  }
+  double corner(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) const override { return Kernel::mu2(T, g); }
 
   double hex_sum(const double* x, double corner_floor, double* grad) const override {
-    return hex_sum_inline(x, corner_floor, grad);
+    alignas(64) double soa[24], gsoa[24];
+    for (int k = 0; k < 8; ++k)
+      for (int d = 0; d < 3; ++d) soa[8 * d + k] = x[3 * k + d];
+    const double sum = hex_sum_lanes(soa, corner_floor, grad ? gsoa : nullptr);
+    if (grad && sum < kInfinity)
+      for (int k = 0; k < 8; ++k)
+        for (int d = 0; d < 3; ++d) grad[3 * k + d] = gsoa[8 * d + k];
+    return sum;
   }
-  void hex_sums(int n, const double* x, double corner_floor, double* sums, double* grads) const override {
-    for (int e = 0; e < n; ++e) sums[e] = hex_sum_inline(x + 24 * e, corner_floor, grads ? grads + 24 * e : nullptr);
+  double hex_sum_soa(const double* x, double corner_floor, double* grad) const override {
+    return hex_sum_lanes(x, corner_floor, grad);
   }
 
   double quad_sum(const double* x, double corner_floor, double* grad) const override {
@@ -67,7 +89,7 @@ class KernelMetric final : public ShapeMetric {
       Eigen::Matrix2d T;
       T << e1.dot(u), e2.dot(u), e1.dot(v), e2.dot(v);
       Eigen::Matrix2d g;
-      const double mu = Kernel::template mu<2>(T, grad ? &g : nullptr);
+      const double mu = Kernel::mu2(T, grad ? &g : nullptr);
       if (!(mu < kInfinity)) return kInfinity;
       if (mu <= corner_floor) {
         sum += corner_floor;
@@ -86,32 +108,34 @@ class KernelMetric final : public ShapeMetric {
   }
 
  private:
-  static inline double hex_sum_inline(const double* x, double corner_floor, double* grad) {
-    const Eigen::Map<const Eigen::Matrix<double, 3, 8>> X(x);
-    Eigen::Matrix<double, 3, 8> G;
-    if (grad) G.setZero();
-    double sum = 0.0;
-    for (int k = 0; k < 8; ++k) {
-      const int* nb = mesh::kHexCornerNeighbors[k];
-      Eigen::Matrix3d T;
-      T.col(0) = X.col(nb[0]) - X.col(k);
-      T.col(1) = X.col(nb[1]) - X.col(k);
-      T.col(2) = X.col(nb[2]) - X.col(k);
-      Eigen::Matrix3d g;
-      const double mu = Kernel::template mu<3>(T, grad ? &g : nullptr);
-      if (!(mu < kInfinity)) return kInfinity;
-      if (mu <= corner_floor) {
-        sum += corner_floor;
-        continue;
+  // All eight corners at once, corner k in lane k. x and grad are SoA: x[8 d + k] is coordinate
+  // d of node k. Edge j of corner k goes to node kHexCornerNeighbors[k][j]; for each j that map
+  // is a permutation of the nodes, so the gradient gathers back with its inverse.
+  static double hex_sum_lanes(const double* x, double corner_floor, double* grad) {
+    using mesh::kHexCornerNeighbors;
+    M3<Lanes> T;
+    for (int j = 0; j < 3; ++j)
+      for (int d = 0; d < 3; ++d)
+        for (int k = 0; k < 8; ++k) T.c[j][d][k] = x[8 * d + kHexCornerNeighbors[k][j]] - x[8 * d + k];
+    const CornerTerms<Lanes> t = corner_terms(T);
+    if (!(t.tau > 0.0).all()) return kInfinity;
+    M3<Lanes> g;
+    const Lanes mu = Kernel::template mu3<Lanes>(t, grad ? &g : nullptr);
+    const auto keep = mu > corner_floor;
+    const double sum = keep.select(mu, Lanes::Constant(corner_floor)).sum();
+    if (grad) {
+      for (int j = 0; j < 3; ++j)
+        for (int d = 0; d < 3; ++d) g.c[j][d] = keep.select(g.c[j][d], Lanes::Zero());
+      for (int d = 0; d < 3; ++d) {
+        // node v receives +g_j from the corner whose j-th edge ends at v, and -g_j of its own corner.
+        alignas(64) double out[8];
+        Eigen::Map<Lanes> own(out);
+        own = -(g.c[0][d] + g.c[1][d] + g.c[2][d]);
+        for (int j = 0; j < 3; ++j)
+          for (int k = 0; k < 8; ++k) out[kHexCornerNeighbors[k][j]] += g.c[j][d][k];
+        for (int k = 0; k < 8; ++k) grad[8 * d + k] = out[k];
       }
-      sum += mu;
-      if (!grad) continue;
-      G.col(nb[0]) += g.col(0);
-      G.col(nb[1]) += g.col(1);
-      G.col(nb[2]) += g.col(2);
-      G.col(k) -= g.rowwise().sum();
     }
-    if (grad) std::copy(G.data(), G.data() + 24, grad);
     return sum;
   }
 };

@@ -12,14 +12,19 @@ struct MeanRatio {
   static constexpr std::string_view kName = "mean-ratio";
   static constexpr std::string_view kFormula = "mu = |T|^2 / (n det(T)^(2/n))";
 
-  template <int n>
-  static double mu(const Eigen::Matrix<double, n, n>& T, Eigen::Matrix<double, n, n>* g) {
-    const Eigen::Matrix<double, n, n> C = cofactor(T);
-    const double tau = (T.transpose() * C).trace() / n;
+  template <class S>
+  static S mu3(const CornerTerms<S>& t, M3<S>* g) {
+    const S scale = 1.0 / (3.0 * pow_two_thirds(t.tau));
+    const S mu = t.a * scale;
+    if (g) combine_gradient<S>(t, 2.0 * scale, (-2.0 / 3.0) * mu / t.tau, *g);
+    return mu;
+  }
+
+  static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) {
+    const double tau = T.determinant();
     if (!(tau > 0.0)) return kInfinity;
-    const double scale = n == 3 ? 1.0 / (3.0 * std::cbrt(tau * tau)) : 1.0 / (2.0 * tau);
-    const double mu = T.squaredNorm() * scale;
-    if (g) *g = (2.0 * scale) * T - (2.0 / n) * (mu / tau) * C;
+    const double mu = T.squaredNorm() / (2.0 * tau);
+    if (g) *g = T / tau - (mu / tau) * cofactor(T);
     return mu;
   }
 };

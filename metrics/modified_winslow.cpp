@@ -13,25 +13,21 @@ struct ModifiedWinslow {
   static constexpr std::string_view kName = "modified-winslow";
   static constexpr std::string_view kFormula = "mu = det(T)^(2/n) |T^-1|^2 / n";
 
-  template <int n>
-  static double mu(const Eigen::Matrix<double, n, n>& T, Eigen::Matrix<double, n, n>* g) {
-    const Eigen::Matrix<double, n, n> C = cofactor(T);
-    const double tau = (T.transpose() * C).trace() / n;
+  template <class S>
+  static S mu3(const CornerTerms<S>& t, M3<S>* g) {
+    const S two_thirds = pow_two_thirds(t.tau);
+    const S scale = 1.0 / (3.0 * two_thirds * two_thirds);
+    const S mu = t.b * scale;
+    if (g) combine_gradient<S>(t, 2.0 * scale, S(0.0 * scale), (-4.0 / 3.0) * mu / t.tau, *g);
+    return mu;
+  }
+
+  static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) {
+    const double tau = T.determinant();
     if (!(tau > 0.0)) return kInfinity;
-    if constexpr (n == 3) {
-      const double scale = 1.0 / (3.0 * tau * std::cbrt(tau));
-      const double b = C.squaredNorm();
-      const double mu = b * scale;
-      if (g) {
-        const double a = T.squaredNorm();
-        *g = (2.0 * scale) * (a * T - T * (T.transpose() * T)) - (4.0 / 3.0) * (mu / tau) * C;
-      }
-      return mu;
-    } else {
-      const double mu = T.squaredNorm() / (2.0 * tau);
-      if (g) *g = T / tau - (mu / tau) * C;
-      return mu;
-    }
+    const double mu = T.squaredNorm() / (2.0 * tau);
+    if (g) *g = T / tau - (mu / tau) * cofactor(T);
+    return mu;
   }
 };
 

@@ -35,8 +35,12 @@ class ShapeMetric {
   virtual double hex_sum(const double* x, double corner_floor, double* grad) const = 0;
   virtual double quad_sum(const double* x, double corner_floor, double* grad) const = 0;
 
-  // The same for n hexes at once: x holds 24 values per hex, sums n values, grads 24 per hex.
-  virtual void hex_sums(int n, const double* x, double corner_floor, double* sums, double* grads) const {
+  // hex_sum with coordinates (and gradient) in structure-of-arrays order: x[8 d + k] is
+  // coordinate d of node k. This is the layout of the optimizers' hot loop.
+  virtual double hex_sum_soa(const double* x, double corner_floor, double* grad) const = 0;
+
+  // hex_sum for n hexes at once: x holds 24 values per hex, sums n values, grads 24 per hex.
+  void hex_sums(int n, const double* x, double corner_floor, double* sums, double* grads) const {
     for (int e = 0; e < n; ++e) sums[e] = hex_sum(x + 24 * e, corner_floor, grads ? grads + 24 * e : nullptr);
   }
 };

@@ -25,10 +25,25 @@ double element_condition(const metrics::ElementQuality& q, ElementMeasure m) {
   return m == ElementMeasure::kWorstCorner ? q.worst_condition : q.rms_condition;
 }
 
+// Where coordinate d of corner k sits in a cell's coordinate buffer: hexes use the metrics'
+// structure-of-arrays layout (all x, then all y, then all z), quads node by node.
 template <int K>
-metrics::ElementQuality quality_of(const double* x) {
-  if constexpr (K == 8) return metrics::hex_quality(Eigen::Map<const Eigen::Matrix<double, 3, 8>>(x));
-  else return metrics::quad_quality(Eigen::Map<const Eigen::Matrix<double, 3, 4>>(x));
+constexpr int at(int k, int d) {
+  return K == 8 ? 8 * d + k : 3 * k + d;
+}
+
+template <int K>
+Eigen::Matrix<double, 3, K> as_matrix(const double* xc) {
+  Eigen::Matrix<double, 3, K> m;
+  for (int k = 0; k < K; ++k)
+    for (int d = 0; d < 3; ++d) m(d, k) = xc[at<K>(k, d)];
+  return m;
+}
+
+template <int K>
+metrics::ElementQuality quality_of(const double* xc) {
+  if constexpr (K == 8) return metrics::hex_quality(as_matrix<8>(xc));
+  else return metrics::quad_quality(as_matrix<4>(xc));
 }
 
 // Statistics over a set of cells, combinable in a fixed order.
@@ -176,7 +191,7 @@ class CellProblem final : public Problem {
 
   double local_worst_condition(int i, const double* x) const override {
     double worst = 0.0;
-    double xc[3 * K];
+    alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
       const metrics::ElementQuality q = quality_of<K>(xc);
@@ -188,11 +203,11 @@ class CellProblem final : public Problem {
 
   double local_value(int i, const double* x) const override {
     double sum = 0.0;
-    double xc[3 * K];
+    alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
       if (around_[a].slot < 0) {
-        if (mesh::cell_tangled(Eigen::Matrix<double, 3, K>(Eigen::Map<const Eigen::Matrix<double, 3, K>>(xc)))) return kInf;
+        if (mesh::cell_tangled(as_matrix<K>(xc))) return kInf;
         continue;
       }
       const double c = contribution(xc, nullptr);
@@ -211,7 +226,7 @@ class CellProblem final : public Problem {
     int tangled = 0;
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
-      double xc[3 * K];
+      alignas(64) double xc[3 * K];
       double sum = 0.0;
       const int end = std::min(n, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
@@ -229,9 +244,9 @@ class CellProblem final : public Problem {
       const int guards = static_cast<int>(guard_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (guards >= kParallelBlocks * kBlock)
       for (int s = 0; s < guards; ++s) {
-        double xc[3 * K];
+        alignas(64) double xc[3 * K];
         gather(guard_[s], xc);
-        tangled += mesh::cell_tangled(Eigen::Matrix<double, 3, K>(Eigen::Map<const Eigen::Matrix<double, 3, K>>(xc)));
+        tangled += mesh::cell_tangled(as_matrix<K>(xc));
       }
     }
     if (tangled > 0) return kInf;
@@ -244,10 +259,11 @@ class CellProblem final : public Problem {
       for (int i = 0; i < nf; ++i) {
         double gx = 0, gy = 0, gz = 0;
         for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e) {
-          const double* ge = cell_grad_.data() + 3 * gather_[e];
-          gx += ge[0];
-          gy += ge[1];
-          gz += ge[2];
+          const double* ge = cell_grad_.data() + 3 * K * (gather_[e] / K);
+          const int k = gather_[e] % K;
+          gx += ge[at<K>(k, 0)];
+          gy += ge[at<K>(k, 1)];
+          gz += ge[at<K>(k, 2)];
         }
         g[3 * i] = gx * scale;
         g[3 * i + 1] = gy * scale;
@@ -288,7 +304,7 @@ class CellProblem final : public Problem {
 #pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
       QualityAccumulator acc;
-      double xc[3 * K];
+      alignas(64) double xc[3 * K];
       const int end = std::min(t, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
         gather(touched_[s], xc);
@@ -328,9 +344,9 @@ class CellProblem final : public Problem {
   void gather(int cell, double* xc) const {
     for (int k = 0; k < K; ++k) {
       const double* p = points_.col(cells_[cell][k]).data();
-      xc[3 * k] = p[0];
-      xc[3 * k + 1] = p[1];
-      xc[3 * k + 2] = p[2];
+      xc[at<K>(k, 0)] = p[0];
+      xc[at<K>(k, 1)] = p[1];
+      xc[at<K>(k, 2)] = p[2];
     }
   }
 
@@ -339,9 +355,9 @@ class CellProblem final : public Problem {
       const int v = cells_[cell][k];
       const int i = free_.index[v];
       const double* p = i >= 0 ? x + 3 * i : points_.col(v).data();
-      xc[3 * k] = p[0];
-      xc[3 * k + 1] = p[1];
-      xc[3 * k + 2] = p[2];
+      xc[at<K>(k, 0)] = p[0];
+      xc[at<K>(k, 1)] = p[1];
+      xc[at<K>(k, 2)] = p[2];
     }
   }
 
@@ -349,7 +365,7 @@ class CellProblem final : public Problem {
   double contribution(const double* xc, double* grad) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     double sum;
-    if constexpr (K == 8) sum = metric_->hex_sum(xc, corner_floor ? floor_ : 0.0, grad);
+    if constexpr (K == 8) sum = metric_->hex_sum_soa(xc, corner_floor ? floor_ : 0.0, grad);
     else sum = metric_->quad_sum(xc, corner_floor ? floor_ : 0.0, grad);
     if (!(sum < kInf)) return kInf;
     double c = sum / K;
@@ -364,11 +380,11 @@ class CellProblem final : public Problem {
   // The local sum around free node i with its coordinate d moved by h (points_ in sync with x).
   double shifted_local_sum(int i, int d, double h) const {
     double sum = 0.0;
-    double xc[3 * K];
+    alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       if (around_[a].slot < 0) continue;
       gather(around_[a].cell, xc);
-      xc[3 * around_[a].corner + d] += h;
+      xc[at<K>(around_[a].corner, d)] += h;
       const double c = contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;

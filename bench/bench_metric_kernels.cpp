@@ -1,0 +1,70 @@
+// Metric kernels: corner distortion with and without gradient, and whole-hex sums, per metric.
+// Items processed are corners (corner benchmarks) or hexes (hex_sum benchmarks).
+#include "mesh/generators.hpp"
+#include "metrics/registry.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+namespace {
+
+using namespace hexshape;
+
+std::vector<Eigen::Matrix3d> random_corners(int count) {
+  mesh::SplitMix64 rng(3);
+  std::vector<Eigen::Matrix3d> corners(count);
+  for (auto& T : corners) {
+    T.setIdentity();
+    for (int i = 0; i < 9; ++i) T.data()[i] += rng.uniform(-0.3, 0.3);
+  }
+  return corners;
+}
+
+std::vector<double> random_hexes(int count) {
+  mesh::SplitMix64 rng(4);
+  const double cube[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+  std::vector<double> x(24 * count);
+  for (int e = 0; e < count; ++e)
+    for (int i = 0; i < 24; ++i) x[24 * e + i] = cube[i] + rng.uniform(-0.15, 0.15);
+  return x;
+}
+
+void corner_value(benchmark::State& state, const std::string& name, bool gradient) {
+  const auto metric = metrics::make_metric(name);
+  const auto corners = random_corners(1024);
+  Eigen::Matrix3d g;
+  for (auto _ : state)
+    for (const auto& T : corners) benchmark::DoNotOptimize(metric->corner(T, gradient ? &g : nullptr));
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(corners.size()));
+}
+
+void hex_sums(benchmark::State& state, const std::string& name, bool gradient) {
+  const auto metric = metrics::make_metric(name);
+  const int count = 1024;
+  const auto x = random_hexes(count);
+  std::vector<double> sums(count), grads(24 * count);
+  for (auto _ : state) {
+    metric->hex_sums(count, x.data(), 0.0, sums.data(), gradient ? grads.data() : nullptr);
+    benchmark::DoNotOptimize(sums.data());
+  }
+  state.SetItemsProcessed(state.iterations() * count);
+}
+
+const char* kNames[] = {"condition", "mean-ratio", "modified-winslow", "inverse-condition"};
+
+int register_all() {
+  for (const char* n : kNames) {
+    const std::string name = n;
+    benchmark::RegisterBenchmark(("corner/" + name + "/value").c_str(), corner_value, name, false);
+    benchmark::RegisterBenchmark(("corner/" + name + "/gradient").c_str(), corner_value, name, true);
+    benchmark::RegisterBenchmark(("hex_sum/" + name + "/value").c_str(), hex_sums, name, false);
+    benchmark::RegisterBenchmark(("hex_sum/" + name + "/gradient").c_str(), hex_sums, name, true);
+  }
+  return 0;
+}
+const int registered = register_all();
+
+}  // namespace
+
+BENCHMARK_MAIN();

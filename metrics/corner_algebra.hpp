@@ -1,0 +1,78 @@
+#pragma once
+// 3x3 corner-matrix algebra written once for two scalar types: double (one corner) and Lanes,
+// eight doubles holding the eight corners of a hex in SIMD lanes (one AVX-512 register), so the
+// metric kernels below run all corners of an element at once. Column j of T is an edge vector.
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace hexshape::metrics {
+
+using Lanes = Eigen::Array<double, 8, 1>;
+
+template <class S>
+struct M3 {
+  S c[3][3];  // c[j][i]: row i of column j
+};
+
+inline double lane_sqrt(double v) { return std::sqrt(v); }
+inline Lanes lane_sqrt(const Lanes& v) { return v.sqrt(); }
+// v^(2/3) and v^(4/3) for v > 0 (other lanes are masked by the caller).
+inline double pow_two_thirds(double v) { return std::cbrt(v * v); }
+inline Lanes pow_two_thirds(const Lanes& v) { return ((2.0 / 3.0) * v.log()).exp(); }
+
+template <class S>
+S dot(const S* u, const S* v) {
+  return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+template <class S>
+void cross(const S* u, const S* v, S* out) {
+  out[0] = u[1] * v[2] - u[2] * v[1];
+  out[1] = u[2] * v[0] - u[0] * v[2];
+  out[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+// What every metric needs at a corner: T, its cofactor C (column j = d det T / d column j),
+// a = |T|^2, b = |C|^2 and tau = det T.
+template <class S>
+struct CornerTerms {
+  M3<S> T, C;
+  S a, b, tau;
+};
+
+template <class S>
+CornerTerms<S> corner_terms(const M3<S>& T) {
+  CornerTerms<S> t;
+  t.T = T;
+  cross(T.c[1], T.c[2], t.C.c[0]);
+  cross(T.c[2], T.c[0], t.C.c[1]);
+  cross(T.c[0], T.c[1], t.C.c[2]);
+  t.tau = dot(T.c[0], t.C.c[0]);
+  t.a = dot(T.c[0], T.c[0]) + dot(T.c[1], T.c[1]) + dot(T.c[2], T.c[2]);
+  t.b = dot(t.C.c[0], t.C.c[0]) + dot(t.C.c[1], t.C.c[1]) + dot(t.C.c[2], t.C.c[2]);
+  return t;
+}
+
+// d |C|^2 / dT = 2 (a T - T T^t T), as out = alpha * (a T - T T^t T) + beta_T T + beta_C C.
+template <class S>
+void combine_gradient(const CornerTerms<S>& t, const S& alpha, const S& beta_T, const S& beta_C, M3<S>& out) {
+  // G = T^t T (symmetric): G[i][j] = column i . column j.
+  S G[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) G[i][j] = G[j][i] = dot(t.T.c[i], t.T.c[j]);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      const S tg = t.T.c[0][i] * G[0][j] + t.T.c[1][i] * G[1][j] + t.T.c[2][i] * G[2][j];
+      out.c[j][i] = alpha * (t.a * t.T.c[j][i] - tg) + beta_T * t.T.c[j][i] + beta_C * t.C.c[j][i];
+    }
+}
+
+// out = beta_T T + beta_C C (metrics whose gradient does not involve |C|^2).
+template <class S>
+void combine_gradient(const CornerTerms<S>& t, const S& beta_T, const S& beta_C, M3<S>& out) {
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) out.c[j][i] = beta_T * t.T.c[j][i] + beta_C * t.C.c[j][i];
+}
+
+}  // namespace hexshape::metrics
