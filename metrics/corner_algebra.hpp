@@ -4,7 +4,11 @@
 // metric kernels below run all corners of an element at once. Column j of T is an edge vector.
 #include <Eigen/Core>
 
+#include "mesh/element_geometry.hpp"
+#include "metrics/shape_metric.hpp"
+
 #include <cmath>
+#include <limits>
 
 namespace hexshape::metrics {
 
@@ -73,6 +77,32 @@ template <class S>
 void combine_gradient(const CornerTerms<S>& t, const S& beta_T, const S& beta_C, M3<S>& out) {
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i) out.c[j][i] = beta_T * t.T.c[j][i] + beta_C * t.C.c[j][i];
+}
+
+// The eight corner matrices of a hex, corner k in lane k, from structure-of-arrays node
+// coordinates (x[8 d + k] = coordinate d of node k) and the paper's Table I neighbours.
+inline M3<Lanes> hex_corner_matrices(const double* x) {
+  M3<Lanes> T;
+  for (int j = 0; j < 3; ++j)
+    for (int d = 0; d < 3; ++d)
+      for (int k = 0; k < 8; ++k) T.c[j][d][k] = x[8 * d + mesh::kHexCornerNeighbors[k][j]] - x[8 * d + k];
+  return T;
+}
+
+// Worst-corner and RMS-corner kappa/3 (kappa/3 = sqrt(a b) / (3 tau)) and the minimum scaled
+// Jacobian tau / (|e1| |e2| |e3|) of the eight corners.
+inline CellStats cell_stats(const CornerTerms<Lanes>& t) {
+  CellStats s;
+  const Lanes lengths = (dot(t.T.c[0], t.T.c[0]) * dot(t.T.c[1], t.T.c[1]) * dot(t.T.c[2], t.T.c[2])).sqrt();
+  s.min_scaled_jacobian = (lengths > 0.0).select(t.tau / lengths, Lanes::Zero()).cwiseMax(-1.0).cwiseMin(1.0).minCoeff();
+  if (!(t.tau > 0.0).all()) {
+    s.worst_condition = s.rms_condition = std::numeric_limits<double>::infinity();
+    return s;
+  }
+  const Lanes mu = t.a * t.b / (9.0 * t.tau * t.tau);
+  s.worst_condition = std::sqrt(mu.maxCoeff());
+  s.rms_condition = std::sqrt(mu.mean());
+  return s;
 }
 
 }  // namespace hexshape::metrics

@@ -61,14 +61,14 @@ class KernelMetric final : public ShapeMetric {
     alignas(64) double soa[24], gsoa[24];
     for (int k = 0; k < 8; ++k)
       for (int d = 0; d < 3; ++d) soa[8 * d + k] = x[3 * k + d];
-    const double sum = hex_sum_lanes(soa, corner_floor, grad ? gsoa : nullptr);
+    const double sum = hex_sum_lanes(soa, corner_floor, grad ? gsoa : nullptr, nullptr);
     if (grad && sum < kInfinity)
       for (int k = 0; k < 8; ++k)
         for (int d = 0; d < 3; ++d) grad[3 * k + d] = gsoa[8 * d + k];
     return sum;
   }
-  double hex_sum_soa(const double* x, double corner_floor, double* grad) const override {
-    return hex_sum_lanes(x, corner_floor, grad);
+  double hex_sum_soa(const double* x, double corner_floor, double* grad, CellStats* stats) const override {
+    return hex_sum_lanes(x, corner_floor, grad, stats);
   }
 
   double quad_sum(const double* x, double corner_floor, double* grad) const override {
@@ -111,13 +111,9 @@ class KernelMetric final : public ShapeMetric {
   // All eight corners at once, corner k in lane k. x and grad are SoA: x[8 d + k] is coordinate
   // d of node k. Edge j of corner k goes to node kHexCornerNeighbors[k][j]; for each j that map
   // is a permutation of the nodes, so the gradient gathers back with its inverse.
-  static double hex_sum_lanes(const double* x, double corner_floor, double* grad) {
-    using mesh::kHexCornerNeighbors;
-    M3<Lanes> T;
-    for (int j = 0; j < 3; ++j)
-      for (int d = 0; d < 3; ++d)
-        for (int k = 0; k < 8; ++k) T.c[j][d][k] = x[8 * d + kHexCornerNeighbors[k][j]] - x[8 * d + k];
-    const CornerTerms<Lanes> t = corner_terms(T);
+  static double hex_sum_lanes(const double* x, double corner_floor, double* grad, CellStats* stats) {
+    const CornerTerms<Lanes> t = corner_terms(hex_corner_matrices(x));
+    if (stats) *stats = cell_stats(t);
     if (!(t.tau > 0.0).all()) return kInfinity;
     M3<Lanes> g;
     const Lanes mu = Kernel::template mu3<Lanes>(t, grad ? &g : nullptr);
@@ -132,7 +128,7 @@ class KernelMetric final : public ShapeMetric {
         Eigen::Map<Lanes> own(out);
         own = -(g.c[0][d] + g.c[1][d] + g.c[2][d]);
         for (int j = 0; j < 3; ++j)
-          for (int k = 0; k < 8; ++k) out[kHexCornerNeighbors[k][j]] += g.c[j][d][k];
+          for (int k = 0; k < 8; ++k) out[mesh::kHexCornerNeighbors[k][j]] += g.c[j][d][k];
         for (int k = 0; k < 8; ++k) grad[8 * d + k] = out[k];
       }
     }

@@ -1,6 +1,7 @@
 #include "metrics/quality.hpp"
 
 #include "mesh/element_geometry.hpp"
+#include "metrics/corner_algebra.hpp"
 #include "metrics/kernel_metric.hpp"
 
 #include <algorithm>
@@ -179,5 +180,11 @@ template std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<8>&);
 template std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<4>&);
 template QualitySummary summarize(const mesh::CellMesh<8>&);
 template QualitySummary summarize(const mesh::CellMesh<4>&);
+
+}  // namespace hexshape::metrics
+
+namespace hexshape::metrics {
+
+CellStats hex_stats_soa(const double* x) { return cell_stats(corner_terms(hex_corner_matrices(x))); }
 
 }  // namespace hexshape::metrics

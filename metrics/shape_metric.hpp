@@ -13,6 +13,18 @@
 
 namespace hexshape::metrics {
 
+// Condition statistics of one hex, computed alongside a metric evaluation at little extra cost:
+// worst-corner and RMS-corner kappa/3 and the minimum scaled Jacobian (definitions as in
+// quality.hpp; +infinity conditions when tangled).
+struct CellStats {
+  double worst_condition = 0;
+  double rms_condition = 0;
+  double min_scaled_jacobian = 0;
+};
+
+// The same statistics without a metric (for cells that are checked but not in the objective).
+CellStats hex_stats_soa(const double* x);
+
 class ShapeMetric {
  public:
   virtual ~ShapeMetric() = default;
@@ -37,7 +49,8 @@ class ShapeMetric {
 
   // hex_sum with coordinates (and gradient) in structure-of-arrays order: x[8 d + k] is
   // coordinate d of node k. This is the layout of the optimizers' hot loop.
-  virtual double hex_sum_soa(const double* x, double corner_floor, double* grad) const = 0;
+  // When `stats` is given it receives the cell's condition statistics.
+  virtual double hex_sum_soa(const double* x, double corner_floor, double* grad, CellStats* stats = nullptr) const = 0;
 
   // hex_sum for n hexes at once: x holds 24 values per hex, sums n values, grads 24 per hex.
   void hex_sums(int n, const double* x, double corner_floor, double* sums, double* grads) const {

@@ -1,6 +1,7 @@
 add_library(hexshape_optimizers
   feasible_line_search.cpp
   iteration_monitor.cpp
+  lbfgs.cpp
   optimize.cpp
   optimizer.cpp
   paper_cg.cpp

@@ -52,19 +52,25 @@ struct QualityAccumulator {
   double min_sj = kInf;
   int untangled = 0, tangled = 0, above = 0;
 
-  void add(const metrics::ElementQuality& q, double p, ElementMeasure m) {
-    min_sj = std::min(min_sj, q.scaled_jacobian);
-    if (q.tangled) {
+  void add(double worst, double rms, double sj, double p, ElementMeasure m) {
+    min_sj = std::min(min_sj, sj);
+    if (!(worst < kInf)) {
       ++tangled;
       ++above;
       return;
     }
     ++untangled;
-    max_worst = std::max(max_worst, q.worst_condition);
-    max_rms = std::max(max_rms, q.rms_condition);
-    sum_worst += q.worst_condition;
-    sum_rms += q.rms_condition;
-    above += element_condition(q, m) >= p;
+    max_worst = std::max(max_worst, worst);
+    max_rms = std::max(max_rms, rms);
+    sum_worst += worst;
+    sum_rms += rms;
+    above += (m == ElementMeasure::kWorstCorner ? worst : rms) >= p;
+  }
+  void add(const metrics::ElementQuality& q, double p, ElementMeasure m) {
+    add(q.tangled ? kInf : q.worst_condition, q.rms_condition, q.scaled_jacobian, p, m);
+  }
+  void add(const metrics::CellStats& c, double p, ElementMeasure m) {
+    add(c.worst_condition, c.rms_condition, c.min_scaled_jacobian, p, m);
   }
   void add(const QualityAccumulator& o) {
     max_worst = std::max(max_worst, o.max_worst);
@@ -175,6 +181,9 @@ class CellProblem final : public Problem {
 
     cell_grad_.resize(active_.size() * 3 * K);
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
+    block_quality_.resize(block_sums_.size());
+    guard_quality_.resize((guard_.size() + kBlock - 1) / kBlock);
+    cached_x_.reserve(3 * free_.size());
     quality_blocks_.resize((touched_.size() + kBlock - 1) / kBlock);
   }
 
@@ -221,35 +230,54 @@ class CellProblem final : public Problem {
   double evaluate(const double* x, double* g) override {
     sync(x);
     const int n = static_cast<int>(active_.size());
-    if (n == 0) return 0.0;
     const int blocks = static_cast<int>(block_sums_.size());
     int tangled = 0;
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
       alignas(64) double xc[3 * K];
       double sum = 0.0;
+      QualityAccumulator acc;
       const int end = std::min(n, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
         gather(active_[s], xc);
-        const double c = contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr);
+        metrics::CellStats stats;
+        const double c = contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, &stats);
         if (!(c < kInf)) {
           ++tangled;
           break;
         }
+        acc.add(stats, options_.p, options_.measure);
         sum += c;
       }
       block_sums_[b] = sum;
+      block_quality_[b] = acc;
     }
     if (tangled == 0 && !guard_.empty()) {
+      const int guard_blocks = static_cast<int>(guard_quality_.size());
       const int guards = static_cast<int>(guard_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (guards >= kParallelBlocks * kBlock)
-      for (int s = 0; s < guards; ++s) {
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (guard_blocks >= kParallelBlocks)
+      for (int b = 0; b < guard_blocks; ++b) {
         alignas(64) double xc[3 * K];
-        gather(guard_[s], xc);
-        tangled += mesh::cell_tangled(as_matrix<K>(xc));
+        QualityAccumulator acc;
+        const int end = std::min(guards, (b + 1) * kBlock);
+        for (int s = b * kBlock; s < end; ++s) {
+          gather(guard_[s], xc);
+          const metrics::CellStats stats = stats_of(xc);
+          tangled += !(stats.worst_condition < kInf);
+          acc.add(stats, options_.p, options_.measure);
+        }
+        guard_quality_[b] = acc;
       }
     }
+    cached_quality_valid_ = false;
     if (tangled > 0) return kInf;
+    QualityAccumulator all = fixed_quality_;
+    for (const auto& q : block_quality_) all.add(q);
+    for (const auto& q : guard_quality_) all.add(q);
+    cached_quality_ = finish_quality(all);
+    cached_x_.assign(x, x + num_variables());
+    cached_quality_valid_ = true;
+    if (n == 0) return 0.0;
     double total = 0.0;
     for (double s : block_sums_) total += s;
     if (g) {
@@ -298,6 +326,7 @@ class CellProblem final : public Problem {
   }
 
   IterateQuality compute_quality(const double* x) override {
+    if (cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x)) return cached_quality_;
     sync(x);
     const int t = static_cast<int>(touched_.size());
     const int blocks = static_cast<int>(quality_blocks_.size());
@@ -314,6 +343,10 @@ class CellProblem final : public Problem {
     }
     QualityAccumulator all = fixed_quality_;
     for (const auto& b : quality_blocks_) all.add(b);
+    return finish_quality(all);
+  }
+
+  IterateQuality finish_quality(const QualityAccumulator& all) const {
     IterateQuality q;
     const bool worst = options_.measure == ElementMeasure::kWorstCorner;
     q.max_worst_corner = all.tangled ? kInf : all.max_worst;
@@ -362,11 +395,15 @@ class CellProblem final : public Problem {
   }
 
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
-  double contribution(const double* xc, double* grad) const {
+  double contribution(const double* xc, double* grad, metrics::CellStats* stats = nullptr) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     double sum;
-    if constexpr (K == 8) sum = metric_->hex_sum_soa(xc, corner_floor ? floor_ : 0.0, grad);
-    else sum = metric_->quad_sum(xc, corner_floor ? floor_ : 0.0, grad);
+    if constexpr (K == 8) {
+      sum = metric_->hex_sum_soa(xc, corner_floor ? floor_ : 0.0, grad, stats);
+    } else {
+      sum = metric_->quad_sum(xc, corner_floor ? floor_ : 0.0, grad);
+      if (stats) *stats = stats_of(xc);
+    }
     if (!(sum < kInf)) return kInf;
     double c = sum / K;
     if (grad) {
@@ -375,6 +412,15 @@ class CellProblem final : public Problem {
     }
     if (!corner_floor) c = std::max(c, floor_);
     return c;
+  }
+
+  static metrics::CellStats stats_of(const double* xc) {
+    if constexpr (K == 8) {
+      return metrics::hex_stats_soa(xc);
+    } else {
+      const metrics::ElementQuality q = quality_of<4>(xc);
+      return {q.tangled ? kInf : q.worst_condition, q.tangled ? kInf : q.rms_condition, q.scaled_jacobian};
+    }
   }
 
   // The local sum around free node i with its coordinate d moved by h (points_ in sync with x).
@@ -403,7 +449,12 @@ class CellProblem final : public Problem {
   std::vector<double> cell_grad_;
   std::vector<double> block_sums_;
   std::vector<QualityAccumulator> quality_blocks_;
+  std::vector<QualityAccumulator> block_quality_, guard_quality_;
   QualityAccumulator fixed_quality_;
+  // The quality at the last feasible evaluated point, so monitors need no extra pass.
+  std::vector<double> cached_x_;
+  IterateQuality cached_quality_;
+  bool cached_quality_valid_ = false;
 };
 
 }  // namespace

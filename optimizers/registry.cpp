@@ -12,6 +12,7 @@ namespace {
 struct Registry {
   std::mutex mutex;
   std::map<std::string, OptimizerFactory> factories{
+      {"lbfgs", make_lbfgs},
       {"paper-cg", make_paper_cg},
   };
 
