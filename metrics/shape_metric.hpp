@@ -25,6 +25,14 @@ struct CellStats {
 // The same statistics without a metric (for cells that are checked but not in the objective).
 CellStats hex_stats_soa(const double* x);
 
+// Powers of the floored corner distortions, for objectives that emphasize the worst corners:
+// sum_k (max(mu_k, corner_floor) / scale)^exponent and its gradient; exponent 1 and scale 1 give
+// the plain sums. `scale` keeps large exponents finite (divide by the largest mu).
+struct Power {
+  double exponent = 1.0;
+  double scale = 1.0;
+};
+
 class ShapeMetric {
  public:
   virtual ~ShapeMetric() = default;
@@ -47,10 +55,18 @@ class ShapeMetric {
   virtual double hex_sum(const double* x, double corner_floor, double* grad) const = 0;
   virtual double quad_sum(const double* x, double corner_floor, double* grad) const = 0;
 
+  // The largest corner distortion of one element (+infinity when tangled): hex coordinates in
+  // structure-of-arrays order, quad coordinates node by node.
+  virtual double hex_max_corner_soa(const double* x) const = 0;
+  virtual double quad_max_corner(const double* x) const = 0;
+
+  virtual double quad_sum_power(const double* x, double corner_floor, Power power, double* grad) const = 0;
+
   // hex_sum with coordinates (and gradient) in structure-of-arrays order: x[8 d + k] is
   // coordinate d of node k. This is the layout of the optimizers' hot loop.
   // When `stats` is given it receives the cell's condition statistics.
-  virtual double hex_sum_soa(const double* x, double corner_floor, double* grad, CellStats* stats = nullptr) const = 0;
+  virtual double hex_sum_soa(const double* x, double corner_floor, double* grad, CellStats* stats = nullptr,
+                             Power power = {}) const = 0;
 
   // hex_sum for n hexes at once: x holds 24 values per hex, sums n values, grads 24 per hex.
   void hex_sums(int n, const double* x, double corner_floor, double* sums, double* grads) const {

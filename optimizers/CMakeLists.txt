@@ -6,5 +6,6 @@ add_library(hexshape_optimizers
   optimizer.cpp
   paper_cg.cpp
   problem.cpp
-  registry.cpp)
+  registry.cpp
+  worst_cg.cpp)
 target_link_libraries(hexshape_optimizers PUBLIC hexshape_metrics ${HEXSHAPE_NLOPT} OpenMP::OpenMP_CXX)

@@ -5,6 +5,7 @@
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
 
+#include <Eigen/Geometry>
 #include <omp.h>
 
 #include <algorithm>
@@ -103,41 +104,29 @@ class CellProblem final : public Problem {
     // the cells that never move.
     const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
     const int m = mesh.num_cells();
-    std::vector<std::uint8_t> in_e(m, 0);
-    if (!options.cull) {
-      std::fill(in_e.begin(), in_e.end(), 1);
-    } else {
-      for (int c = 0; c < m; ++c) {
-        if (q[c].tangled || element_condition(q[c], options.measure) >= options.p) {
-          for (int v : cells_[c])
-            for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i)
-              in_e[topology_.node_cells[i]] = 1;
-        }
-      }
-    }
-    for (int c = 0; c < m; ++c)
-      if (in_e[c]) active_.push_back(c);
 
-    // Free nodes: the mesh's free nodes that belong to a cell of E.
-    std::vector<std::uint8_t> node_in_e(mesh.num_points(), 0);
-    for (int c : active_)
-      for (int v : cells_[c]) node_in_e[v] = 1;
+    // Free nodes: all of the mesh's free nodes, or with culling those of the bad elements.
+    std::vector<std::uint8_t> candidate(mesh.num_points(), !options.cull);
+    if (options.cull)
+      for (int c = 0; c < m; ++c)
+        if (q[c].tangled || element_condition(q[c], options.measure) >= options.p)
+          for (int v : cells_[c]) candidate[v] = 1;
     free_.index.assign(mesh.num_points(), -1);
     for (int v : all_free.nodes)
-      if (node_in_e[v]) {
+      if (candidate[v]) {
         free_.index[v] = free_.size();
         free_.nodes.push_back(v);
       }
 
-    // Cells that can move: those with a free node. Tangled ones are refused.
-    std::vector<std::uint8_t> touched(m, 0);
+    // E: every cell with a free node (the bad cells and their neighbours); without culling all
+    // cells, so F is the paper's F over the whole mesh. Cells outside E never move.
+    std::vector<std::uint8_t> in_e(m, !options.cull);
     for (int v : free_.nodes)
-      for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i) touched[topology_.node_cells[i]] = 1;
+      for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i) in_e[topology_.node_cells[i]] = 1;
     int tangled_movable = 0;
     for (int c = 0; c < m; ++c) {
-      if (touched[c]) {
-        touched_.push_back(c);
-        if (!in_e[c]) guard_.push_back(c);
+      if (in_e[c]) {
+        active_.push_back(c);
         tangled_movable += q[c].tangled;
       } else {
         fixed_quality_.add(q[c], options.p, options.measure);
@@ -159,8 +148,8 @@ class CellProblem final : public Problem {
       const int v = free_.nodes[i];
       for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
         const int c = topology_.node_cells[e];
-        around_.push_back({c, slot_of[c], topology_.node_corners[e]});
-        if (slot_of[c] >= 0) gather_.push_back(slot_of[c] * K + topology_.node_corners[e]);
+        around_.push_back({c, topology_.node_corners[e]});
+        gather_.push_back(slot_of[c] * K + topology_.node_corners[e]);
       }
       gather_offsets_[i + 1] = static_cast<int>(gather_.size());
       around_offsets_[i + 1] = static_cast<int>(around_.size());
@@ -182,9 +171,8 @@ class CellProblem final : public Problem {
     cell_grad_.resize(active_.size() * 3 * K);
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
-    guard_quality_.resize((guard_.size() + kBlock - 1) / kBlock);
     cached_x_.reserve(3 * free_.size());
-    quality_blocks_.resize((touched_.size() + kBlock - 1) / kBlock);
+    quality_blocks_.resize((active_.size() + kBlock - 1) / kBlock);
   }
 
   int num_cells() const override { return static_cast<int>(cells_.size()); }
@@ -215,10 +203,6 @@ class CellProblem final : public Problem {
     alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
-      if (around_[a].slot < 0) {
-        if (mesh::cell_tangled(as_matrix<K>(xc))) return kInf;
-        continue;
-      }
       const double c = contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
@@ -252,28 +236,10 @@ class CellProblem final : public Problem {
       block_sums_[b] = sum;
       block_quality_[b] = acc;
     }
-    if (tangled == 0 && !guard_.empty()) {
-      const int guard_blocks = static_cast<int>(guard_quality_.size());
-      const int guards = static_cast<int>(guard_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (guard_blocks >= kParallelBlocks)
-      for (int b = 0; b < guard_blocks; ++b) {
-        alignas(64) double xc[3 * K];
-        QualityAccumulator acc;
-        const int end = std::min(guards, (b + 1) * kBlock);
-        for (int s = b * kBlock; s < end; ++s) {
-          gather(guard_[s], xc);
-          const metrics::CellStats stats = stats_of(xc);
-          tangled += !(stats.worst_condition < kInf);
-          acc.add(stats, options_.p, options_.measure);
-        }
-        guard_quality_[b] = acc;
-      }
-    }
     cached_quality_valid_ = false;
     if (tangled > 0) return kInf;
     QualityAccumulator all = fixed_quality_;
     for (const auto& q : block_quality_) all.add(q);
-    for (const auto& q : guard_quality_) all.add(q);
     cached_quality_ = finish_quality(all);
     cached_x_.assign(x, x + num_variables());
     cached_quality_valid_ = true;
@@ -328,7 +294,7 @@ class CellProblem final : public Problem {
   IterateQuality compute_quality(const double* x) override {
     if (cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x)) return cached_quality_;
     sync(x);
-    const int t = static_cast<int>(touched_.size());
+    const int t = static_cast<int>(active_.size());
     const int blocks = static_cast<int>(quality_blocks_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
@@ -336,7 +302,7 @@ class CellProblem final : public Problem {
       alignas(64) double xc[3 * K];
       const int end = std::min(t, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
-        gather(touched_[s], xc);
+        gather(active_[s], xc);
         acc.add(quality_of<K>(xc), options_.p, options_.measure);
       }
       quality_blocks_[b] = acc;
@@ -364,7 +330,6 @@ class CellProblem final : public Problem {
  private:
   struct Around {
     int cell;
-    int slot;  // position in active_, or -1 for a guard cell
     std::uint8_t corner;
   };
 
@@ -397,21 +362,46 @@ class CellProblem final : public Problem {
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
   double contribution(const double* xc, double* grad, metrics::CellStats* stats = nullptr) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
+    // In RMS mode the power applies to the floored element value, so the corners are summed plain.
+    const metrics::Power corner_power = corner_floor ? power_ : metrics::Power{};
     double sum;
     if constexpr (K == 8) {
-      sum = metric_->hex_sum_soa(xc, corner_floor ? floor_ : 0.0, grad, stats);
+      sum = metric_->hex_sum_soa(xc, corner_floor ? floor_ : 0.0, grad, stats, corner_power);
     } else {
-      sum = metric_->quad_sum(xc, corner_floor ? floor_ : 0.0, grad);
+      sum = metric_->quad_sum_power(xc, corner_floor ? floor_ : 0.0, corner_power, grad);
       if (stats) *stats = stats_of(xc);
     }
     if (!(sum < kInf)) return kInf;
     double c = sum / K;
-    if (grad) {
-      if (!corner_floor && c <= floor_) std::fill(grad, grad + 3 * K, 0.0);
-      else for (int j = 0; j < 3 * K; ++j) grad[j] /= K;
+    double factor = 1.0 / K;
+    if (!corner_floor) {
+      if (c <= floor_) {
+        c = floor_;
+        factor = 0.0;
+      }
+      if (power_.exponent != 1.0 || power_.scale != 1.0) {
+        const double powered = std::pow(c / power_.scale, power_.exponent);
+        factor *= power_.exponent * powered / c;
+        c = powered;
+      }
     }
-    if (!corner_floor) c = std::max(c, floor_);
+    if (grad)
+      for (int j = 0; j < 3 * K; ++j) grad[j] *= factor;
     return c;
+  }
+
+  double max_distortion(const double* x) const override {
+    double worst = 0.0;
+    alignas(64) double xc[3 * K];
+    for (int c : active_) {
+      gather_at(c, x, xc);
+      if constexpr (K == 8) {
+        worst = std::max(worst, metric_->hex_max_corner_soa(xc));
+      } else {
+        worst = std::max(worst, metric_->quad_max_corner(xc));
+      }
+    }
+    return worst;
   }
 
   static metrics::CellStats stats_of(const double* xc) {
@@ -428,7 +418,6 @@ class CellProblem final : public Problem {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      if (around_[a].slot < 0) continue;
       gather(around_[a].cell, xc);
       xc[at<K>(around_[a].corner, d)] += h;
       const double c = contribution(xc, nullptr);
@@ -441,7 +430,7 @@ class CellProblem final : public Problem {
   std::vector<std::array<int, K>> cells_;
   mesh::Topology<K> topology_;
   int threads_ = 1;
-  std::vector<int> active_, guard_, touched_;
+  std::vector<int> active_;
   std::vector<int> gather_offsets_, gather_;
   std::vector<int> around_offsets_;
   std::vector<Around> around_;
@@ -449,7 +438,7 @@ class CellProblem final : public Problem {
   std::vector<double> cell_grad_;
   std::vector<double> block_sums_;
   std::vector<QualityAccumulator> quality_blocks_;
-  std::vector<QualityAccumulator> block_quality_, guard_quality_;
+  std::vector<QualityAccumulator> block_quality_;
   QualityAccumulator fixed_quality_;
   // The quality at the last feasible evaluated point, so monitors need no extra pass.
   std::vector<double> cached_x_;

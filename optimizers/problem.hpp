@@ -13,10 +13,12 @@
 // worst corner kappa/n (Verdict's hex condition; the default, because "the worst condition number
 // is below p" then holds at every corner) or the RMS over corners, sqrt(1/f_n).
 //
-// Culling (paper, Section 4): E holds the elements whose condition is >= p and every element
-// sharing a node with one of them; the free nodes are the non-boundary, non-fixed nodes of E.
-// Elements outside E that touch a free node are not in F but are still checked for tangling, so
-// value() is +infinity exactly when some element that can move is tangled.
+// Culling (paper, Section 4): the free nodes are the non-boundary, non-fixed nodes of the
+// elements whose condition is >= p, and E holds every element with a free node: the bad
+// elements and all their neighbours, which are exactly the elements that can move. (The paper's
+// counts fit this reading: 88 bad hexes, 798 kept, 294 free nodes.) Without culling E is the
+// whole mesh and every free node of the mesh moves. value() is +infinity exactly when an
+// element of E is tangled.
 //
 // Evaluation is parallel over elements (OpenMP) and allocation-free; the gradient is gathered
 // per node from per-element contributions, and sums are taken over fixed blocks, so results are
@@ -81,6 +83,15 @@ class Problem {
   const ProblemOptions& options() const { return options_; }
   double floor() const { return floor_; }
   double target() const { return options_.p; }
+
+  // Raise every floored corner distortion (element value in RMS mode) to a power before
+  // summing: c_n = (1/K) sum_k (max(mu_k, floor) / scale)^exponent. Exponent 1, scale 1 is the
+  // paper's objective; larger exponents weigh the worst corners more (an L^q norm that tends to
+  // the max). Continuation optimizers change it between stages.
+  void set_power(metrics::Power power) { power_ = power; }
+  metrics::Power power() const { return power_; }
+  // The largest corner distortion mu over E at x (+infinity when tangled).
+  virtual double max_distortion(const double* x) const = 0;
   // Mean shortest edge at the free nodes: the length scale for initial steps.
   double typical_edge() const { return typical_edge_; }
   const metrics::ShapeMetric& metric() const { return *metric_; }
@@ -122,6 +133,7 @@ class Problem {
   std::unique_ptr<metrics::ShapeMetric> metric_;
   double floor_ = 0;
   double typical_edge_ = 1.0;
+  metrics::Power power_;
   mesh::FreeNodes free_;
   Eigen::VectorXd x0_;
   Eigen::Matrix3Xd points_;  // the mesh's points; free columns overwritten at each evaluation

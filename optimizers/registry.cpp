@@ -14,6 +14,7 @@ struct Registry {
   std::map<std::string, OptimizerFactory> factories{
       {"lbfgs", make_lbfgs},
       {"paper-cg", make_paper_cg},
+      {"worst-cg", make_worst_cg},
   };
 
   const OptimizerFactory* find(const std::string& name) {

@@ -22,5 +22,6 @@ std::vector<std::string> optimizer_names();
 // Built-in optimizers (one source file each).
 std::unique_ptr<Optimizer> make_paper_cg(const std::string& name);
 std::unique_ptr<Optimizer> make_lbfgs(const std::string& name);
+std::unique_ptr<Optimizer> make_worst_cg(const std::string& name);
 
 }  // namespace hexshape::optimizers

@@ -1,0 +1,92 @@
+// worst-cg: the paper's conjugate gradient applied to a sequence of objectives that weigh the
+// worst corners more and more, to minimize the worst element rather than the average.
+// Stage s minimizes (1/N) sum_n (1/K) sum_k (max(mu_k, floor) / m_s)^(q_s) with q_s from
+// `exponents` (default 1, 2, 4, 8, 16, 32) and m_s the largest corner distortion at the start of
+// the stage (so the powers stay finite): an L^q norm of the corner distortions, which tends to
+// their maximum as q grows. Each stage starts where the previous one ended; the iterate with
+// the lowest worst element condition is returned. Floor and culling still apply.
+#include "optimizers/iteration_monitor.hpp"
+#include "optimizers/registry.hpp"
+#include "optimizers/settings.hpp"
+
+#include <cmath>
+
+namespace hexshape::optimizers {
+namespace {
+
+class WorstCg final : public Optimizer {
+ public:
+  std::string name() const override { return "worst-cg"; }
+
+  Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
+    SettingsReader settings(options.settings, name());
+    const int stages = settings.integer("stages", 6, 1, 12);
+    const double growth = settings.number("growth", 2.0, 1.1, 16.0);
+    const int stage_iterations = settings.integer("stage_iterations", 300, 1, 1000000);
+    const double stage_tolerance = settings.number("stage_tolerance", 1e-9, 0.0, 1.0);
+    settings.finish();
+
+    const auto cg = make_optimizer("paper-cg");
+    IterationMonitor monitor(problem, options, name());
+    const metrics::Power saved = problem.power();
+    Eigen::VectorXd best = x;
+    double best_worst = problem.quality(x.data()).max_condition;
+    Summary total;
+    Status status = Status::kLocalMinimum;
+    std::string reason;
+    double exponent = 1.0;
+    for (int stage = 0; stage < stages; ++stage, exponent *= growth) {
+      problem.set_power({exponent, exponent == 1.0 ? 1.0 : problem.max_distortion(x.data())});
+      OptimizerOptions inner = options;
+      inner.settings = nlohmann::json::object();
+      inner.max_iterations = std::min(options.max_iterations, stage_iterations);
+      inner.objective_tolerance = std::max(options.objective_tolerance, stage_tolerance);
+      inner.time_limit = options.time_limit - monitor.elapsed();
+      const Summary s = cg->minimize(problem, x, inner);
+      append(total, s, monitor.elapsed() - s.wall_seconds);
+      const double worst = s.final.max_condition;
+      if (worst < best_worst) {
+        best_worst = worst;
+        best = x;
+      }
+      status = s.status;
+      if (status == Status::kTargetReached || status == Status::kTimeLimit || status == Status::kInterrupted ||
+          status == Status::kEvaluationLimit)
+        break;
+      x = best;
+    }
+    problem.set_power(saved);
+    x = best;
+    if (status != Status::kTargetReached && status != Status::kTimeLimit && status != Status::kInterrupted &&
+        status != Status::kEvaluationLimit) {
+      status = Status::kConverged;
+      reason = "all stages done; the iterate with the lowest worst element condition is kept";
+    }
+    const double f = problem.value(x.data());
+    Summary result = monitor.finish(status, reason, x.data(), f);
+    result.trace = std::move(total.trace);
+    result.iterations = total.iterations;
+    if (!result.trace.empty()) {
+      result.initial_objective = result.trace.front().objective;
+    }
+    return result;
+  }
+
+ private:
+  // Concatenates a stage's trace, numbering iterations and timing from the start of the run.
+  static void append(Summary& total, const Summary& stage, double offset) {
+    for (std::size_t i = total.trace.empty() ? 0 : 1; i < stage.trace.size(); ++i) {
+      TraceRow row = stage.trace[i];
+      row.iteration += total.iterations;
+      row.seconds += offset;
+      total.trace.push_back(row);
+    }
+    total.iterations += stage.iterations;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Optimizer> make_worst_cg(const std::string&) { return std::make_unique<WorstCg>(); }
+
+}  // namespace hexshape::optimizers
