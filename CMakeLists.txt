@@ -45,6 +45,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 # reproductions. The CLI (cli/) sits on top of all of them.
 add_subdirectory(mesh)
 add_subdirectory(metrics)
+add_subdirectory(experiments)
 add_subdirectory(cli)
 
 if(HEXSHAPE_BUILD_TESTS)

@@ -1,10 +1,12 @@
 add_library(hexshape_cli STATIC
   arguments.cpp
   command_convert.cpp
+  command_gallery.cpp
   command_generate.cpp
+  command_levelset.cpp
   command_quality.cpp
   mesh_input.cpp)
-target_link_libraries(hexshape_cli PUBLIC hexshape_metrics hexshape_mesh)
+target_link_libraries(hexshape_cli PUBLIC hexshape_experiments hexshape_metrics hexshape_mesh)
 
 add_executable(hexshape main.cpp)
 target_link_libraries(hexshape PRIVATE hexshape_cli)

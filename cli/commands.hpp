@@ -11,6 +11,8 @@ int command_quality(const Args& args);
 int command_generate(const Args& args);
 int command_convert(const Args& args);
 int command_surface(const Args& args);
+int command_levelset(const Args& args);
+int command_gallery(const Args& args);
 
 // Exit codes shared by all commands.
 inline constexpr int kExitOk = 0;

@@ -19,6 +19,8 @@ constexpr Command kCommands[] = {
     {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
     {"convert", "convert a mesh between formats (.vtk .vtu .mesh .obj .off .ply .stl)", hexshape::cli::command_convert},
     {"surface", "extract the boundary quad surface of a hex mesh (OpenMesh)", hexshape::cli::command_surface},
+    {"levelset", "run a level-set / convexity / segment spec (paper Figs. 2-3)", hexshape::cli::command_levelset},
+    {"gallery", "write hexes of prescribed shape f (paper Fig. 1 / Table II)", hexshape::cli::command_gallery},
 };
 
 void print_help() {
