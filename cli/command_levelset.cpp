@@ -60,20 +60,22 @@ int command_levelset(const Args& argv) {
       const nlohmann::json result = experiments::run_convexity(parsed);
       written = experiments::write_convexity(result, out_dir);
       if (!quiet) {
-        std::printf("%-8s %-18s %9s %9s %9s %10s\n", "case", "metric", "sublevel", "lines", "convex", "worst rel");
+        std::printf("%-7s %-18s %9s %9s %9s %8s %10s %12s\n", "case", "metric", "sublevel", "lines", "convex", "left", "worst rel",
+                    "lowest lvl");
         for (const auto& row : result["summary"]) {
-          std::string worst = "-";
-          if (row.contains("worst")) {
-            const auto& r = row["worst"]["relative"];
-            char b[32];
-            std::snprintf(b, sizeof b, "%.3g", r.is_null() ? INFINITY : r.get<double>());
-            worst = b;
-          }
-          std::printf("%-8s %-18s %4d/%-4d %4d/%-4d %4d/%-4d %10s\n", row["case"].get<std::string>().c_str(),
-                      row["metric"].get<std::string>().c_str(), row["sublevel_convex"].get<int>(),
-                      row["trials"].get<int>(), row["line_quasiconvex"].get<int>(), row["trials"].get<int>(),
-                      row["convex"].get<int>(), row["trials"].get<int>(), worst.c_str());
+          char worst[32] = "-", lowest[32] = "-";
+          if (row.contains("worst") && row["worst"]["is_violation"].get<bool>())
+            std::snprintf(worst, sizeof worst, "%.3g", row["worst"]["relative"].get<double>());
+          if (row.contains("lowest"))
+            std::snprintf(lowest, sizeof lowest, "%.3g", row["lowest"]["level_above_minimum"].get<double>());
+          const int n = row["trials"].get<int>();
+          std::printf("%-7s %-18s %4d/%-4d %4d/%-4d %4d/%-4d %8d %10s %12s\n", row["case"].get<std::string>().c_str(),
+                      row["metric"].get<std::string>().c_str(), row["sublevel_convex"].get<int>(), n,
+                      row["line_quasiconvex"].get<int>(), n, row["convex"].get<int>(), n,
+                      row["left_feasible_set"].get<int>(), worst, lowest);
         }
+        std::printf("(sublevel/lines/convex: configurations passing; left: violating segments that leave the feasible\n"
+                    " set; worst rel: largest finite (F - level) / (level - F*); lowest lvl: smallest level - F* violated)\n");
         std::cout << std::flush;
       }
     } else if (type == "segment") {

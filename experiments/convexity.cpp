@@ -88,8 +88,17 @@ struct Tester {
   }
 };
 
-void keep_worst(std::optional<Violation>& worst, Violation v) {
-  if (!worst || v.relative > worst->relative) worst = std::move(v);
+void keep_worst(std::optional<Violation>& worst, const Violation& v) {
+  if (v.value < kInf && (!worst || v.relative > worst->relative)) worst = v;
+}
+
+// Books one tested segment into the report; returns whether it is a violation.
+bool record(ConvexityReport& report, const Tester& tester, std::optional<Violation>& worst, const Violation& v) {
+  keep_worst(worst, v);
+  if (!tester.violates(v.value, v.level)) return false;
+  if (!(v.value < kInf)) ++report.left_domain;
+  if (!report.lowest || v.level < report.lowest->level) report.lowest = v;
+  return true;
 }
 
 }  // namespace
@@ -124,6 +133,7 @@ ConvexityReport check_sublevel_convexity(const ScalarField& f, const Eigen::Vect
   std::sort(pool.begin(), pool.end(), [](const Point& p, const Point& q) { return p.value < q.value; });
   report.points = static_cast<int>(pool.size());
   const Tester tester{f, options, std::min(f_star, pool.front().value)};
+  report.minimum = tester.minimum;
   const int P = report.points;
 
   // Sublevel pairs, level by level.
@@ -137,10 +147,10 @@ ConvexityReport check_sublevel_convexity(const ScalarField& f, const Eigen::Vect
       const int ia = band_lo + uniform_index(rng, band_n);
       int ib = uniform_index(rng, top);  // in [0, top), so ib != ia when ia == top
       if (ib >= ia) ++ib;
-      const Violation v = tester.segment(pool[ia].x, pool[ib].x, std::max(pool[ia].value, pool[ib].value));
+      Violation v = tester.segment(pool[ia].x, pool[ib].x, std::max(pool[ia].value, pool[ib].value));
+      v.test = "sublevel-pair";
       ++report.pairs;
-      if (tester.violates(v.value, v.level)) ++report.pair_violations;
-      keep_worst(report.worst_pair, v);
+      report.pair_violations += record(report, tester, report.worst_pair, v);
     }
   }
 
@@ -186,24 +196,26 @@ ConvexityReport check_sublevel_convexity(const ScalarField& f, const Eigen::Vect
     std::vector<int> prefix(m), suffix(m);
     for (int i = 0; i < m; ++i) prefix[i] = (i > 0 && F[prefix[i - 1]] <= F[i]) ? prefix[i - 1] : i;
     for (int i = m - 1; i >= 0; --i) suffix[i] = (i < m - 1 && F[suffix[i + 1]] <= F[i]) ? suffix[i + 1] : i;
-    std::optional<Violation> line_worst;
-    bool violated = false;
+    // Per line, only its largest violation is booked.
+    std::optional<Violation> line_worst, line_violation;
     for (int i = 1; i + 1 < m; ++i) {
       const int ia = prefix[i - 1], ib = suffix[i + 1];
       const double level = std::max(F[ia], F[ib]);
       if (!(level < kInf)) continue;
       Violation v;
+      v.test = "line";
       v.a = p + ts[ia] * u, v.b = p + ts[ib] * u;
       v.t = (ts[i] - ts[ia]) / (ts[ib] - ts[ia]);
       v.level = level, v.value = F[i];
       v.violation = F[i] < kInf ? F[i] - level : kInf;
       v.relative = tester.relative(F[i], level);
-      violated = violated || tester.violates(v.value, v.level);
-      keep_worst(line_worst, std::move(v));
+      keep_worst(line_worst, v);
+      if (tester.violates(v.value, v.level) && (!line_violation || v.relative > line_violation->relative))
+        line_violation = v;
     }
     ++report.lines;
-    if (violated) ++report.line_violations;
-    if (line_worst) keep_worst(report.worst_line, std::move(*line_worst));
+    if (line_violation) report.line_violations += record(report, tester, report.worst_line, *line_violation);
+    else if (line_worst) keep_worst(report.worst_line, *line_worst);
   }
   return report;
 }
@@ -261,14 +273,18 @@ nlohmann::json points_json(const NodePatch& patch) {
 }
 
 nlohmann::json violation_json(const Violation& v) {
-  return {{"relative", number_or_null(v.relative)}, {"violation", number_or_null(v.violation)},
-          {"level", v.level},  {"value", number_or_null(v.value)},
-          {"t", v.t},          {"left_feasible_set", !(v.value < kInf)},
-          {"a", vector_json(v.a)}, {"b", vector_json(v.b)}};
+  return {{"test", v.test},
+          {"relative", number_or_null(v.relative)},
+          {"violation", number_or_null(v.violation)},
+          {"level", v.level},
+          {"value", number_or_null(v.value)},
+          {"t", v.t},
+          {"left_feasible_set", !(v.value < kInf)},
+          {"a", vector_json(v.a)},
+          {"b", vector_json(v.b)}};
 }
 
 struct MetricOutcome {
-  double minimum = 0;
   Eigen::VectorXd minimizer;
   ConvexityReport report;
 };
@@ -279,13 +295,47 @@ struct TrialOutcome {
   std::vector<MetricOutcome> metrics;
 };
 
-// Largest relative violation of a report, over both tests, and which test.
-std::pair<const Violation*, const char*> worst_of(const ConvexityReport& r) {
-  const Violation* w = nullptr;
-  const char* test = "";
-  if (r.worst_pair) w = &*r.worst_pair, test = "sublevel-pair";
-  if (r.worst_line && (!w || r.worst_line->relative > w->relative)) w = &*r.worst_line, test = "line";
-  return {w, test};
+// The largest finite relative violation of a report over both tests.
+const Violation* worst_of(const ConvexityReport& r) {
+  const Violation* w = r.worst_pair ? &*r.worst_pair : nullptr;
+  if (r.worst_line && (!w || r.worst_line->relative > w->relative)) w = &*r.worst_line;
+  return w;
+}
+
+// One found violation (or closest approach) as JSON, with a segment spec that re-runs it.
+nlohmann::json found_json(const ConvexitySpec& s, const std::string& case_name, const std::string& metric,
+                          const std::string& label, int trial, const TrialOutcome& o, int mi, const Violation& v) {
+  const ConvexityReport& r = o.metrics[mi].report;
+  nlohmann::json j = violation_json(v);
+  j["trial"] = trial;
+  j["minimum"] = r.minimum;
+  j["level_above_minimum"] = v.level - r.minimum;
+  const bool is_violation = v.value - v.level > s.options.absolute_tolerance + s.options.relative_tolerance * std::abs(v.level);
+  j["is_violation"] = is_violation;
+  if (!is_violation) return j;
+  j["spec"] = {{"type", "segment"},
+               {"name", s.name + "-recheck-" + label + "-" + case_name + "-" + metric},
+               {"case", case_name},
+               {"metric", metric},
+               {"nodes", points_json(o.patch)},
+               {"a", vector_json(v.a)},
+               {"b", vector_json(v.b)},
+               {"samples", 201},
+               {"found",
+                {{"by", s.name},
+                 {"seed", s.seed},
+                 {"trial", trial},
+                 {"amplitude", s.amplitude},
+                 {"test", v.test},
+                 {"free_nodes", o.patch.free_nodes},
+                 {"minimizer", vector_json(o.metrics[mi].minimizer)},
+                 {"minimum", r.minimum},
+                 {"level", v.level},
+                 {"t", v.t},
+                 {"value", number_or_null(v.value)},
+                 {"violation", number_or_null(v.violation)},
+                 {"relative", number_or_null(v.relative)}}}};
+  return j;
 }
 
 }  // namespace
@@ -341,7 +391,6 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
         const Minimum minimum = minimize(objective, objective.reference());
         mesh::SplitMix64 sample_rng(mix(config_seed, 0x51ab1e));
         MetricOutcome mo;
-        mo.minimum = minimum.value;
         mo.minimizer = minimum.x;
         mo.report = check_sublevel_convexity([&](const Eigen::VectorXd& x) { return objective.value(x); }, minimum.x,
                                              1.25, s.options, sample_rng);
@@ -351,10 +400,9 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
 
     for (int mi = 0; mi < M; ++mi) {
       int sublevel = 0, lines = 0, both = 0, both_first = 0, pairs = 0, pair_violations = 0, line_count = 0,
-          line_violations = 0;
-      int worst_trial = -1;
-      const Violation* worst = nullptr;
-      const char* worst_test = "";
+          line_violations = 0, left_domain = 0;
+      int worst_trial = -1, lowest_trial = -1;
+      const Violation *worst = nullptr, *lowest = nullptr;
       for (int t = 0; t < s.trials; ++t) {
         const ConvexityReport& r = outcomes[t].metrics[mi].report;
         sublevel += r.sublevel_convex();
@@ -364,8 +412,12 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
         if (t < 12) both_first += convex;
         pairs += r.pairs, pair_violations += r.pair_violations;
         line_count += r.lines, line_violations += r.line_violations;
-        const auto [w, test] = worst_of(r);
-        if (w && (!worst || w->relative > worst->relative)) worst = w, worst_test = test, worst_trial = t;
+        left_domain += r.left_domain;
+        const Violation* w = worst_of(r);
+        if (w && (!worst || w->relative > worst->relative)) worst = w, worst_trial = t;
+        const double above = r.lowest ? r.lowest->level - r.minimum : 0.0;
+        if (r.lowest && (!lowest || above < lowest->level - outcomes[lowest_trial].metrics[mi].report.minimum))
+          lowest = &*r.lowest, lowest_trial = t;
       }
       nlohmann::json row = {{"case", case_name},
                             {"metric", s.metrics[mi]},
@@ -378,57 +430,30 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
                             {"pairs", pairs},
                             {"pair_violations", pair_violations},
                             {"lines", line_count},
-                            {"line_violations", line_violations}};
-      if (worst) {
-        const TrialOutcome& o = outcomes[worst_trial];
-        nlohmann::json w = violation_json(*worst);
-        w["test"] = worst_test;
-        w["trial"] = worst_trial;
-        w["minimum"] = o.metrics[mi].minimum;
-        w["is_violation"] = worst->value - worst->level >
-                            s.options.absolute_tolerance + s.options.relative_tolerance * std::abs(worst->level);
-        row["worst"] = w;
-        if (w["is_violation"].get<bool>()) {
-          row["counterexample"] = {
-              {"type", "segment"},
-              {"name", s.name + "-recheck-" + case_name + "-" + s.metrics[mi]},
-              {"case", case_name},
-              {"metric", s.metrics[mi]},
-              {"nodes", points_json(o.patch)},
-              {"a", vector_json(worst->a)},
-              {"b", vector_json(worst->b)},
-              {"samples", 201},
-              {"found",
-               {{"by", s.name},
-                {"seed", s.seed},
-                {"trial", worst_trial},
-                {"amplitude", s.amplitude},
-                {"test", worst_test},
-                {"free_nodes", o.patch.free_nodes},
-                {"minimizer", vector_json(o.metrics[mi].minimizer)},
-                {"minimum", o.metrics[mi].minimum},
-                {"level", worst->level},
-                {"t", worst->t},
-                {"value", number_or_null(worst->value)},
-                {"violation", number_or_null(worst->violation)},
-                {"relative", number_or_null(worst->relative)}}}};
-        }
-      }
+                            {"line_violations", line_violations},
+                            {"left_feasible_set", left_domain}};
+      if (worst)
+        row["worst"] = found_json(s, case_name, s.metrics[mi], "worst", worst_trial, outcomes[worst_trial], mi, *worst);
+      if (lowest)
+        row["lowest"] = found_json(s, case_name, s.metrics[mi], "lowest", lowest_trial, outcomes[lowest_trial], mi, *lowest);
       summary.push_back(std::move(row));
     }
     for (int t = 0; t < s.trials; ++t) {
       nlohmann::json per_metric = nlohmann::json::object();
       for (int mi = 0; mi < M; ++mi) {
-        const MetricOutcome& mo = outcomes[t].metrics[mi];
-        const auto [w, test] = worst_of(mo.report);
-        per_metric[s.metrics[mi]] = {{"minimum", mo.minimum},
-                                     {"sublevel_convex", mo.report.sublevel_convex()},
-                                     {"line_quasiconvex", mo.report.line_quasiconvex()},
-                                     {"points", mo.report.points},
-                                     {"pair_violations", mo.report.pair_violations},
-                                     {"line_violations", mo.report.line_violations},
-                                     {"worst_relative", w ? number_or_null(w->relative) : nlohmann::json(nullptr)},
-                                     {"worst_test", test}};
+        const ConvexityReport& r = outcomes[t].metrics[mi].report;
+        const Violation* w = worst_of(r);
+        per_metric[s.metrics[mi]] = {
+            {"minimum", r.minimum},
+            {"sublevel_convex", r.sublevel_convex()},
+            {"line_quasiconvex", r.line_quasiconvex()},
+            {"points", r.points},
+            {"pair_violations", r.pair_violations},
+            {"line_violations", r.line_violations},
+            {"left_feasible_set", r.left_domain},
+            {"worst_relative", w ? number_or_null(w->relative) : nlohmann::json(nullptr)},
+            {"lowest_violation_level_above_minimum",
+             r.lowest ? nlohmann::json(r.lowest->level - r.minimum) : nlohmann::json(nullptr)}};
       }
       trials_json.push_back({{"case", case_name}, {"trial", t}, {"draws", outcomes[t].draws}, {"metrics", per_metric}});
     }
@@ -466,21 +491,21 @@ std::vector<std::filesystem::path> write_convexity(const nlohmann::json& result,
   mesh::write_file_atomically(written[0], result.dump(1) + "\n");
   std::ostringstream csv;
   csv << "case,metric,trials,sublevel_convex,line_quasiconvex,convex,fraction_convex,fraction_convex_first_12,"
-         "pair_violations,line_violations,worst_relative\n";
+         "pairs,pair_violations,lines,line_violations,left_feasible_set,worst_relative,lowest_level_above_minimum\n";
   for (const auto& row : result.at("summary")) {
-    std::string worst = "";
-    if (row.contains("worst")) {
-      const auto& r = row["worst"]["relative"];
-      worst = r.is_null() ? "inf" : std::to_string(r.get<double>());
-    }
+    std::string worst, lowest;
+    if (row.contains("worst") && !row["worst"]["relative"].is_null()) worst = row["worst"]["relative"].dump();
+    if (row.contains("lowest")) lowest = row["lowest"]["level_above_minimum"].dump();
     csv << row["case"].get<std::string>() << ',' << row["metric"].get<std::string>() << ',' << row["trials"] << ','
         << row["sublevel_convex"] << ',' << row["line_quasiconvex"] << ',' << row["convex"] << ','
-        << row["fraction_convex"] << ',' << row["fraction_convex_first_12"] << ',' << row["pair_violations"] << ','
-        << row["line_violations"] << ',' << worst << '\n';
-    if (row.contains("counterexample")) {
-      const auto path = dir / (name + "-counterexample-" + row["case"].get<std::string>() + "-" +
+        << row["fraction_convex"] << ',' << row["fraction_convex_first_12"] << ',' << row["pairs"] << ','
+        << row["pair_violations"] << ',' << row["lines"] << ',' << row["line_violations"] << ','
+        << row["left_feasible_set"] << ',' << worst << ',' << lowest << '\n';
+    for (const auto& [key, label] : {std::pair{"worst", "counterexample"}, std::pair{"lowest", "lowest"}}) {
+      if (!row.contains(key) || !row[key].contains("spec")) continue;
+      const auto path = dir / (name + "-" + label + "-" + row["case"].get<std::string>() + "-" +
                                row["metric"].get<std::string>() + ".json");
-      mesh::write_file_atomically(path, row["counterexample"].dump(2) + "\n");
+      mesh::write_file_atomically(path, row[key]["spec"].dump(2) + "\n");
       written.push_back(path);
     }
   }

@@ -47,6 +47,7 @@ struct ConvexityOptions {
 
 // The worst point found on one segment: F(a + t (b - a)) = value against the level.
 struct Violation {
+  const char* test = "";  // "sublevel-pair" or "line"
   Eigen::VectorXd a, b;
   double t = 0;
   double level = 0;
@@ -56,11 +57,16 @@ struct Violation {
 };
 
 struct ConvexityReport {
-  int points = 0;  // pool size reached
+  int points = 0;       // pool size reached
+  double minimum = 0;   // the smallest F seen (at the minimizer unless it was not one)
   int pairs = 0, pair_violations = 0;
-  int lines = 0, line_violations = 0;
-  // The largest relative violation found by each test (also when within tolerance).
+  int lines = 0, line_violations = 0;  // lines with at least one violation
+  int left_domain = 0;  // violations where the segment left the domain (F = +infinity on it)
+  // The largest finite relative violation found by each test (also when within tolerance: then
+  // it is the closest approach).
   std::optional<Violation> worst_pair, worst_line;
+  // The violation (of either kind, finite or not) at the lowest level above the minimum.
+  std::optional<Violation> lowest;
   bool sublevel_convex() const { return pair_violations == 0; }
   bool line_quasiconvex() const { return line_violations == 0; }
 };
@@ -96,13 +102,16 @@ struct ConvexitySpec {
 ConvexitySpec parse_convexity_spec(const nlohmann::json& spec);
 
 // JSON: the spec, "summary" (one row per case and metric: trials, sublevel_convex, line_quasiconvex,
-// convex (both), fraction_convex, fraction_convex_first_12, violations, worst {relative, ...} and
-// "counterexample" (a segment spec, below) for the worst one), and "trials" (per trial).
+// convex (both), fraction_convex, fraction_convex_first_12, violation counts, "worst" (the largest
+// finite relative violation, or the closest approach when there is none) and "lowest" (the
+// violation at the lowest level above the minimum), each with a re-runnable segment spec (below)
+// under "spec" when it is a violation), and "per_trial".
 nlohmann::json run_convexity(const ConvexitySpec& spec);
 nlohmann::json run_convexity(const nlohmann::json& spec);
 
 // Writes <name>.json, <name>.csv (the summary), and for each case and metric with a violation
-// <name>-counterexample-<case>-<metric>.json (a segment spec that re-runs it); returns the paths.
+// <name>-counterexample-<case>-<metric>.json (the worst) and <name>-lowest-<case>-<metric>.json,
+// segment specs that re-run them; returns the paths.
 std::vector<std::filesystem::path> write_convexity(const nlohmann::json& result, const std::filesystem::path& dir);
 
 // Re-evaluates one segment: the saved counterexamples are specs of this type.
