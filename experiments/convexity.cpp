@@ -287,7 +287,31 @@ nlohmann::json violation_json(const Violation& v) {
 struct MetricOutcome {
   Eigen::VectorXd minimizer;
   ConvexityReport report;
+  std::vector<Minimum> minima;  // distinct local minima found by the multistart, lowest first
 };
+
+double max_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double m = 0.0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+// Distinct local minima reached from `starts` (plus the first one). A run counts only when it
+// converged (gradient below 1e-7); two minima are distinct when more than 1e-4 apart.
+std::vector<Minimum> local_minima(const PatchObjective& objective, const Minimum& first,
+                                  const std::vector<Eigen::VectorXd>& starts) {
+  std::vector<Minimum> minima{first};
+  for (const auto& x0 : starts) {
+    if (!(objective.value(x0) < kInf)) continue;
+    const Minimum m = minimize(objective, x0);
+    if (!(m.gradient_norm < 1e-7)) continue;
+    bool seen = false;
+    for (const auto& q : minima) seen = seen || max_difference(q.x, m.x) < 1e-4;
+    if (!seen) minima.push_back(m);
+  }
+  std::sort(minima.begin(), minima.end(), [](const Minimum& a, const Minimum& b) { return a.value < b.value; });
+  return minima;
+}
 
 struct TrialOutcome {
   NodePatch patch;
@@ -329,6 +353,7 @@ nlohmann::json found_json(const ConvexitySpec& s, const std::string& case_name, 
                  {"test", v.test},
                  {"free_nodes", o.patch.free_nodes},
                  {"minimizer", vector_json(o.metrics[mi].minimizer)},
+                 {"local_minima", o.metrics[mi].minima.size()},
                  {"minimum", r.minimum},
                  {"level", v.level},
                  {"t", v.t},
@@ -363,6 +388,11 @@ ConvexitySpec parse_convexity_spec(const nlohmann::json& json) {
     s.cases.assign(std::begin(kAllPatchKinds), std::end(kAllPatchKinds));
   }
   s.amplitude = spec.number("amplitude", s.amplitude);
+  if (const nlohmann::json* m = spec.find("multistart")) {
+    if (!(m->is_number_integer() && m->get<std::int64_t>() >= 0 && m->get<std::int64_t>() <= 1000))
+      spec_error("multistart", "expected an integer from 0 to 1000");
+    s.multistart = m->get<int>();
+  }
   if (!(s.amplitude >= 0.0 && s.amplitude < 0.5)) spec_error("amplitude", "expected a number in [0, 0.5)");
   if (const nlohmann::json* o = spec.find("options")) s.options = parse_options(*o, "options");
   s.name = check_stem(spec.string("name", s.name), "name");
@@ -394,14 +424,24 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
         mo.minimizer = minimum.x;
         mo.report = check_sublevel_convexity([&](const Eigen::VectorXd& x) { return objective.value(x); }, minimum.x,
                                              1.25, s.options, sample_rng);
+        // Multistart: from the ends of the lowest violation and from random feasible points.
+        std::vector<Eigen::VectorXd> starts;
+        if (mo.report.lowest) starts = {mo.report.lowest->a, mo.report.lowest->b};
+        mesh::SplitMix64 start_rng(mix(config_seed, 0x57a27));
+        for (int k = 0, tries = 0; k < s.multistart && tries < 100 * s.multistart; ++tries) {
+          Eigen::VectorXd x = minimum.x;
+          for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += start_rng.uniform(-1.0, 1.0);
+          if (objective.value(x) < kInf) starts.push_back(std::move(x)), ++k;
+        }
+        mo.minima = local_minima(objective, minimum, starts);
         out.metrics.push_back(std::move(mo));
       }
     }
 
     for (int mi = 0; mi < M; ++mi) {
       int sublevel = 0, lines = 0, both = 0, both_first = 0, pairs = 0, pair_violations = 0, line_count = 0,
-          line_violations = 0, left_domain = 0;
-      int worst_trial = -1, lowest_trial = -1;
+          line_violations = 0, left_domain = 0, several_minima = 0, several_minima_nonconvex = 0;
+      int worst_trial = -1, lowest_trial = -1, several_example = -1;
       const Violation *worst = nullptr, *lowest = nullptr;
       for (int t = 0; t < s.trials; ++t) {
         const ConvexityReport& r = outcomes[t].metrics[mi].report;
@@ -413,6 +453,11 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
         pairs += r.pairs, pair_violations += r.pair_violations;
         line_count += r.lines, line_violations += r.line_violations;
         left_domain += r.left_domain;
+        if (outcomes[t].metrics[mi].minima.size() > 1) {
+          ++several_minima;
+          several_minima_nonconvex += !convex;
+          if (several_example < 0) several_example = t;
+        }
         const Violation* w = worst_of(r);
         if (w && (!worst || w->relative > worst->relative)) worst = w, worst_trial = t;
         const double above = r.lowest ? r.lowest->level - r.minimum : 0.0;
@@ -431,7 +476,17 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
                             {"pair_violations", pair_violations},
                             {"lines", line_count},
                             {"line_violations", line_violations},
-                            {"left_feasible_set", left_domain}};
+                            {"left_feasible_set", left_domain},
+                            {"several_local_minima", several_minima},
+                            {"several_local_minima_and_not_convex", several_minima_nonconvex}};
+      if (several_example >= 0) {
+        nlohmann::json minima = nlohmann::json::array();
+        for (const auto& m : outcomes[several_example].metrics[mi].minima)
+          minima.push_back({{"F", m.value}, {"x", vector_json(m.x)}});
+        row["several_local_minima_example"] = {{"trial", several_example},
+                                               {"nodes", points_json(outcomes[several_example].patch)},
+                                               {"minima", minima}};
+      }
       if (worst)
         row["worst"] = found_json(s, case_name, s.metrics[mi], "worst", worst_trial, outcomes[worst_trial], mi, *worst);
       if (lowest)
@@ -451,6 +506,7 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
             {"pair_violations", r.pair_violations},
             {"line_violations", r.line_violations},
             {"left_feasible_set", r.left_domain},
+            {"local_minima", outcomes[t].metrics[mi].minima.size()},
             {"worst_relative", w ? number_or_null(w->relative) : nlohmann::json(nullptr)},
             {"lowest_violation_level_above_minimum",
              r.lowest ? nlohmann::json(r.lowest->level - r.minimum) : nlohmann::json(nullptr)}};
@@ -467,6 +523,7 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
           {"trials", s.trials},
           {"seed", s.seed},
           {"amplitude", s.amplitude},
+          {"multistart", s.multistart},
           {"metrics", s.metrics},
           {"cases", cases},
           {"options",

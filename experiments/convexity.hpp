@@ -83,6 +83,9 @@ ConvexityReport check_sublevel_convexity(const ScalarField& f, const Eigen::Vect
 //    "metrics": [...],     registry metrics (default: all)
 //    "cases": ["quad-1", "hex-1", "quad-2", "hex-2"],  (default: all)
 //    "amplitude": 0.3,     fixed-node offsets, uniform in [-a, a] per coordinate, unit spacing
+//    "multistart": 8,      extra minimizations per patch and metric (from random feasible points
+//                          within 1 of the minimizer, and from the ends of the lowest violation),
+//                          to count distinct local minima
 //    "options": {"pool", "levels", "pairs_per_level", "segment_samples", "lines", "line_samples",
 //                "relative_tolerance"},   (ConvexityOptions; defaults above)
 //    "name": "convexity"}  output file stem
@@ -96,6 +99,7 @@ struct ConvexitySpec {
   std::vector<std::string> metrics;
   std::vector<PatchKind> cases;
   double amplitude = 0.3;
+  int multistart = 8;
   ConvexityOptions options;
 };
 
@@ -105,7 +109,8 @@ ConvexitySpec parse_convexity_spec(const nlohmann::json& spec);
 // convex (both), fraction_convex, fraction_convex_first_12, violation counts, "worst" (the largest
 // finite relative violation, or the closest approach when there is none) and "lowest" (the
 // violation at the lowest level above the minimum), each with a re-runnable segment spec (below)
-// under "spec" when it is a violation), and "per_trial".
+// under "spec" when it is a violation, several_local_minima (patches where the multistart found
+// more than one local minimum) with an example), and "per_trial".
 nlohmann::json run_convexity(const ConvexitySpec& spec);
 nlohmann::json run_convexity(const nlohmann::json& spec);
 
