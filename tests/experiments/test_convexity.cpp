@@ -4,6 +4,7 @@
 #include "experiments/convexity.hpp"
 #include "mesh/error.hpp"
 #include "metrics/registry.hpp"
+#include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -135,6 +136,31 @@ TEST(Convexity, TwoFreeQuadNodesCanBeNonConvex) {
   EXPECT_EQ(r["t"].size(), 51u);
 }
 
+TEST(Convexity, StudyWritesReRunnableCounterexamples) {
+  // Seed 1, trial 3 of quad-2 is non-convex for the condition metric (with these options).
+  const json result = run_convexity(json{{"type", "convexity"},
+                                         {"trials", 4},
+                                         {"seed", 1},
+                                         {"cases", {"quad-2"}},
+                                         {"metrics", {"condition"}},
+                                         {"multistart", 2},
+                                         {"options", {{"pool", 256}, {"levels", 8}, {"pairs_per_level", 16},
+                                                      {"lines", 16}, {"line_samples", 96}}}});
+  const json& row = result["summary"][0];
+  EXPECT_EQ(row["convex"], 3);
+  ASSERT_TRUE(row.contains("worst"));
+  EXPECT_EQ(row["worst"]["trial"], 3);
+  ASSERT_TRUE(row["worst"].contains("spec"));
+  testing::ScratchDir dir;
+  const auto written = write_convexity(result, dir.path());
+  ASSERT_GE(written.size(), 3u);
+  const json spec = json::parse(testing::read_text(dir / "convexity-counterexample-quad-2-condition.json"));
+  const json rerun = run_segment(spec);
+  EXPECT_GT(rerun["violation"].get<double>(), 0.0);
+  EXPECT_NEAR(rerun["level"].get<double>(), row["worst"]["level"].get<double>(), 1e-12);
+  EXPECT_EQ(testing::read_text(dir / "convexity.csv").rfind("case,metric,trials,", 0), 0u);
+}
+
 std::string error_of(const json& spec) {
   try {
     parse_convexity_spec(spec);
@@ -155,6 +181,7 @@ TEST(Convexity, SpecErrorsNameTheJsonPath) {
   EXPECT_EQ(error_of({{"options", {{"pol", 3}}}}).rfind("options.pol: unknown key", 0), 0u);
   EXPECT_EQ(error_of({{"amplitude", 0.7}}), "amplitude: expected a number in [0, 0.5)");
   EXPECT_EQ(error_of({{"trails", 3}}).rfind("trails: unknown key", 0), 0u);
+  EXPECT_EQ(error_of({{"multistart", -2}}), "multistart: expected an integer from 0 to 1000");
   EXPECT_EQ(error_of({{"name", "../x"}}), "name: expected a file stem (no '/', not starting with '.')");
 
   auto segment_error = [](const json& spec) {

@@ -5,6 +5,7 @@
 #include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "metrics/quality.hpp"
+#include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -64,6 +65,19 @@ TEST(HexGallery, JsonHoldsNodesAndMeasures) {
   EXPECT_EQ(j["hexes"][0]["nodes"][0].size(), 3u);
   EXPECT_NEAR(j["hexes"][1]["shape"].get<double>(), 0.97, 1e-6);
   EXPECT_EQ(j["family"], "pinch");
+}
+
+TEST(HexGallery, CommandWritesTheGallery) {
+  testing::ScratchDir dir;
+  const auto run = testing::run_hexshape({"gallery", "--out", (dir / "g").string(), "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json g = nlohmann::json::parse(testing::read_text(dir / "g" / "hex-gallery.json"));
+  ASSERT_EQ(g["hexes"].size(), kTableTwoShapes.size());
+  for (std::size_t i = 0; i < kTableTwoShapes.size(); ++i)
+    EXPECT_NEAR(g["hexes"][i]["shape"].get<double>(), kTableTwoShapes[i], 1e-6);
+  const auto bad = testing::run_hexshape({"gallery", "--out", (dir / "h").string(), "--family", "twist"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--family"), std::string::npos);
 }
 
 }  // namespace
