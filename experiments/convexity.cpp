@@ -410,8 +410,10 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
     const PatchKind kind = s.cases[ci];
     const std::string case_name(patch_kind_name(kind));
     std::vector<TrialOutcome> outcomes(s.trials);
+    // Exceptions must not leave the parallel region: keep the first trial's message, rethrow after.
+    std::vector<std::string> errors(s.trials);
 #pragma omp parallel for schedule(dynamic, 1)
-    for (int t = 0; t < s.trials; ++t) {
+    for (int t = 0; t < s.trials; ++t) try {
       const std::uint64_t config_seed = mix(mix(s.seed, static_cast<std::uint64_t>(kind)), static_cast<std::uint64_t>(t));
       mesh::SplitMix64 config_rng(config_seed);
       TrialOutcome& out = outcomes[t];
@@ -436,7 +438,11 @@ nlohmann::json run_convexity(const ConvexitySpec& s) {
         mo.minima = local_minima(objective, minimum, starts);
         out.metrics.push_back(std::move(mo));
       }
+    } catch (const std::exception& e) {
+      errors[t] = e.what();
     }
+    for (int t = 0; t < s.trials; ++t)
+      if (!errors[t].empty()) throw InputError(case_name + " trial " + std::to_string(t) + ": " + errors[t]);
 
     for (int mi = 0; mi < M; ++mi) {
       int sublevel = 0, lines = 0, both = 0, both_first = 0, pairs = 0, pair_violations = 0, line_count = 0,

@@ -17,6 +17,15 @@
 // A violation is value - level > absolute_tolerance + relative_tolerance |level|; a segment that
 // leaves the domain (F = +infinity) is a violation of infinite size. The relative size of a
 // violation is (value - level) / (level - F(x*)).
+//
+// What is known without sampling (and what the quad-1 test relies on): with ONE free node every
+// corner matrix T is affine in the node's position x and so is det T (the free node is in one
+// column, or is the corner itself: det [x1 - x | x2 - x | ...] is a simplex volume). Then
+//   2D, every metric: kappa/2 = |T|^2 / (2 det T) is a quadratic over an affine function, convex
+//       on det T > 0, and (kappa/2)^2 is the square of a positive convex function: F is convex;
+//   3D, mean ratio: |T|^2 / (3 det T^(2/3)) is a sum of terms u^2 / v^p with p = 2/3 <= 1, convex.
+// The hex condition number, inverse condition number and modified Winslow (p = 4/3 > 1) are not
+// covered by this argument, nor is any metric with two free nodes (det T is then bilinear).
 #include "experiments/node_patch.hpp"
 
 #include <nlohmann/json.hpp>
