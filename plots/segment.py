@@ -19,6 +19,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+def same_curve(f, g):
+    a = np.array([np.nan if v is None else v for v in f], dtype=float)
+    b = np.array([np.nan if v is None else v for v in g], dtype=float)
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=1e-9, atol=0, equal_nan=True))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", nargs="+", help="segment JSON files from `hexshape levelset`")
@@ -32,9 +38,22 @@ def main():
         if r.get("type") != "segment":
             raise SystemExit(f"{path}: not a segment result")
         results.append(r)
+    # In 2D several metrics are the same function: draw each distinct curve once, naming them all.
+    merged = []
+    for r in results:
+        for m in merged:
+            if m["case"] == r["case"] and same_curve(m["F"], r["F"]) and m["name"].split("-recheck-")[-1].split("-")[0] == \
+                    r["name"].split("-recheck-")[-1].split("-")[0]:
+                m["metric"] += " = " + r["metric"]
+                break
+        else:
+            merged.append(dict(r))
+    order = {"worst": 0, "lowest": 1}
+    results = sorted(merged, key=lambda r: (r["case"], order.get(r["name"].split("-recheck-")[-1].split("-")[0], 2),
+                                            r["metric"]))
     cols = min(3, len(results))
     rows = int(np.ceil(len(results) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.0 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.4 * cols, 4.3 * rows), squeeze=False)
     for ax, r in zip(axes.flat, results):
         t = np.array(r["t"])
         F = np.array([np.nan if v is None else v for v in r["F"]], dtype=float)
@@ -54,7 +73,7 @@ def main():
         rel = r["relative"]
         kind = ("largest violation: " if "-worst-" in r["name"] else
                 "lowest violated level: " if "-lowest-" in r["name"] else "")
-        ax.set_title(f"{kind}{r['case']}, {r['metric']}\n"
+        ax.set_title(f"{kind}{r['case']}\n{r['metric']}\n"
                      + (f"max F = {r['max']['F']:.4g} at t = {r['max']['t']:.2f}; relative violation {rel:.3g}"
                         if rel is not None else "the segment leaves the feasible set"), fontsize=10)
         ax.set_xlabel("t  (a + t (b - a))")
@@ -63,7 +82,7 @@ def main():
     for ax in list(axes.flat)[len(results):]:
         ax.axis("off")
     fig.suptitle("Convexity counterexamples: two points of a sublevel set whose segment leaves it", fontsize=12)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     os.makedirs(args.out, exist_ok=True)
     for ext in ("png", "svg"):
         fig.savefig(os.path.join(args.out, f"{args.name}.{ext}"), dpi=120)
