@@ -1,6 +1,6 @@
 # Google Benchmark programs (built by default, never run by the tests). Run them with
 #   build/bin/bench_objective --benchmark_format=json --benchmark_out=objective.json
-foreach(name bench_metric_kernels bench_objective)
+foreach(name bench_metric_kernels bench_objective bench_whole_runs)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE hexshape_optimizers benchmark::benchmark)
 endforeach()

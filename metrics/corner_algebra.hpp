@@ -7,12 +7,17 @@
 #include "mesh/element_geometry.hpp"
 #include "metrics/shape_metric.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace hexshape::metrics {
 
 using Lanes = Eigen::Array<double, 8, 1>;
+
+// These helpers sit in the optimizers' innermost loop; GCC otherwise keeps some of them as calls
+// that pass eight-lane arrays through memory.
+#define HEXSHAPE_INLINE [[gnu::always_inline]] inline
 
 template <class S>
 struct M3 {
@@ -26,12 +31,12 @@ inline double pow_two_thirds(double v) { return std::cbrt(v * v); }
 inline Lanes pow_two_thirds(const Lanes& v) { return ((2.0 / 3.0) * v.log()).exp(); }
 
 template <class S>
-S dot(const S* u, const S* v) {
+HEXSHAPE_INLINE S dot(const S* u, const S* v) {
   return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
 }
 
 template <class S>
-void cross(const S* u, const S* v, S* out) {
+HEXSHAPE_INLINE void cross(const S* u, const S* v, S* out) {
   out[0] = u[1] * v[2] - u[2] * v[1];
   out[1] = u[2] * v[0] - u[0] * v[2];
   out[2] = u[0] * v[1] - u[1] * v[0];
@@ -46,7 +51,7 @@ struct CornerTerms {
 };
 
 template <class S>
-CornerTerms<S> corner_terms(const M3<S>& T) {
+HEXSHAPE_INLINE CornerTerms<S> corner_terms(const M3<S>& T) {
   CornerTerms<S> t;
   t.T = T;
   cross(T.c[1], T.c[2], t.C.c[0]);
@@ -60,7 +65,7 @@ CornerTerms<S> corner_terms(const M3<S>& T) {
 
 // d |C|^2 / dT = 2 (a T - T T^t T), as out = alpha * (a T - T T^t T) + beta_T T + beta_C C.
 template <class S>
-void combine_gradient(const CornerTerms<S>& t, const S& alpha, const S& beta_T, const S& beta_C, M3<S>& out) {
+HEXSHAPE_INLINE void combine_gradient(const CornerTerms<S>& t, const S& alpha, const S& beta_T, const S& beta_C, M3<S>& out) {
   // G = T^t T (symmetric): G[i][j] = column i . column j.
   S G[3][3];
   for (int i = 0; i < 3; ++i)
@@ -74,14 +79,14 @@ void combine_gradient(const CornerTerms<S>& t, const S& alpha, const S& beta_T, 
 
 // out = beta_T T + beta_C C (metrics whose gradient does not involve |C|^2).
 template <class S>
-void combine_gradient(const CornerTerms<S>& t, const S& beta_T, const S& beta_C, M3<S>& out) {
+HEXSHAPE_INLINE void combine_gradient(const CornerTerms<S>& t, const S& beta_T, const S& beta_C, M3<S>& out) {
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i) out.c[j][i] = beta_T * t.T.c[j][i] + beta_C * t.C.c[j][i];
 }
 
 // The eight corner matrices of a hex, corner k in lane k, from structure-of-arrays node
 // coordinates (x[8 d + k] = coordinate d of node k) and the paper's Table I neighbours.
-inline M3<Lanes> hex_corner_matrices(const double* x) {
+HEXSHAPE_INLINE M3<Lanes> hex_corner_matrices(const double* x) {
   M3<Lanes> T;
   for (int j = 0; j < 3; ++j)
     for (int d = 0; d < 3; ++d)
@@ -91,17 +96,26 @@ inline M3<Lanes> hex_corner_matrices(const double* x) {
 
 // Worst-corner and RMS-corner kappa/3 (kappa/3 = sqrt(a b) / (3 tau)) and the minimum scaled
 // Jacobian tau / (|e1| |e2| |e3|) of the eight corners.
-inline CellStats cell_stats(const CornerTerms<Lanes>& t) {
+HEXSHAPE_INLINE CellStats cell_stats(const CornerTerms<Lanes>& t) {
   CellStats s;
   const Lanes lengths = (dot(t.T.c[0], t.T.c[0]) * dot(t.T.c[1], t.T.c[1]) * dot(t.T.c[2], t.T.c[2])).sqrt();
-  s.min_scaled_jacobian = (lengths > 0.0).select(t.tau / lengths, Lanes::Zero()).cwiseMax(-1.0).cwiseMin(1.0).minCoeff();
+  // Plain loops over the lanes: GCC 12 warns spuriously on Eigen's AVX-512 reductions here.
+  const Lanes sj = (lengths > 0.0).select(t.tau / lengths, Lanes::Zero());
+  double min_sj = sj[0];
+  for (int k = 1; k < 8; ++k) min_sj = std::min(min_sj, sj[k]);
+  s.min_scaled_jacobian = std::clamp(min_sj, -1.0, 1.0);
   if (!(t.tau > 0.0).all()) {
     s.worst_condition = s.rms_condition = std::numeric_limits<double>::infinity();
     return s;
   }
-  const Lanes mu = t.a * t.b / (9.0 * t.tau * t.tau);
-  s.worst_condition = std::sqrt(mu.maxCoeff());
-  s.rms_condition = std::sqrt(mu.mean());
+  const Lanes kappa2 = t.a * t.b / (t.tau * t.tau);  // (kappa/3)^2 times 9
+  double max_k2 = kappa2[0], sum_k2 = kappa2[0];
+  for (int k = 1; k < 8; ++k) {
+    max_k2 = std::max(max_k2, kappa2[k]);
+    sum_k2 += kappa2[k];
+  }
+  s.worst_condition = std::sqrt(max_k2) / 3.0;
+  s.rms_condition = std::sqrt(sum_k2 / 8.0) / 3.0;
   return s;
 }
 

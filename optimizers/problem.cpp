@@ -225,24 +225,28 @@ class CellProblem final : public Problem {
       for (int s = b * kBlock; s < end; ++s) {
         gather(active_[s], xc);
         metrics::CellStats stats;
-        const double c = contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, &stats);
+        const double c = contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
         if (!(c < kInf)) {
           ++tangled;
           break;
         }
-        acc.add(stats, options_.p, options_.measure);
+        if (g) acc.add(stats, options_.p, options_.measure);
         sum += c;
       }
       block_sums_[b] = sum;
       block_quality_[b] = acc;
     }
-    cached_quality_valid_ = false;
+    // Statistics come with gradient evaluations (the points optimizers accept), not with every
+    // line-search trial.
+    if (g) cached_quality_valid_ = false;
     if (tangled > 0) return kInf;
-    QualityAccumulator all = fixed_quality_;
-    for (const auto& q : block_quality_) all.add(q);
-    cached_quality_ = finish_quality(all);
-    cached_x_.assign(x, x + num_variables());
-    cached_quality_valid_ = true;
+    if (g) {
+      QualityAccumulator all = fixed_quality_;
+      for (const auto& q : block_quality_) all.add(q);
+      cached_quality_ = finish_quality(all);
+      cached_x_.assign(x, x + num_variables());
+      cached_quality_valid_ = true;
+    }
     if (n == 0) return 0.0;
     double total = 0.0;
     for (double s : block_sums_) total += s;
