@@ -98,8 +98,10 @@ HEXSHAPE_INLINE M3<Lanes> hex_corner_matrices(const double* x) {
 // Jacobian tau / (|e1| |e2| |e3|) of the eight corners.
 HEXSHAPE_INLINE CellStats cell_stats(const CornerTerms<Lanes>& t) {
   CellStats s;
-  const Lanes lengths = (dot(t.T.c[0], t.T.c[0]) * dot(t.T.c[1], t.T.c[1]) * dot(t.T.c[2], t.T.c[2])).sqrt();
-  // Plain loops over the lanes: GCC 12 warns spuriously on Eigen's AVX-512 reductions here.
+  // Plain loops over the lanes: GCC 12 warns spuriously on Eigen's AVX-512 sqrt and reductions.
+  const Lanes squared = dot(t.T.c[0], t.T.c[0]) * dot(t.T.c[1], t.T.c[1]) * dot(t.T.c[2], t.T.c[2]);
+  Lanes lengths;
+  for (int k = 0; k < 8; ++k) lengths[k] = std::sqrt(squared[k]);
   const Lanes sj = (lengths > 0.0).select(t.tau / lengths, Lanes::Zero());
   double min_sj = sj[0];
   for (int k = 1; k < 8; ++k) min_sj = std::min(min_sj, sj[k]);
