@@ -25,6 +25,7 @@ std::optional<Status> IterationMonitor::check_limits() const {
 }
 
 std::optional<Status> IterationMonitor::record(int iteration, const double* x, double objective, const double* g) {
+  if (options_.on_iterate) options_.on_iterate(x);
   last_quality_ = problem_.quality(x);
   TraceRow row;
   row.iteration = iteration;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -51,6 +52,11 @@ struct OptimizerOptions {
   bool stop_at_target = true;  // stop as soon as the worst element condition is below p
   bool progress = false;       // one line per iteration on stderr (at most every 0.5 s)
   const std::atomic<bool>* interrupt = nullptr;
+  // Called by IterationMonitor::record with every iterate it records (the starting point and
+  // each accepted iterate), before the stopping tests; x has problem.num_variables() entries.
+  // For observers such as tests that check that no accepted iterate is tangled; it must not
+  // change the problem.
+  std::function<void(const double* x)> on_iterate;
   // Optimizer-specific settings; each optimizer rejects keys it does not know.
   nlohmann::json settings = nlohmann::json::object();
 };

@@ -13,6 +13,9 @@ struct Registry {
   std::mutex mutex;
   std::map<std::string, OptimizerFactory> factories{
       {"paper-cg", make_paper_cg},
+      {"laplace", make_laplace},
+      {"smart-laplace", make_smart_laplace},
+      {"nlopt:", make_nlopt},
   };
 
   const OptimizerFactory* find(const std::string& name) {

@@ -21,5 +21,9 @@ std::vector<std::string> optimizer_names();
 
 // Built-in optimizers (one source file each).
 std::unique_ptr<Optimizer> make_paper_cg(const std::string& name);
+std::unique_ptr<Optimizer> make_laplace(const std::string& name);
+std::unique_ptr<Optimizer> make_smart_laplace(const std::string& name);
+// "nlopt:<ALGORITHM>"; throws InputError for an unknown or missing algorithm.
+std::unique_ptr<Optimizer> make_nlopt(const std::string& name);
 
 }  // namespace hexshape::optimizers
