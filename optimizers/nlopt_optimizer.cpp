@@ -14,10 +14,17 @@
 // model at every tangled trial and may repeat the same rejected first step, so it is not the
 // default).
 //
-// Restarts. When a run ends for any reason but a stopping test of ours or a limit, and it improved
-// on the value it started from, and either NLopt did not report convergence or the run met the
-// barrier, NLopt starts again from the best point (at most `max_restarts` times): a line search
-// that gave up against the barrier then gets a fresh model.
+// Scaling. NLopt works on y = x / s. Luksan's methods try the unit step along -grad_y first,
+// which moves the nodes by s^2 |grad_x|; near-degenerate elements give huge gradients, and a
+// first step that tangles ten bisections deep makes L-BFGS give up at the start. So s is set
+// per run for that first step to move the fastest node by `initial_step` typical edges.
+// Derivative-free methods use s = typical edge (`initial_step` is then their first step).
+//
+// Restarts. A run that ends by NLopt's own convergence test without having met the barrier is
+// final. After any other end but a stopping test of ours or a limit (a failed line search,
+// roundoff, a tangled trial in "restart" mode, convergence after barrier hits), NLopt starts
+// again from the best point, with a fresh scale when the run made progress and a 100 times
+// shorter first step when it made none (at most 3 such stalls in a row, `max_restarts` in all).
 //
 // Whatever NLopt returns or throws, the result is the best feasible point evaluated.
 //
@@ -44,9 +51,13 @@ namespace hexshape::optimizers {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Derivative-free methods need O(n) to O(n^2) evaluations per step (and BOBYQA/NEWUOA O(n^2)
-// memory): above this many variables they do not finish on a mesh.
-constexpr int kMaxDerivativeFreeVariables = 300;
+// Derivative-free methods need O(n) evaluations per step (BOBYQA/NEWUOA/COBYLA also O(n^2)
+// memory and more work), SLSQP O(n^3) work per step: above this many variables they do not
+// finish on a mesh (and cannot be stopped by the time limit while NLopt works between
+// evaluations).
+constexpr int kMaxSmallProblemVariables = 300;
+// Runs in a row that make no progress before giving up (each with a 100 times shorter first step).
+constexpr int kMaxStalls = 3;
 
 const char* kExamples = "LD_LBFGS, LD_MMA, LD_CCSAQ, LD_TNEWTON_PRECOND_RESTART, LD_VAR2, LN_SBPLX, LN_NELDERMEAD, LN_BOBYQA";
 
@@ -58,6 +69,9 @@ std::string algorithm_code(nlopt::algorithm a) { return nlopt_algorithm_to_strin
 
 // "LN_..." and "GN_..." use no gradient.
 bool derivative_free(const std::string& code) { return code.size() > 1 && code[1] == 'N'; }
+// Methods with dense n x n matrices (SLSQP's quasi-Newton Hessian, O(n^3) work per step) or
+// O(n) evaluations per step: only for small problems.
+bool small_problems_only(const std::string& code) { return derivative_free(code) || code == "LD_SLSQP"; }
 bool global(const std::string& code) { return !code.empty() && code[0] == 'G'; }
 
 nlopt::algorithm parse_algorithm(const std::string& text, const std::string& what) {
@@ -91,17 +105,22 @@ std::string describe(nlopt::result r) {
   }
 }
 
-// The objective NLopt sees, and the best feasible point it has evaluated.
+// The objective NLopt sees, in scaled variables y = x / scale, and the best feasible point it
+// has evaluated (in x).
 struct Evaluator {
-  Evaluator(Problem& p, IterationMonitor& m, nlopt::opt& o, double barrier, bool restart)
-      : problem(p), monitor(m), opt(o), barrier_value(barrier), restart_on_tangle(restart) {}
+  Evaluator(Problem& p, IterationMonitor& m, double barrier, bool restart)
+      : problem(p), monitor(m), barrier_value(barrier), restart_on_tangle(restart) {
+    x.resize(p.num_variables());
+  }
 
   Problem& problem;
   IterationMonitor& monitor;
-  nlopt::opt& opt;
   double barrier_value;
   bool restart_on_tangle;
+  nlopt::opt* opt = nullptr;  // the current run
+  double scale = 1.0;
 
+  Eigen::VectorXd x;  // scratch: the point in mesh coordinates
   Eigen::VectorXd best_x;
   double best_f = kInf;
   int iteration = 0;
@@ -110,39 +129,56 @@ struct Evaluator {
   std::optional<Status> stop;
   bool restart_requested = false;
 
-  double evaluate(unsigned n, const double* x, double* grad) {
+  double evaluate(unsigned n, const double* y, double* grad) {
     if (stop || restart_requested) return barrier_value;  // NLopt is already stopping
     if (auto s = monitor.check_limits()) {
       stop = s;
-      opt.force_stop();
+      opt->force_stop();
       return barrier_value;
     }
-    const double f = grad ? problem.value_and_gradient(x, grad) : problem.value(x);
+    for (unsigned i = 0; i < n; ++i) x[i] = scale * y[i];
+    const double f = grad ? problem.value_and_gradient(x.data(), grad) : problem.value(x.data());
     if (!(f < kInf)) {
       ++tangled;
       ++run_tangled;
       if (grad) std::fill(grad, grad + n, 0.0);
       if (restart_on_tangle) {
         restart_requested = true;
-        opt.force_stop();
+        opt->force_stop();
       }
       return barrier_value;
     }
     if (f < best_f) {
       best_f = f;
-      std::copy(x, x + n, best_x.data());
-      if (auto s = monitor.record(++iteration, x, f, grad)) {
+      best_x = x;
+      if (auto s = monitor.record(++iteration, x.data(), f, grad)) {
         stop = s;
-        opt.force_stop();
+        opt->force_stop();
       }
     }
+    if (grad)
+      for (unsigned i = 0; i < n; ++i) grad[i] *= scale;
     return f;
   }
 
-  static double trampoline(unsigned n, const double* x, double* grad, void* data) {
-    return static_cast<Evaluator*>(data)->evaluate(n, x, grad);
+  static double trampoline(unsigned n, const double* y, double* grad, void* data) {
+    return static_cast<Evaluator*>(data)->evaluate(n, y, grad);
   }
 };
+
+struct RunSettings {
+  double xtol_rel, xtol_edge, ftol_rel, ftol_abs, initial_step, bound;
+  int vector_storage;
+};
+
+void configure(nlopt::opt& o, const RunSettings& rs, double h, double scale) {
+  o.set_xtol_rel(rs.xtol_rel);
+  o.set_xtol_abs(rs.xtol_edge * h / scale);
+  o.set_ftol_rel(rs.ftol_rel);
+  o.set_ftol_abs(rs.ftol_abs);
+  o.set_initial_step(rs.initial_step * h / scale);
+  if (rs.vector_storage > 0) o.set_vector_storage(static_cast<unsigned>(rs.vector_storage));
+}
 
 class NloptOptimizer final : public Optimizer {
  public:
@@ -152,20 +188,21 @@ class NloptOptimizer final : public Optimizer {
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
     const std::string code = algorithm_code(algorithm_);
     SettingsReader settings(options.settings, name_);
-    const double xtol_rel = settings.number("xtol_rel", 0.0, 0.0, 1.0);
+    RunSettings rs;
+    rs.xtol_rel = settings.number("xtol_rel", 0.0, 0.0, 1.0);
     // Absolute step tolerance as a fraction of the typical edge (coordinates may sit far from 0).
-    const double xtol_edge = settings.number("xtol_edge", 1e-9, 0.0, 1.0);
-    const double ftol_rel = settings.number("ftol_rel", 1e-12, 0.0, 1.0);
-    const double ftol_abs = settings.number("ftol_abs", 0.0, 0.0, 1e300);
+    rs.xtol_edge = settings.number("xtol_edge", 1e-9, 0.0, 1.0);
+    rs.ftol_rel = settings.number("ftol_rel", 1e-12, 0.0, 1.0);
+    rs.ftol_abs = settings.number("ftol_abs", 0.0, 0.0, 1e300);
     const int max_evaluations = settings.integer("max_evaluations", 0, 0, std::numeric_limits<int>::max());
-    const int vector_storage = settings.integer("vector_storage", 0, 0, 100000);
-    // First step of derivative-free methods and MMA/CCSA, as a fraction of the typical edge.
-    const double initial_step = settings.number("initial_step", 0.1, 1e-12, 10.0);
+    rs.vector_storage = settings.integer("vector_storage", 0, 0, 100000);
+    // Length of the first step, as a fraction of the typical edge (see the scaling below).
+    rs.initial_step = settings.number("initial_step", 0.1, 1e-12, 10.0);
     const std::string barrier = settings.choice("barrier", "value", {"value", "restart"});
     const double barrier_value = settings.number("barrier_value", 1e25, 1e-300, 1e300);
     const int max_restarts = settings.integer("max_restarts", 10, 0, 100000);
     // Box around the start, in typical edges (0: unbounded). Global algorithms need one.
-    const double bound = settings.number("bound", global(code) ? 0.5 : 0.0, 0.0, 1e6);
+    rs.bound = settings.number("bound", global(code) ? 0.5 : 0.0, 0.0, 1e6);
     const bool needs_local = needs_subsidiary(algorithm_);
     const std::string local_code =
         settings.choice("local_algorithm", needs_local ? "LD_LBFGS" : "", [] {
@@ -175,17 +212,20 @@ class NloptOptimizer final : public Optimizer {
         }());
     const int seed = settings.integer("seed", 1, 0, std::numeric_limits<int>::max());
     settings.finish();
-    if (global(code) && !(bound > 0.0))
+    if (global(code) && !(rs.bound > 0.0))
       throw InputError(name_ + ": a global algorithm needs settings.bound > 0 (a box around the start)");
     const std::optional<nlopt::algorithm> local =
         local_code.empty() ? std::nullopt : std::optional(parse_algorithm(local_code, name_ + " settings.local_algorithm"));
-    const bool uses_gradient = !derivative_free(code) && !(local && derivative_free(local_code) && needs_local);
+    const bool uses_gradient = !derivative_free(code) && !(needs_local && local && derivative_free(local_code));
 
     const int n = problem.num_variables();
-    if (!uses_gradient && n > kMaxDerivativeFreeVariables)
-      throw InputError(name_ + " is derivative-free and does not scale: the problem has " + std::to_string(n) +
-                       " variables (" + std::to_string(problem.num_free_nodes()) + " free nodes), at most " +
-                       std::to_string(kMaxDerivativeFreeVariables) +
+    const bool small_only = small_problems_only(code) || (local && small_problems_only(local_code));
+    if (small_only && n > kMaxSmallProblemVariables)
+      throw InputError(name_ + (derivative_free(code) ? " is derivative-free" : " uses dense matrices") +
+                       (local && !small_problems_only(code) ? " (through its local algorithm " + local_code + ")" : "") +
+                       " and does not scale: the problem has " + std::to_string(n) + " variables (" +
+                       std::to_string(problem.num_free_nodes()) + " free nodes), at most " +
+                       std::to_string(kMaxSmallProblemVariables) +
                        " are accepted; use a gradient method (nlopt:LD_LBFGS, paper-cg) or cull to fewer nodes");
 
     IterationMonitor monitor(problem, options, name_);
@@ -198,52 +238,58 @@ class NloptOptimizer final : public Optimizer {
     }
     if (auto stop = monitor.record(0, x.data(), f0, g0)) return monitor.finish(*stop, "", x.data(), f0);
 
-    nlopt::opt opt(algorithm_, static_cast<unsigned>(n));
     nlopt::srand(static_cast<unsigned long>(seed));
     const double h = problem.typical_edge();
-    Evaluator ev(problem, monitor, opt, barrier_value, barrier == "restart");
+    const Eigen::VectorXd x0 = x;
+    Evaluator ev(problem, monitor, barrier_value, barrier == "restart");
     ev.best_x = x;
     ev.best_f = f0;
-    opt.set_min_objective(Evaluator::trampoline, &ev);
-    opt.set_xtol_rel(xtol_rel);
-    opt.set_xtol_abs(xtol_edge * h);
-    opt.set_ftol_rel(ftol_rel);
-    opt.set_ftol_abs(ftol_abs);
-    if (vector_storage > 0) opt.set_vector_storage(static_cast<unsigned>(vector_storage));
-    opt.set_initial_step(initial_step * h);
-    if (bound > 0.0) {
-      std::vector<double> lo(n), hi(n);
-      for (int i = 0; i < n; ++i) {
-        lo[i] = x[i] - bound * h;
-        hi[i] = x[i] + bound * h;
-      }
-      opt.set_lower_bounds(lo);
-      opt.set_upper_bounds(hi);
-    }
-    if (local) {
-      nlopt::opt sub(*local, static_cast<unsigned>(n));
-      sub.set_xtol_rel(xtol_rel);
-      sub.set_xtol_abs(xtol_edge * h);
-      sub.set_ftol_rel(ftol_rel);
-      sub.set_ftol_abs(ftol_abs);
-      sub.set_initial_step(initial_step * h);
-      if (vector_storage > 0) sub.set_vector_storage(static_cast<unsigned>(vector_storage));
-      opt.set_local_optimizer(sub);
-    }
     long evaluation_cap = max_evaluations;
     if (options.max_evaluations > 0)
       evaluation_cap = evaluation_cap > 0 ? std::min(evaluation_cap, options.max_evaluations) : options.max_evaluations;
 
-    std::vector<double> xv(n);
+    std::vector<double> y(n), lo, hi;
     Status status = Status::kFailed;
     std::string outcome;
-    int restarts = 0;
+    int restarts = 0, stalls = 0;
+    bool have_gradient = uses_gradient;  // g holds the gradient at best_x
     const long start_evaluations = problem.evaluations();
     for (;;) {
-      const double run_start = ev.best_f;
-      ev.run_tangled = 0;
-      ev.restart_requested = false;
-      std::copy(ev.best_x.data(), ev.best_x.data() + n, xv.begin());
+      // Scaling: NLopt works on y = x / scale. Gradient methods take a first step of length about
+      // |grad_y| = scale^2 |grad_x| (Luksan's methods try the unit step first), so scale is chosen
+      // for that first step to move the fastest node by initial_step typical edges; after a run
+      // that made no progress the first step is 100 times shorter again. Derivative-free methods
+      // work in units of the typical edge.
+      double scale = h;
+      if (uses_gradient) {
+        if (!have_gradient) {
+          problem.value_and_gradient(ev.best_x.data(), g.data());
+          have_gradient = true;
+        }
+        const double gmax = g.cwiseAbs().maxCoeff();
+        const double step = rs.initial_step * h * std::pow(1e-2, stalls);
+        if (gmax > 0.0 && std::isfinite(gmax)) scale = std::sqrt(step / gmax);
+      }
+      ev.scale = scale;
+      nlopt::opt opt(algorithm_, static_cast<unsigned>(n));
+      ev.opt = &opt;
+      opt.set_min_objective(Evaluator::trampoline, &ev);
+      configure(opt, rs, h, scale);
+      if (rs.bound > 0.0) {
+        lo.resize(n);
+        hi.resize(n);
+        for (int i = 0; i < n; ++i) {
+          lo[i] = (x0[i] - rs.bound * h) / scale;
+          hi[i] = (x0[i] + rs.bound * h) / scale;
+        }
+        opt.set_lower_bounds(lo);
+        opt.set_upper_bounds(hi);
+      }
+      if (local) {
+        nlopt::opt sub(*local, static_cast<unsigned>(n));
+        configure(sub, rs, h, scale);
+        opt.set_local_optimizer(sub);
+      }
       if (std::isfinite(options.time_limit)) {
         const double left = options.time_limit - monitor.elapsed();
         if (!(left > 0.0)) {
@@ -260,12 +306,17 @@ class NloptOptimizer final : public Optimizer {
         }
         opt.set_maxeval(static_cast<int>(std::min<long>(left, std::numeric_limits<int>::max())));
       }
+      for (int i = 0; i < n; ++i) y[i] = ev.best_x[i] / scale;
+      const double run_start = ev.best_f;
+      ev.run_tangled = 0;
+      ev.restart_requested = false;
 
       std::optional<nlopt::result> result;
       bool roundoff = false, failed = false;
+      outcome.clear();
       try {
         double fopt = 0.0;
-        result = opt.optimize(xv, fopt);
+        result = opt.optimize(y, fopt);
       } catch (const nlopt::forced_stop&) {
       } catch (const nlopt::roundoff_limited&) {
         roundoff = true;
@@ -275,9 +326,9 @@ class NloptOptimizer final : public Optimizer {
         failed = true;
         outcome = std::string("NLopt failed: ") + e.what();
       }
+      ev.opt = nullptr;
       if (ev.stop) {
         status = *ev.stop;
-        outcome.clear();
         break;
       }
       if (result == nlopt::MAXTIME_REACHED) {
@@ -299,11 +350,19 @@ class NloptOptimizer final : public Optimizer {
         status = Status::kFailed;
       } else if (ev.restart_requested) {
         status = Status::kLocalMinimum;
-        outcome = "NLopt stopped at a tangled trial point and made no progress from the best point";
+        outcome = "NLopt stopped at a tangled trial point";
       }
-      const bool improved = ev.best_f < run_start;
-      const bool worth_restart = improved && (!converged || ev.run_tangled > 0 || ev.restart_requested);
-      if (!worth_restart || restarts >= max_restarts) break;
+      // A clean convergence that never met the barrier is final; anything else is worth another
+      // run from the best point, with a fresh scale after progress and a shorter first step after
+      // none (at most kMaxStalls times in a row).
+      const bool clean = converged && ev.run_tangled == 0 && !ev.restart_requested;
+      if (clean || restarts >= max_restarts) break;
+      if (ev.best_f < run_start) {
+        stalls = 0;
+        have_gradient = false;
+      } else if (++stalls > kMaxStalls) {
+        break;
+      }
       ++restarts;
     }
 
@@ -325,7 +384,7 @@ std::unique_ptr<Optimizer> make_nlopt(const std::string& name) {
   const auto colon = name.find(':');
   const std::string algorithm = colon == std::string::npos ? "" : name.substr(colon + 1);
   if (algorithm.empty())
-    throw InputError("optimizer '" + name + "': name an NLopt algorithm, e.g. nlopt:LD_LBFGS (also: " + kExamples + ")");
+    throw InputError("optimizer '" + name + "': name an NLopt algorithm after the colon (for example: " + kExamples + ")");
   return std::make_unique<NloptOptimizer>(name, parse_algorithm(algorithm, "optimizer '" + name + "'"));
 }
 
