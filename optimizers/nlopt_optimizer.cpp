@@ -14,11 +14,13 @@
 // model at every tangled trial and may repeat the same rejected first step, so it is not the
 // default).
 //
-// Scaling. NLopt works on y = x / s. Luksan's methods try the unit step along -grad_y first,
-// which moves the nodes by s^2 |grad_x|; near-degenerate elements give huge gradients, and a
-// first step that tangles ten bisections deep makes L-BFGS give up at the start. So s is set
-// per run for that first step to move the fastest node by `initial_step` typical edges.
-// Derivative-free methods use s = typical edge (`initial_step` is then their first step).
+// Scaling. Each run of NLopt works on y = (x - x_best) / s, so y = 0 is the best point exactly
+// and coordinates NLopt leaves alone stay bit-identical. Luksan's methods try the unit step
+// along -grad_y first, which moves the nodes by s^2 |grad_x|; near-degenerate elements give huge
+// gradients, and a first step that is still tangled after ten bisections makes L-BFGS give up
+// at the start. So s is set per run for that first step to move the fastest node by
+// `initial_step` typical edges. Derivative-free methods use s = typical edge (`initial_step`
+// is then their first step).
 //
 // Restarts. A run that ends by NLopt's own convergence test without having met the barrier is
 // final. After any other end but a stopping test of ours or a limit (a failed line search,
@@ -105,8 +107,8 @@ std::string describe(nlopt::result r) {
   }
 }
 
-// The objective NLopt sees, in scaled variables y = x / scale, and the best feasible point it
-// has evaluated (in x).
+// The objective NLopt sees, in the variables y = (x - origin) / scale of the current run, and
+// the best feasible point it has evaluated (in x).
 struct Evaluator {
   Evaluator(Problem& p, IterationMonitor& m, double barrier, bool restart)
       : problem(p), monitor(m), barrier_value(barrier), restart_on_tangle(restart) {
@@ -119,6 +121,7 @@ struct Evaluator {
   bool restart_on_tangle;
   nlopt::opt* opt = nullptr;  // the current run
   double scale = 1.0;
+  Eigen::VectorXd origin;
 
   Eigen::VectorXd x;  // scratch: the point in mesh coordinates
   Eigen::VectorXd best_x;
@@ -136,7 +139,7 @@ struct Evaluator {
       opt->force_stop();
       return barrier_value;
     }
-    for (unsigned i = 0; i < n; ++i) x[i] = scale * y[i];
+    for (unsigned i = 0; i < n; ++i) x[i] = origin[i] + scale * y[i];
     const double f = grad ? problem.value_and_gradient(x.data(), grad) : problem.value(x.data());
     if (!(f < kInf)) {
       ++tangled;
@@ -171,9 +174,12 @@ struct RunSettings {
   int vector_storage;
 };
 
-void configure(nlopt::opt& o, const RunSettings& rs, double h, double scale) {
-  o.set_xtol_rel(rs.xtol_rel);
-  o.set_xtol_abs(rs.xtol_edge * h / scale);
+// Tolerances in y: NLopt's relative test would apply to the displacement y, so xtol_rel is
+// folded into a per-variable absolute tolerance relative to the coordinates at the run's start.
+void configure(nlopt::opt& o, const RunSettings& rs, double h, double scale, const Eigen::VectorXd& origin) {
+  std::vector<double> xtol(origin.size());
+  for (int i = 0; i < origin.size(); ++i) xtol[i] = std::max(rs.xtol_edge * h, rs.xtol_rel * std::abs(origin[i])) / scale;
+  o.set_xtol_abs(xtol);
   o.set_ftol_rel(rs.ftol_rel);
   o.set_ftol_abs(rs.ftol_abs);
   o.set_initial_step(rs.initial_step * h / scale);
@@ -190,7 +196,8 @@ class NloptOptimizer final : public Optimizer {
     SettingsReader settings(options.settings, name_);
     RunSettings rs;
     rs.xtol_rel = settings.number("xtol_rel", 0.0, 0.0, 1.0);
-    // Absolute step tolerance as a fraction of the typical edge (coordinates may sit far from 0).
+    // Step tolerances: relative to the coordinates (NLopt's xtol_rel) and absolute, as a fraction
+    // of the typical edge (coordinates may sit far from 0).
     rs.xtol_edge = settings.number("xtol_edge", 1e-9, 0.0, 1.0);
     rs.ftol_rel = settings.number("ftol_rel", 1e-12, 0.0, 1.0);
     rs.ftol_abs = settings.number("ftol_abs", 0.0, 0.0, 1e300);
@@ -255,7 +262,8 @@ class NloptOptimizer final : public Optimizer {
     bool have_gradient = uses_gradient;  // g holds the gradient at best_x
     const long start_evaluations = problem.evaluations();
     for (;;) {
-      // Scaling: NLopt works on y = x / scale. Gradient methods take a first step of length about
+      // Scaling: NLopt works on y = (x - best) / scale, so y = 0 is the best point exactly and a
+      // coordinate NLopt leaves alone stays bit-identical. Gradient methods take a first step of length about
       // |grad_y| = scale^2 |grad_x| (Luksan's methods try the unit step first), so scale is chosen
       // for that first step to move the fastest node by initial_step typical edges; after a run
       // that made no progress the first step is 100 times shorter again. Derivative-free methods
@@ -271,23 +279,24 @@ class NloptOptimizer final : public Optimizer {
         if (gmax > 0.0 && std::isfinite(gmax)) scale = std::sqrt(step / gmax);
       }
       ev.scale = scale;
+      ev.origin = ev.best_x;
       nlopt::opt opt(algorithm_, static_cast<unsigned>(n));
       ev.opt = &opt;
       opt.set_min_objective(Evaluator::trampoline, &ev);
-      configure(opt, rs, h, scale);
+      configure(opt, rs, h, scale, ev.origin);
       if (rs.bound > 0.0) {
         lo.resize(n);
         hi.resize(n);
         for (int i = 0; i < n; ++i) {
-          lo[i] = (x0[i] - rs.bound * h) / scale;
-          hi[i] = (x0[i] + rs.bound * h) / scale;
+          lo[i] = (x0[i] - rs.bound * h - ev.origin[i]) / scale;
+          hi[i] = (x0[i] + rs.bound * h - ev.origin[i]) / scale;
         }
         opt.set_lower_bounds(lo);
         opt.set_upper_bounds(hi);
       }
       if (local) {
         nlopt::opt sub(*local, static_cast<unsigned>(n));
-        configure(sub, rs, h, scale);
+        configure(sub, rs, h, scale, ev.origin);
         opt.set_local_optimizer(sub);
       }
       if (std::isfinite(options.time_limit)) {
@@ -306,7 +315,7 @@ class NloptOptimizer final : public Optimizer {
         }
         opt.set_maxeval(static_cast<int>(std::min<long>(left, std::numeric_limits<int>::max())));
       }
-      for (int i = 0; i < n; ++i) y[i] = ev.best_x[i] / scale;
+      std::fill(y.begin(), y.end(), 0.0);
       const double run_start = ev.best_f;
       ev.run_tangled = 0;
       ev.restart_requested = false;
