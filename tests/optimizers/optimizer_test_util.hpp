@@ -11,6 +11,7 @@
 #include "optimizers/problem.hpp"
 #include "optimizers/registry.hpp"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
