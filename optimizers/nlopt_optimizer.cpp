@@ -23,10 +23,12 @@
 // is then their first step).
 //
 // Restarts. A run that ends by NLopt's own convergence test without having met the barrier is
-// final. After any other end but a stopping test of ours or a limit (a failed line search,
+// final (unless the gradient fell by more than 100 during it, see below). After any other end but a stopping test of ours or a limit (a failed line search,
 // roundoff, a tangled trial in "restart" mode, convergence after barrier hits), NLopt starts
 // again from the best point, with a fresh scale when the run made progress and a 100 times
 // shorter first step when it made none (at most 3 such stalls in a row, `max_restarts` in all).
+//
+// A run also ends after `max_stagnant_evaluations` evaluations in a row without improvement.
 //
 // Whatever NLopt returns or throws, the result is the best feasible point evaluated.
 //
@@ -127,13 +129,16 @@ struct Evaluator {
   Eigen::VectorXd best_x;
   double best_f = kInf;
   int iteration = 0;
+  long stagnant = 0;        // evaluations since the best value last improved
+  long max_stagnant = 0;    // stop after this many
   long tangled = 0;      // evaluations at tangled points, all runs
   long run_tangled = 0;  // in the current run
   std::optional<Status> stop;
   bool restart_requested = false;
+  bool stagnated = false;
 
   double evaluate(unsigned n, const double* y, double* grad) {
-    if (stop || restart_requested) return barrier_value;  // NLopt is already stopping
+    if (stop || restart_requested || stagnated) return barrier_value;  // NLopt is already stopping
     if (auto s = monitor.check_limits()) {
       stop = s;
       opt->force_stop();
@@ -141,6 +146,10 @@ struct Evaluator {
     }
     for (unsigned i = 0; i < n; ++i) x[i] = origin[i] + scale * y[i];
     const double f = grad ? problem.value_and_gradient(x.data(), grad) : problem.value(x.data());
+    if (++stagnant > max_stagnant) {
+      stagnated = true;
+      opt->force_stop();
+    }
     if (!(f < kInf)) {
       ++tangled;
       ++run_tangled;
@@ -154,6 +163,7 @@ struct Evaluator {
     if (f < best_f) {
       best_f = f;
       best_x = x;
+      stagnant = 0;
       if (auto s = monitor.record(++iteration, x.data(), f, grad)) {
         stop = s;
         opt->force_stop();
@@ -208,6 +218,10 @@ class NloptOptimizer final : public Optimizer {
     const std::string barrier = settings.choice("barrier", "value", {"value", "restart"});
     const double barrier_value = settings.number("barrier_value", 1e25, 1e-300, 1e300);
     const int max_restarts = settings.integer("max_restarts", 10, 0, 100000);
+    // Stop when this many evaluations in a row do not improve the best value (0: 1000 + 10 n).
+    // NLopt's relative tests never fire when F reaches 0 exactly, and MMA/CCSA can go on
+    // evaluating rejected trial points indefinitely.
+    const int max_stagnant = settings.integer("max_stagnant_evaluations", 0, 0, std::numeric_limits<int>::max());
     // Box around the start, in typical edges (0: unbounded). Global algorithms need one.
     rs.bound = settings.number("bound", global(code) ? 0.5 : 0.0, 0.0, 1e6);
     const bool needs_local = needs_subsidiary(algorithm_);
@@ -251,6 +265,7 @@ class NloptOptimizer final : public Optimizer {
     Evaluator ev(problem, monitor, barrier_value, barrier == "restart");
     ev.best_x = x;
     ev.best_f = f0;
+    ev.max_stagnant = max_stagnant > 0 ? max_stagnant : 1000 + 10L * n;
     long evaluation_cap = max_evaluations;
     if (options.max_evaluations > 0)
       evaluation_cap = evaluation_cap > 0 ? std::min(evaluation_cap, options.max_evaluations) : options.max_evaluations;
@@ -261,23 +276,24 @@ class NloptOptimizer final : public Optimizer {
     int restarts = 0, stalls = 0;
     bool have_gradient = uses_gradient;  // g holds the gradient at best_x
     const long start_evaluations = problem.evaluations();
-    for (;;) {
-      // Scaling: NLopt works on y = (x - best) / scale, so y = 0 is the best point exactly and a
-      // coordinate NLopt leaves alone stays bit-identical. Gradient methods take a first step of length about
-      // |grad_y| = scale^2 |grad_x| (Luksan's methods try the unit step first), so scale is chosen
-      // for that first step to move the fastest node by initial_step typical edges; after a run
-      // that made no progress the first step is 100 times shorter again. Derivative-free methods
-      // work in units of the typical edge.
-      double scale = h;
-      if (uses_gradient) {
-        if (!have_gradient) {
-          problem.value_and_gradient(ev.best_x.data(), g.data());
-          have_gradient = true;
-        }
-        const double gmax = g.cwiseAbs().maxCoeff();
-        const double step = rs.initial_step * h * std::pow(1e-2, stalls);
-        if (gmax > 0.0 && std::isfinite(gmax)) scale = std::sqrt(step / gmax);
+    // Scaling: NLopt works on y = (x - best) / scale, so y = 0 is the best point exactly and a
+    // coordinate NLopt leaves alone stays bit-identical. Gradient methods take a first step of
+    // length about |grad_y| = scale^2 |grad_x| (Luksan's methods try the unit step first), so
+    // scale is chosen for that first step to move the fastest node by initial_step typical edges,
+    // 100 times shorter for each run in a row that made no progress. Derivative-free methods work
+    // in units of the typical edge.
+    auto scale_at_best = [&] {
+      if (!uses_gradient) return h;
+      if (!have_gradient) {
+        problem.value_and_gradient(ev.best_x.data(), g.data());
+        have_gradient = true;
       }
+      const double gmax = g.cwiseAbs().maxCoeff();
+      const double step = rs.initial_step * h * std::pow(1e-2, stalls);
+      return gmax > 0.0 && std::isfinite(gmax) ? std::sqrt(step / gmax) : h;
+    };
+    for (;;) {
+      const double scale = scale_at_best();
       ev.scale = scale;
       ev.origin = ev.best_x;
       nlopt::opt opt(algorithm_, static_cast<unsigned>(n));
@@ -340,6 +356,11 @@ class NloptOptimizer final : public Optimizer {
         status = *ev.stop;
         break;
       }
+      if (ev.stagnated) {
+        status = Status::kLocalMinimum;
+        outcome = "no progress in " + std::to_string(ev.max_stagnant) + " evaluations in a row";
+        break;
+      }
       if (result == nlopt::MAXTIME_REACHED) {
         status = Status::kTimeLimit;
         break;
@@ -361,12 +382,19 @@ class NloptOptimizer final : public Optimizer {
         status = Status::kLocalMinimum;
         outcome = "NLopt stopped at a tangled trial point";
       }
-      // A clean convergence that never met the barrier is final; anything else is worth another
-      // run from the best point, with a fresh scale after progress and a shorter first step after
-      // none (at most kMaxStalls times in a row).
-      const bool clean = converged && ev.run_tangled == 0 && !ev.restart_requested;
-      if (clean || restarts >= max_restarts) break;
-      if (ev.best_f < run_start) {
+      // A clean convergence (no barrier met) is final unless the gradient fell so much during
+      // the run that the scale would now be 10 times larger: Luksan's gradient test
+      // (|grad_y| <= 1e-8) then stopped relative to the old, larger gradient. Anything else is
+      // worth another run from the best point, with a fresh scale after progress and a shorter
+      // first step after none (at most kMaxStalls times in a row).
+      const bool progress = ev.best_f < run_start;
+      if (restarts >= max_restarts) break;
+      if (converged && ev.run_tangled == 0 && !ev.restart_requested) {
+        if (!progress || !uses_gradient) break;
+        stalls = 0;
+        have_gradient = false;
+        if (!(scale_at_best() > 10.0 * scale)) break;
+      } else if (progress) {
         stalls = 0;
         have_gradient = false;
       } else if (++stalls > kMaxStalls) {

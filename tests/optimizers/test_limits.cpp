@@ -1,0 +1,107 @@
+// The limits every optimizer honours (OptimizerOptions): the time limit (the paper's q) stops a
+// run with status time-limit soon after it, the interrupt flag stops it with status interrupted
+// at a feasible iterate, and the iteration and evaluation limits.
+#include "tests/optimizers/optimizer_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+
+namespace hexshape::testing {
+namespace {
+
+using optimizers::Status;
+
+const char* const kOptimizers[] = {"paper-cg", "laplace", "smart-laplace", "nlopt:LD_LBFGS", "nlopt:LD_MMA"};
+
+// A problem none of them finishes quickly: 20^3 perturbed hexes, everything free, no target,
+// and Laplace tolerances that are never met.
+struct LongRun {
+  mesh::HexMesh mesh = perturbed_box(20, 0.35, 5);
+  optimizers::ProblemOptions problem() const {
+    optimizers::ProblemOptions o;
+    o.cull = false;
+    o.floor = 0.0;
+    o.threads = 1;
+    return o;
+  }
+  optimizers::OptimizerOptions options(const std::string& optimizer) const {
+    optimizers::OptimizerOptions options;
+    options.stop_at_target = false;
+    if (optimizer == "laplace" || optimizer == "smart-laplace") options.settings = {{"tolerance", 0.0}};
+    if (optimizer.rfind("nlopt:", 0) == 0) options.settings = {{"ftol_rel", 0.0}, {"xtol_edge", 0.0}};
+    return options;
+  }
+};
+
+TEST(Limits, TimeLimitIsHonoured) {
+  const LongRun run;
+  const double limit = 0.5;
+  for (const char* optimizer : kOptimizers) {
+    optimizers::OptimizerOptions options = run.options(optimizer);
+    options.time_limit = limit;
+    OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
+    EXPECT_EQ(r.summary.status, Status::kTimeLimit) << optimizer << ": " << r.summary.reason;
+    EXPECT_GE(r.summary.wall_seconds, limit) << optimizer;
+    // One line search or sweep past the limit at most (generous: the machine is shared).
+    EXPECT_LT(r.summary.wall_seconds, limit + 0.7) << optimizer;
+    EXPECT_GT(r.summary.evaluations, 1) << optimizer;
+    EXPECT_TRUE(r.problem->feasible(r.x.data())) << optimizer;
+  }
+  // Derivative-free, on a small problem.
+  optimizers::OptimizerOptions options;
+  options.stop_at_target = false;
+  options.time_limit = limit;
+  optimizers::ProblemOptions o = run.problem();
+  OptimizerRun r = run_optimizer(perturbed_box(4, 0.35, 5), "nlopt:LN_NELDERMEAD", "condition", o, options);
+  EXPECT_EQ(r.summary.status, Status::kTimeLimit) << r.summary.reason;
+  EXPECT_LT(r.summary.wall_seconds, limit + 0.7);
+}
+
+TEST(Limits, InterruptStopsAtAFeasibleIterate) {
+  const LongRun run;
+  for (const char* optimizer : kOptimizers) {
+    std::atomic<bool> stop{false};
+    int records = 0;
+    optimizers::OptimizerOptions options = run.options(optimizer);
+    options.interrupt = &stop;
+    // As a SIGINT handler would, from outside the optimizer's loop: raise the flag at the third
+    // recorded iterate.
+    options.on_iterate = [&](const double*) {
+      if (++records == 3) stop = true;
+    };
+    OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
+    EXPECT_EQ(r.summary.status, Status::kInterrupted) << optimizer << ": " << r.summary.reason;
+    EXPECT_LE(r.summary.iterations, 3) << optimizer;
+    EXPECT_TRUE(r.problem->feasible(r.x.data())) << optimizer;
+    EXPECT_EQ(r.summary.final.tangled, 0) << optimizer;
+    EXPECT_LT(r.summary.final_objective, r.summary.initial_objective) << optimizer;
+  }
+}
+
+TEST(Limits, IterationAndEvaluationLimits) {
+  const LongRun run;
+  for (const char* optimizer : kOptimizers) {
+    optimizers::OptimizerOptions options = run.options(optimizer);
+    options.max_iterations = 4;
+    OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
+    EXPECT_EQ(r.summary.status, Status::kIterationLimit) << optimizer << ": " << r.summary.reason;
+    EXPECT_EQ(r.summary.iterations, 4) << optimizer;
+  }
+  for (const char* optimizer : {"paper-cg", "nlopt:LD_LBFGS"}) {
+    optimizers::OptimizerOptions options = run.options(optimizer);
+    options.max_evaluations = 30;
+    OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
+    EXPECT_EQ(r.summary.status, Status::kEvaluationLimit) << optimizer << ": " << r.summary.reason;
+    // paper-cg checks between iterations, so a line search may run over.
+    EXPECT_LE(r.summary.evaluations, 30 + 60) << optimizer;
+  }
+  optimizers::OptimizerOptions options = run.options("nlopt:LD_LBFGS");
+  options.settings["max_evaluations"] = 20;
+  OptimizerRun r = run_optimizer(run.mesh, "nlopt:LD_LBFGS", "condition", run.problem(), options);
+  EXPECT_EQ(r.summary.status, Status::kEvaluationLimit) << r.summary.reason;
+  EXPECT_LE(r.summary.evaluations, 21);  // and the gradient at the start
+}
+
+}  // namespace
+}  // namespace hexshape::testing
