@@ -10,9 +10,11 @@
 //   - MMA and CCSAQ treat the point as non-conservative and shrink the step;
 //   - simplex and pattern methods simply reject the vertex.
 // With `barrier: "restart"` the first tangled trial point instead stops NLopt (force_stop) and
-// NLopt starts again from the best point; this is kept for comparison (it loses the quasi-Newton
-// model at every tangled trial and may repeat the same rejected first step, so it is not the
-// default).
+// NLopt starts again from the best point, losing the quasi-Newton model each time. Measured with
+// LD_LBFGS: run to convergence without floor it needs fewer evaluations on perturbed grids, but
+// with the paper's floor and target it stalls short of p (gmsh/cube_subdiv, p = 2.4, no culling:
+// worst 2.47 after 577 evaluations against 2.40 after 336 with the barrier value), so it is the
+// alternative, not the default.
 //
 // Scaling. Each run of NLopt works on y = (x - x_best) / s, so y = 0 is the best point exactly
 // and coordinates NLopt leaves alone stay bit-identical. Luksan's methods try the unit step
@@ -217,7 +219,7 @@ class NloptOptimizer final : public Optimizer {
     rs.initial_step = settings.number("initial_step", 0.1, 1e-12, 10.0);
     const std::string barrier = settings.choice("barrier", "value", {"value", "restart"});
     const double barrier_value = settings.number("barrier_value", 1e25, 1e-300, 1e300);
-    const int max_restarts = settings.integer("max_restarts", 10, 0, 100000);
+    const int max_restarts = settings.integer("max_restarts", 1000, 0, 1000000);
     // Stop when this many evaluations in a row do not improve the best value (0: 1000 + 10 n).
     // NLopt's relative tests never fire when F reaches 0 exactly, and MMA/CCSA can go on
     // evaluating rejected trial points indefinitely.
