@@ -131,10 +131,10 @@ struct Evaluator {
   Eigen::VectorXd best_x;
   double best_f = kInf;
   int iteration = 0;
-  long stagnant = 0;        // evaluations since the best value last improved
-  long max_stagnant = 0;    // stop after this many
-  long tangled = 0;      // evaluations at tangled points, all runs
-  long run_tangled = 0;  // in the current run
+  long stagnant = 0;      // evaluations since the best value last improved
+  long max_stagnant = 0;  // stop after this many
+  long tangled = 0;       // evaluations at tangled points, all runs
+  long run_tangled = 0;   // in the current run
   std::optional<Status> stop;
   bool restart_requested = false;
   bool stagnated = false;
@@ -148,7 +148,7 @@ struct Evaluator {
     }
     for (unsigned i = 0; i < n; ++i) x[i] = origin[i] + scale * y[i];
     const double f = grad ? problem.value_and_gradient(x.data(), grad) : problem.value(x.data());
-    if (++stagnant > max_stagnant) {
+    if (!(f < best_f) && ++stagnant > max_stagnant) {
       stagnated = true;
       opt->force_stop();
     }
