@@ -15,6 +15,9 @@ struct Registry {
       {"lbfgs", make_lbfgs},
       {"paper-cg", make_paper_cg},
       {"worst-cg", make_worst_cg},
+      {"laplace", make_laplace},
+      {"smart-laplace", make_smart_laplace},
+      {"nlopt:", make_nlopt},
   };
 
   const OptimizerFactory* find(const std::string& name) {
