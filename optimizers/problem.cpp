@@ -148,7 +148,7 @@ class CellProblem final : public Problem {
       const int v = free_.nodes[i];
       for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
         const int c = topology_.node_cells[e];
-        around_.push_back({c, topology_.node_corners[e]});
+        around_.push_back({c, slot_of[c], topology_.node_corners[e]});
         gather_.push_back(slot_of[c] * K + topology_.node_corners[e]);
       }
       gather_offsets_[i + 1] = static_cast<int>(gather_.size());
@@ -168,6 +168,8 @@ class CellProblem final : public Problem {
       typical_edge_ = sum / free_.size();
     }
 
+    if constexpr (K == 4)
+      for (int c : active_) reference_normals_.push_back(mesh::quad_normal(mesh::cell_points(mesh, c)));
     cell_grad_.resize(active_.size() * 3 * K);
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
@@ -192,7 +194,7 @@ class CellProblem final : public Problem {
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
       const metrics::ElementQuality q = quality_of<K>(xc);
-      if (q.tangled) return kInf;
+      if (q.tangled || flipped(around_[a].slot, xc)) return kInf;
       worst = std::max(worst, element_condition(q, options_.measure));
     }
     return worst;
@@ -203,7 +205,7 @@ class CellProblem final : public Problem {
     alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
-      const double c = contribution(xc, nullptr);
+      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -225,7 +227,8 @@ class CellProblem final : public Problem {
       for (int s = b * kBlock; s < end; ++s) {
         gather(active_[s], xc);
         metrics::CellStats stats;
-        const double c = contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
+        const double c = flipped(s, xc) ? kInf
+                                         : contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
         if (!(c < kInf)) {
           ++tangled;
           break;
@@ -307,7 +310,9 @@ class CellProblem final : public Problem {
       const int end = std::min(t, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
         gather(active_[s], xc);
-        acc.add(quality_of<K>(xc), options_.p, options_.measure);
+        metrics::ElementQuality q = quality_of<K>(xc);
+        if (flipped(s, xc)) q.tangled = true;
+        acc.add(q, options_.p, options_.measure);
       }
       quality_blocks_[b] = acc;
     }
@@ -334,6 +339,7 @@ class CellProblem final : public Problem {
  private:
   struct Around {
     int cell;
+    int slot;  // position in active_
     std::uint8_t corner;
   };
 
@@ -361,6 +367,23 @@ class CellProblem final : public Problem {
       xc[at<K>(k, 1)] = p[1];
       xc[at<K>(k, 2)] = p[2];
     }
+  }
+
+  // Quads are measured in their own plane, where a quad mirrored as a whole looks as good as
+  // the original; against its starting normal every corner area of such a quad is negative.
+  bool flipped(int slot, const double* xc) const {
+    if constexpr (K == 4) {
+      const Eigen::Matrix<double, 3, 4> m = as_matrix<4>(xc);
+      const Eigen::Vector3d& n = reference_normals_[slot];
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d e1 = m.col(mesh::kQuadCornerNeighbors[k][0]) - m.col(k);
+        const Eigen::Vector3d e2 = m.col(mesh::kQuadCornerNeighbors[k][1]) - m.col(k);
+        if (!(e1.cross(e2).dot(n) > 0.0)) return true;
+      }
+    }
+    (void)slot;
+    (void)xc;
+    return false;
   }
 
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
@@ -424,7 +447,7 @@ class CellProblem final : public Problem {
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather(around_[a].cell, xc);
       xc[at<K>(around_[a].corner, d)] += h;
-      const double c = contribution(xc, nullptr);
+      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -439,6 +462,7 @@ class CellProblem final : public Problem {
   std::vector<int> around_offsets_;
   std::vector<Around> around_;
   std::vector<double> shortest_edge_;
+  std::vector<Eigen::Vector3d> reference_normals_;  // quads: each active cell's starting normal
   std::vector<double> cell_grad_;
   std::vector<double> block_sums_;
   std::vector<QualityAccumulator> quality_blocks_;

@@ -4,11 +4,9 @@
 // untangled mesh in ../shared/meshes.
 //
 // Planar quad meshes are also checked against the plane's fixed normal, which catches quads
-// flipped as a whole: the tangle test of mesh::cell_tangled measures a quad's corners along the
-// quad's own normal, so a quad whose free nodes jump across the hole of
-// mesquite/quads/hole_scheme.vtk counts as valid (its mirror image has the same shape). That is
-// a known issue of the quad tangle test (mesh/, metrics/), not of the optimizers; the tests
-// below report it by skipping with the list of cases instead of failing.
+// flipped as a whole (a quad whose free nodes jump across the hole of
+// mesquite/quads/hole_scheme.vtk has the same shape as its mirror image); the Problem measures
+// each quad against its starting normal, so no optimizer may accept such an iterate.
 #include "tests/optimizers/optimizer_test_util.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -63,9 +61,7 @@ void report_flipped_quads() {
   std::string list;
   for (const auto& f : g_flipped) list += "\n  " + f;
   g_flipped.clear();
-  GTEST_SKIP() << "known issue of the quad tangle test (own-normal corner areas, mesh::cell_tangled): these runs "
-                  "accepted quads flipped as a whole against the mesh plane, which Problem::value does not see:"
-               << list;
+  ADD_FAILURE() << "these runs accepted quads flipped as a whole against the mesh plane:" << list;
 }
 
 template <int K>
