@@ -58,14 +58,10 @@ class KernelMetric final : public ShapeMetric {
   double corner(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) const override { return Kernel::mu2(T, g); }
 
   double hex_sum(const double* x, double corner_floor, double* grad) const override {
-    alignas(64) double soa[24], gsoa[24];
+    alignas(64) double soa[24];
     for (int k = 0; k < 8; ++k)
       for (int d = 0; d < 3; ++d) soa[8 * d + k] = x[3 * k + d];
-    const double sum = hex_sum_lanes(soa, corner_floor, grad ? gsoa : nullptr, nullptr, Power{});
-    if (grad && sum < kInfinity)
-      for (int k = 0; k < 8; ++k)
-        for (int d = 0; d < 3; ++d) grad[3 * k + d] = gsoa[8 * d + k];
-    return sum;
+    return hex_sum_lanes(soa, corner_floor, grad, nullptr, Power{});
   }
   double hex_sum_soa(const double* x, double corner_floor, double* grad, CellStats* stats, Power power) const override {
     return hex_sum_lanes(x, corner_floor, grad, stats, power);
@@ -145,8 +141,8 @@ class KernelMetric final : public ShapeMetric {
     return true;
   }
 
-  // All eight corners at once, corner k in lane k. x and grad are SoA: x[8 d + k] is coordinate
-  // d of node k. Edge j of corner k goes to node kHexCornerNeighbors[k][j]; for each j that map
+  // All eight corners at once, corner k in lane k. x is SoA (x[8 d + k] is coordinate d of node
+  // k), grad node by node (grad[3 k + d]), so a node's gradient sits in one cache line. Edge j of corner k goes to node kHexCornerNeighbors[k][j]; for each j that map
   // is a permutation of the nodes, so the gradient gathers back with its inverse.
   static double hex_sum_lanes(const double* x, double corner_floor, double* grad, CellStats* stats, Power power) {
     const CornerTerms<Lanes> t = corner_terms(hex_corner_matrices(x));
@@ -175,7 +171,7 @@ class KernelMetric final : public ShapeMetric {
         own = -(g.c[0][d] + g.c[1][d] + g.c[2][d]);
         for (int j = 0; j < 3; ++j)
           for (int k = 0; k < 8; ++k) out[mesh::kHexCornerNeighbors[k][j]] += g.c[j][d][k];
-        for (int k = 0; k < 8; ++k) grad[8 * d + k] = out[k];
+        for (int k = 0; k < 8; ++k) grad[3 * k + d] = out[k];
       }
     }
     return sum;

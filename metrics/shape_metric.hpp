@@ -62,8 +62,8 @@ class ShapeMetric {
 
   virtual double quad_sum_power(const double* x, double corner_floor, Power power, double* grad) const = 0;
 
-  // hex_sum with coordinates (and gradient) in structure-of-arrays order: x[8 d + k] is
-  // coordinate d of node k. This is the layout of the optimizers' hot loop.
+  // hex_sum with coordinates in structure-of-arrays order (x[8 d + k] is coordinate d of node
+  // k; the gradient stays node by node, grad[3 k + d]). This is the optimizers' hot loop.
   // When `stats` is given it receives the cell's condition statistics.
   virtual double hex_sum_soa(const double* x, double corner_floor, double* grad, CellStats* stats = nullptr,
                              Power power = {}) const = 0;

@@ -27,7 +27,8 @@ double element_condition(const metrics::ElementQuality& q, ElementMeasure m) {
 }
 
 // Where coordinate d of corner k sits in a cell's coordinate buffer: hexes use the metrics'
-// structure-of-arrays layout (all x, then all y, then all z), quads node by node.
+// structure-of-arrays layout (all x, then all y, then all z), quads node by node. Gradients
+// are node by node for both.
 template <int K>
 constexpr int at(int k, int d) {
   return K == 8 ? 8 * d + k : 3 * k + d;
@@ -260,11 +261,10 @@ class CellProblem final : public Problem {
       for (int i = 0; i < nf; ++i) {
         double gx = 0, gy = 0, gz = 0;
         for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e) {
-          const double* ge = cell_grad_.data() + 3 * K * (gather_[e] / K);
-          const int k = gather_[e] % K;
-          gx += ge[at<K>(k, 0)];
-          gy += ge[at<K>(k, 1)];
-          gz += ge[at<K>(k, 2)];
+          const double* ge = cell_grad_.data() + 3 * gather_[e];
+          gx += ge[0];
+          gy += ge[1];
+          gz += ge[2];
         }
         g[3 * i] = gx * scale;
         g[3 * i + 1] = gy * scale;

@@ -17,7 +17,8 @@ const char* const kOptimizers[] = {"paper-cg", "laplace", "smart-laplace", "nlop
 // A problem none of them finishes quickly: 20^3 perturbed hexes, everything free, no target,
 // and Laplace tolerances that are never met.
 struct LongRun {
-  mesh::HexMesh mesh = perturbed_box(20, 0.35, 5);
+  // Large enough that every optimizer needs several seconds to converge on one thread.
+  mesh::HexMesh mesh = perturbed_box(40, 0.35, 5);
   optimizers::ProblemOptions problem() const {
     optimizers::ProblemOptions o;
     o.cull = false;
@@ -36,7 +37,7 @@ struct LongRun {
 
 TEST(Limits, TimeLimitIsHonoured) {
   const LongRun run;
-  const double limit = 0.5;
+  const double limit = 0.3;
   for (const char* optimizer : kOptimizers) {
     optimizers::OptimizerOptions options = run.options(optimizer);
     options.time_limit = limit;
