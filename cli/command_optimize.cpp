@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/interrupt.hpp"
 #include "cli/mesh_input.hpp"
 #include "mesh/error.hpp"
 #include "mesh/mesh_file.hpp"
@@ -14,28 +15,40 @@
 namespace hexshape::cli {
 namespace {
 
+// The input is tangled and the untangling stage could not untangle it (with the boundary and
+// fixed nodes where they are), or ran out of time.
+constexpr int kExitUntangleFailed = 4;
+
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
   const auto& s = r.summary;
+  if (r.untangle && r.untangle->status != optimizers::UntangleStatus::kAlreadyUntangled) {
+    const auto& u = *r.untangle;
+    std::fprintf(stderr, "untangle (%s): %s, tangled %d -> %d, %d iterations, %.3f s\n", u.method.c_str(),
+                 optimizers::to_string(u.status).c_str(), u.initial_tangled, u.final_tangled, u.iterations,
+                 u.wall_seconds);
+  }
   std::fprintf(stderr,
                "%s: %s (%s)\n  %d iterations, %ld evaluations (%ld with gradient), %.3f s wall, %.3f s CPU\n"
                "  culled: %d cells in the objective, %d free nodes\n"
                "  worst-corner condition %.4f -> %.4f, mean %.4f -> %.4f\n"
-               "  min scaled Jacobian    %.4f -> %.4f, tangled %d -> %d\n"
-               "  wrote %s\n",
+               "  min scaled Jacobian    %.4f -> %.4f, tangled %d -> %d\n",
                s.optimizer.c_str(), optimizers::to_string(s.status).c_str(), s.reason.c_str(), s.iterations,
                s.evaluations, s.gradient_evaluations, s.wall_seconds, s.cpu_seconds, r.active_cells, r.free_nodes,
                r.before.condition.max, r.after.condition.max, r.before.condition.mean, r.after.condition.mean,
-               r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled,
-               output.c_str());
+               r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
+  if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
 }
 
 template <int K>
 optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeRequest& request,
-                               const std::string& output) {
+                               const std::string& output, bool write_partial, bool& wrote) {
   optimizers::OptimizeResult result = optimizers::optimize(m, request);
-  mesh::WriteOptions write;
-  write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
-  mesh::write_mesh(output, m, write);
+  wrote = !result.untangle_failed() || write_partial;
+  if (wrote) {
+    mesh::WriteOptions write;
+    write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+    mesh::write_mesh(output, m, write);
+  }
   return result;
 }
 
@@ -43,18 +56,26 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
 
 int command_optimize(const Args& argv) {
   std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
+  std::string untangle = "auto", untangle_method = "auto", untangle_settings;
   optimizers::OptimizeRequest request;
   double floor = -1.0;
-  bool json = false, quiet = false, no_cull = false, in_place = false, to_convergence = false;
+  bool json = false, quiet = false, no_cull = false, in_place = false, to_convergence = false, write_partial = false;
   Arguments args("optimize", "IN OUT [options]",
                  "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
-                 "nodes flagged `fixed` stay. Writes OUT as .vtk or .vtu (by extension) with per-cell quality\n"
-                 "arrays. Progress goes to stderr, a summary at the end (or one JSON object with --json).");
+                 "nodes flagged `fixed` stay. A tangled input is untangled first (like CUBIT), unless\n"
+                 "--untangle never. Writes OUT as .vtk or .vtu (by extension) with per-cell quality arrays,\n"
+                 "through a temporary file, so OUT is never left half-written. Progress goes to stderr, a\n"
+                 "summary at the end (or one JSON object with --json). Ctrl-C stops at the next iteration and\n"
+                 "writes the best untangled mesh reached (exit 130). Exit 4: the input could not be untangled\n"
+                 "(nothing written unless --write-partial).");
   args.positional("IN", "input mesh (.vtk, .vtu, .mesh, ...)", &input);
   args.positional("OUT", "output mesh (.vtk or .vtu; .mesh also works)", &output);
   args.option("--metric", "NAME", "shape metric: condition (default), mean-ratio, modified-winslow, inverse-condition",
               &request.metric);
-  args.option("--optimizer", "NAME", "paper-cg (default) or another registered optimizer", &request.optimizer);
+  args.option("--optimizer", "NAME",
+              "paper-cg (default) or another registered optimizer; untangle, untangle-knupp or\n"
+              "untangle-regularized only untangle",
+              &request.optimizer);
   args.option("--p", "P", "target: stop when the worst element condition (kappa/n) is below P (default 2)",
               &request.problem.p);
   args.option("--floor", "F", "floor on the metric's corner distortion (default P^2 for condition, else 0)", &floor);
@@ -64,11 +85,17 @@ int command_optimize(const Args& argv) {
   args.flag("--converge", "ignore P as a stopping test and run to the optimizer's own convergence", &to_convergence);
   args.option("--gradient", "analytic|numerical", "gradient: analytic (default) or finite differences (the paper's)",
               &gradient);
-  args.option("--time-limit", "SECONDS", "stop after this much wall time (the paper's q)",
+  args.option("--time-limit", "SECONDS", "stop after this much wall time (the paper's q), untangling included",
               &request.options.time_limit);
   args.option("--max-iterations", "N", "stop after N iterations", &request.options.max_iterations);
   args.option("--threads", "N", "threads for element loops (default: all)", &request.problem.threads);
   args.option("--settings", "JSON", "optimizer-specific settings as a JSON object", &settings_text);
+  args.option("--untangle", "auto|always|never", "untangle first: when tangled (default), always, or never", &untangle);
+  args.option("--untangle-method", "auto|knupp|regularized",
+              "untangling method (default auto: regularized, then knupp if it stalls)", &untangle_method);
+  args.option("--untangle-settings", "JSON", "untangling settings as a JSON object (see optimizers/untangle.hpp)",
+              &untangle_settings);
+  args.flag("--write-partial", "when untangling fails, still write the best (tangled) mesh reached", &write_partial);
   args.option("--trace", "FILE.csv", "write the per-iteration trace (the paper's Table III columns)", &trace);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
   args.flag("--json", "print one JSON object with status, iterations, evaluations, seconds, before, after", &json);
@@ -88,27 +115,46 @@ int command_optimize(const Args& argv) {
   request.problem.gradient = optimizers::parse_gradient_mode(gradient);
   request.options.stop_at_target = !to_convergence;
   request.options.progress = !quiet && !json;
-  if (!settings_text.empty()) {
+  request.options.interrupt = &interrupt_flag();
+  auto parse_json = [](const std::string& option, const std::string& text) {
     try {
-      request.options.settings = nlohmann::json::parse(settings_text);
+      return nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
-      throw UsageError(std::string("--settings: not valid JSON: ") + e.what());
+      throw UsageError(option + ": not valid JSON: " + e.what());
     }
+  };
+  if (!settings_text.empty()) request.options.settings = parse_json("--settings", settings_text);
+  if (!untangle_settings.empty()) request.untangling.settings = parse_json("--untangle-settings", untangle_settings);
+  try {
+    request.untangle = optimizers::parse_untangle_mode(untangle);
+    request.untangling.method = optimizers::parse_untangle_method(untangle_method);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--untangle: ") + e.what());
   }
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before reading the mesh
 
   InputMesh m = load_mesh(input, kind, quiet || json);
-  const optimizers::OptimizeResult result = m.hex ? run(*m.hex, request, output) : run(*m.quad, request, output);
+  bool wrote = false;
+  const optimizers::OptimizeResult result =
+      m.hex ? run(*m.hex, request, output, write_partial, wrote) : run(*m.quad, request, output, write_partial, wrote);
   if (!trace.empty()) optimizers::write_trace_csv(trace, result.summary.trace);
   if (json) {
     nlohmann::json j = optimizers::to_json(result);
     j["input"] = input;
-    j["output"] = output;
+    j["output"] = wrote ? nlohmann::json(output) : nlohmann::json(nullptr);
     std::cout << j.dump(2) << "\n";
   } else if (!quiet) {
-    print_summary(result, output);
+    print_summary(result, wrote ? output : std::string());
   }
-  return kExitOk;
+  if (result.untangle_failed()) {
+    const auto& u = *result.untangle;
+    std::cerr << "hexshape: error: could not untangle " << input << ": " << u.reason << "; "
+              << (wrote ? "wrote the best mesh reached to " + output
+                        : std::string("nothing written (--write-partial writes the best mesh reached)"))
+              << "\n";
+    return u.status == optimizers::UntangleStatus::kInterrupted ? kExitInterrupted : kExitUntangleFailed;
+  }
+  return result.interrupted() ? kExitInterrupted : kExitOk;
 }
 
 }  // namespace hexshape::cli

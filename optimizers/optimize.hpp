@@ -1,19 +1,35 @@
 #pragma once
-// One call from a mesh to an optimized mesh: builds the Problem, runs the optimizer by name,
+// One call from a mesh to an optimized mesh: untangles it first when it is tangled (as CUBIT does
+// before shape optimization; untangle.hpp), builds the Problem, runs the optimizer by name,
 // writes the result back into the mesh, and measures the mesh before and after. The CLI's
 // `optimize` command and the experiment runner both go through here.
 #include "metrics/quality.hpp"
 #include "optimizers/optimizer.hpp"
+#include "optimizers/untangle.hpp"
 
+#include <optional>
 #include <string>
 
 namespace hexshape::optimizers {
 
+// auto: untangle when some cell is tangled; always: run the untangling stage anyway (it returns
+// at once on an untangled mesh); never: hand a tangled mesh to the optimizer, which refuses it.
+enum class UntangleMode { kAuto, kAlways, kNever };
+std::string to_string(UntangleMode m);
+UntangleMode parse_untangle_mode(const std::string& text);  // "auto" | "always" | "never"
+
 struct OptimizeRequest {
   std::string metric = "condition";
+  // A shape optimizer, or an untangling method ("untangle", "untangle-knupp",
+  // "untangle-regularized"), which runs the untangling stage alone ("untangle": with the method
+  // in `untangling`).
   std::string optimizer = "paper-cg";
   ProblemOptions problem;
   OptimizerOptions options;
+  UntangleMode untangle = UntangleMode::kAuto;
+  // Method and settings of the untangling stage. Its time limit, interruption flag, progress and
+  // threads come from `options` and `problem` above; the shape stage gets the time that is left.
+  UntangleOptions untangling;
 };
 
 struct OptimizeResult {
@@ -21,13 +37,23 @@ struct OptimizeResult {
   metrics::QualitySummary before, after;
   int active_cells = 0;  // elements in the objective after culling
   int free_nodes = 0;    // nodes that could move after culling
+  // Set when the untangling stage ran.
+  std::optional<UntangleResult> untangle;
+
+  // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
+  // holds the best iterate reached.
+  bool untangle_failed() const { return untangle && !untangle->success(); }
+  bool interrupted() const { return summary.status == Status::kInterrupted; }
 };
 
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
 
-// {status, reason, iterations, evaluations, gradient_evaluations, seconds, cpu_seconds, before,
-//  after, active_cells, free_nodes, summary}; before/after as `hexshape quality --json`.
+// {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,
+//  cpu_seconds, active_cells, free_nodes, total_seconds (untangling included), interrupted,
+//  untangle (null when it did not run),
+//  before, after, summary}; before/after as `hexshape quality --json`. status, iterations and
+//  the rest are the shape stage's (the untangling stage's when it failed or ran alone).
 nlohmann::json to_json(const OptimizeResult& result, bool with_trace = false);
 
 }  // namespace hexshape::optimizers

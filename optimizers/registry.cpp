@@ -13,6 +13,9 @@ struct Registry {
   std::mutex mutex;
   std::map<std::string, OptimizerFactory> factories{
       {"paper-cg", make_paper_cg},
+      {"untangle", make_untangle},
+      {"untangle-knupp", make_untangle},
+      {"untangle-regularized", make_untangle},
   };
 
   const OptimizerFactory* find(const std::string& name) {

@@ -21,5 +21,6 @@ std::vector<std::string> optimizer_names();
 
 // Built-in optimizers (one source file each).
 std::unique_ptr<Optimizer> make_paper_cg(const std::string& name);
+std::unique_ptr<Optimizer> make_untangle(const std::string& name);  // untangle_optimizer.cpp
 
 }  // namespace hexshape::optimizers

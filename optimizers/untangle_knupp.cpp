@@ -1,0 +1,77 @@
+// untangle knupp: Knupp 2001's untangling function (untangle_problem.hpp) minimized over the
+// whole mesh by L-BFGS. beta is a fraction of the mean |corner determinant|, so it scales with
+// the mesh. A beta that the fixed boundary does not allow everywhere can leave the minimizer at
+// a positive F with tangled cells (the negative terms are traded against corners that cannot
+// reach beta); each retry divides beta by 4, which weakens that trade. An attempt also ends
+// after `patience` iterations without fewer tangled cells, fewer negative corners or a larger
+// smallest determinant.
+#include "optimizers/settings.hpp"
+#include "optimizers/untangle_stages.hpp"
+
+namespace hexshape::optimizers {
+namespace {
+
+bool made_progress(const CornerCheck& now, const CornerCheck& before) {
+  return now.tangled_cells < before.tangled_cells || now.negative_corners < before.negative_corners ||
+         now.min_determinant > before.min_determinant + 1e-6;
+}
+
+}  // namespace
+
+UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
+  SettingsReader reader(settings, "untangle knupp");
+  double beta = reader.number("beta", 0.1, 1e-9, 10.0);
+  const double exponent = reader.number("exponent", 2.0, 1.0, 8.0);
+  const int retries = reader.integer("retries", 2, 0, 20);
+  const int patience = reader.integer("patience", 100, 1, 1000000);
+  reader.finish();
+
+  UntangleStage stage;
+  stage.method = "knupp";
+  const auto start = run.elapsed();
+  const long evaluations0 = run.problem().evaluations();
+  const int iterations0 = run.iterations();
+  auto finish = [&](UntangleStatus status, const CornerCheck& check) {
+    stage.status = status;
+    stage.iterations = run.iterations() - iterations0;
+    stage.evaluations = run.problem().evaluations() - evaluations0;
+    stage.seconds = run.elapsed() - start;
+    stage.tangled_after = check.tangled_cells;
+    return stage;
+  };
+
+  CornerCheck check = run.problem().check(x.data());
+  for (int attempt = 0; attempt <= retries; ++attempt, beta *= 0.25) {
+    run.problem().set_knupp(beta, exponent);
+    std::optional<UntangleStatus> stopped;
+    CornerCheck reference = check;
+    int without_progress = 0;
+    LbfgsOptions lbfgs;
+    lbfgs.max_iterations = std::max(0, run.remaining_iterations());
+    const LbfgsResult r = minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
+      check = run.observe(xi);
+      run.progress("knupp", check, f, false);
+      // F = 0 means every corner reached beta: nothing left to gain.
+      if (f == 0.0) return true;
+      stopped = run.limit();
+      if (stopped) return true;
+      // F can creep down for a long time on meshes it cannot untangle (folded regions whose
+      // corners are all positive form a flat zero region); give up when the corners stop
+      // improving. Once untangled, margin is the only thing left to gain.
+      if (made_progress(check, reference)) {
+        reference = check;
+        without_progress = 0;
+        return false;
+      }
+      return ++without_progress >= patience;
+    });
+    check = run.problem().check(x.data());
+    run.progress("knupp", check, r.objective, true);
+    if (check.tangled_cells == 0) return finish(UntangleStatus::kUntangled, check);
+    if (stopped) return finish(*stopped, check);
+    if (auto limit = run.limit()) return finish(*limit, check);
+  }
+  return finish(UntangleStatus::kStalled, check);
+}
+
+}  // namespace hexshape::optimizers

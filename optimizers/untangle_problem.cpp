@@ -1,0 +1,403 @@
+#include "optimizers/untangle_problem.hpp"
+
+#include "mesh/element_geometry.hpp"
+#include "mesh/error.hpp"
+#include "mesh/topology.hpp"
+#include "metrics/kernel_metric.hpp"
+
+#include <Eigen/Geometry>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hexshape::optimizers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Sums over fixed blocks of cells keep the result independent of the thread count.
+constexpr int kBlock = 256;
+constexpr int kParallelBlocks = 8;
+
+using metrics::cofactor;
+
+// h(alpha) = (alpha + sqrt(alpha^2 + 4 delta^2)) / 2 and r = sqrt(alpha^2 + 4 delta^2), so that
+// h'(alpha) = h / r. For alpha < 0 the sum cancels, so h is computed as 2 delta^2 / (r - alpha).
+struct Regularized {
+  double h, r;
+};
+inline Regularized regularize(double alpha, double delta) {
+  const double r = std::sqrt(alpha * alpha + 4.0 * delta * delta);
+  const double h = alpha >= 0.0 ? 0.5 * (alpha + r) : 2.0 * delta * delta / (r - alpha);
+  return {h, r};
+}
+
+// One corner's term of the objective and its derivative with respect to the corner matrix T
+// (n x n). `C` is cof(T), alpha = det T.
+template <int n>
+double corner_term(const Eigen::Matrix<double, n, n>& T, const Eigen::Matrix<double, n, n>& C, double alpha,
+                   bool knupp, double beta, double q, RegularizedMetric metric, double delta,
+                   Eigen::Matrix<double, n, n>* d) {
+  if (knupp) {
+    if (alpha >= beta) {
+      if (d) d->setZero();
+      return 0.0;
+    }
+    const double t = 2.0 * (beta - alpha) / beta;
+    const double tq1 = q == 1.0 ? 1.0 : std::pow(t, q - 1.0);
+    if (d) *d = (-2.0 * q * tq1 / beta) * C;
+    return tq1 * t;
+  }
+  const Regularized reg = regularize(alpha, delta);
+  if (!(reg.h > 0.0)) return kInf;
+  const double a = T.squaredNorm();
+  if (metric == RegularizedMetric::kMeanRatio) {
+    const double c = n == 3 ? 1.0 / (3.0 * std::cbrt(reg.h * reg.h)) : 1.0 / (2.0 * reg.h);
+    const double mu = a * c;
+    if (d) *d = (2.0 * c) * T - (2.0 / n) * (mu / reg.r) * C;
+    return mu;
+  }
+  if constexpr (n == 3) {
+    const double b = C.squaredNorm();
+    const double inv = 1.0 / (9.0 * reg.h * reg.h);
+    const double mu = a * b * inv;
+    if (d) *d = (2.0 * b * inv) * T + (2.0 * a * inv) * (a * T - T * (T.transpose() * T)) - (2.0 * mu / reg.r) * C;
+    return mu;
+  } else {
+    const double rho = a / (2.0 * reg.h);
+    if (d) *d = (2.0 * rho) * (T / reg.h - (rho / reg.r) * C);
+    return rho * rho;
+  }
+}
+
+// An orthonormal in-plane frame (u, v) of a quad's reference normal, u x v = normal.
+struct Frame {
+  Eigen::Vector3d u, v, n;
+};
+
+template <int K>
+class CellUntangleProblem final : public UntangleProblem {
+ public:
+  CellUntangleProblem(const mesh::CellMesh<K>& mesh, int threads)
+      : cells_(mesh.cells), points_(mesh.points), threads_(threads > 0 ? threads : omp_get_max_threads()) {
+    const mesh::Topology<K> topology = mesh::build_topology(mesh);
+    const mesh::FreeNodes free = mesh::free_nodes(mesh, topology);
+    free_nodes_ = free.nodes;
+    free_index_ = free.index;
+    const int m = mesh.num_cells();
+    if constexpr (K == 4) frames_ = reference_frames(mesh, topology);
+
+    // Cells that can move, their scale, and the corners nothing can fix.
+    double sum_abs = 0.0;
+    long corners = 0;
+    std::vector<int> slot_of(m, -1);
+    for (int c = 0; c < m; ++c) {
+      bool movable = false;
+      for (int v : cells_[c]) movable |= free_index_[v] >= 0;
+      double det[K];
+      determinants(c, det);
+      bool stuck = false;
+      for (int k = 0; k < K; ++k) {
+        bool corner_moves = free_index_[cells_[c][k]] >= 0;
+        for (int j = 0; j < kNeighbors; ++j) corner_moves |= free_index_[cells_[c][neighbor(k, j)]] >= 0;
+        if (!corner_moves && !(det[k] > 0.0)) {
+          ++stuck_corners_;
+          stuck = true;
+        }
+      }
+      stuck_cells_ += stuck;
+      if (!movable) continue;
+      slot_of[c] = static_cast<int>(active_.size());
+      active_.push_back(c);
+      for (double d : det) sum_abs += std::abs(d);
+      corners += K;
+    }
+    scale_ = corners > 0 && sum_abs > 0.0 ? sum_abs / corners : 1.0;
+
+    x0_.resize(3 * free_nodes_.size());
+    for (std::size_t i = 0; i < free_nodes_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_nodes_[i]);
+
+    gather_offsets_.assign(free_nodes_.size() + 1, 0);
+    for (std::size_t i = 0; i < free_nodes_.size(); ++i) {
+      const int v = free_nodes_[i];
+      for (int e = topology.node_offsets[v]; e < topology.node_offsets[v + 1]; ++e)
+        if (slot_of[topology.node_cells[e]] >= 0) gather_.push_back(slot_of[topology.node_cells[e]] * K + topology.node_corners[e]);
+      gather_offsets_[i + 1] = static_cast<int>(gather_.size());
+    }
+
+    double edge_sum = 0.0;
+    for (int v : free_nodes_) {
+      double shortest = kInf;
+      for (int e = topology.edge_offsets[v]; e < topology.edge_offsets[v + 1]; ++e)
+        shortest = std::min(shortest, (points_.col(topology.edge_neighbors[e]) - points_.col(v)).norm());
+      edge_sum += std::isfinite(shortest) ? shortest : 0.0;
+    }
+    if (!free_nodes_.empty() && edge_sum > 0.0) typical_edge_ = edge_sum / free_nodes_.size();
+
+    cell_grad_.resize(active_.size() * 3 * K);
+    block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
+    check_blocks_.resize((cells_.size() + kBlock - 1) / kBlock);
+  }
+
+  int num_cells() const override { return static_cast<int>(cells_.size()); }
+
+  CornerCheck check(const double* x) override {
+    sync(x);
+    const int m = static_cast<int>(cells_.size());
+    const int blocks = static_cast<int>(check_blocks_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
+    for (int b = 0; b < blocks; ++b) {
+      CornerCheck acc;
+      acc.min_determinant = kInf;
+      const int end = std::min(m, (b + 1) * kBlock);
+      for (int c = b * kBlock; c < end; ++c) {
+        double det[K];
+        determinants(c, det);
+        bool tangled = false;
+        for (double d : det) {
+          acc.min_determinant = std::min(acc.min_determinant, d);
+          if (!(d > 0.0)) {
+            ++acc.negative_corners;
+            tangled = true;
+          }
+        }
+        acc.tangled_cells += tangled;
+      }
+      check_blocks_[b] = acc;
+    }
+    CornerCheck all;
+    all.min_determinant = kInf;
+    for (const auto& b : check_blocks_) {
+      all.tangled_cells += b.tangled_cells;
+      all.negative_corners += b.negative_corners;
+      all.min_determinant = std::min(all.min_determinant, b.min_determinant);
+    }
+    all.min_determinant /= scale_;
+    return all;
+  }
+
+  Eigen::Matrix3Xd points_at(const double* x) const override {
+    Eigen::Matrix3Xd p = points_;
+    for (std::size_t i = 0; i < free_nodes_.size(); ++i)
+      p.col(free_nodes_[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+    return p;
+  }
+
+ protected:
+  double evaluate(const double* x, double* g) override {
+    sync(x);
+    const int n = static_cast<int>(active_.size());
+    if (n == 0) return 0.0;
+    const int blocks = static_cast<int>(block_sums_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
+    for (int b = 0; b < blocks; ++b) {
+      double sum = 0.0;
+      const int end = std::min(n, (b + 1) * kBlock);
+      for (int s = b * kBlock; s < end; ++s) sum += cell_term(active_[s], g ? cell_grad_.data() + 3 * K * s : nullptr);
+      block_sums_[b] = sum;
+    }
+    double total = 0.0;
+    for (double s : block_sums_) total += s;
+    const double inv = 1.0 / (static_cast<double>(K) * n);
+    if (g && total < kInf) {
+      const int nf = static_cast<int>(free_nodes_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
+      for (int i = 0; i < nf; ++i) {
+        double gx = 0, gy = 0, gz = 0;
+        for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e) {
+          const double* ge = cell_grad_.data() + 3 * gather_[e];
+          gx += ge[0];
+          gy += ge[1];
+          gz += ge[2];
+        }
+        g[3 * i] = gx * inv;
+        g[3 * i + 1] = gy * inv;
+        g[3 * i + 2] = gz * inv;
+      }
+    }
+    return total * inv;
+  }
+
+ private:
+  static constexpr int kNeighbors = K == 8 ? 3 : 2;
+
+  static int neighbor(int k, int j) {
+    if constexpr (K == 8) return mesh::kHexCornerNeighbors[k][j];
+    else return mesh::kQuadCornerNeighbors[k][j];
+  }
+
+  void sync(const double* x) {
+    const int nf = static_cast<int>(free_nodes_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
+    for (int i = 0; i < nf; ++i) points_.col(free_nodes_[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+  }
+
+  // Corner determinants of cell c at the current points (quads along the reference normal).
+  void determinants(int c, double* det) const {
+    const auto& cell = cells_[c];
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d p = points_.col(cell[k]);
+      const Eigen::Vector3d e1 = points_.col(cell[neighbor(k, 0)]) - p;
+      const Eigen::Vector3d e2 = points_.col(cell[neighbor(k, 1)]) - p;
+      if constexpr (K == 8) det[k] = e1.dot(e2.cross(points_.col(cell[neighbor(k, 2)]) - p));
+      else det[k] = e1.cross(e2).dot(frames_[c].n);
+    }
+  }
+
+  // sum_k term(A_k) for cell c; with `grad`, its derivative with respect to the cell's nodes.
+  double cell_term(int c, double* grad) const {
+    const bool knupp = kind_ == Kind::kKnupp;
+    const auto& cell = cells_[c];
+    Eigen::Matrix<double, 3, K> G;
+    if (grad) G.setZero();
+    double sum = 0.0;
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d p = points_.col(cell[k]);
+      if constexpr (K == 8) {
+        Eigen::Matrix3d T;
+        for (int j = 0; j < 3; ++j) T.col(j) = points_.col(cell[neighbor(k, j)]) - p;
+        const Eigen::Matrix3d C = cofactor(T);
+        const double alpha = T.col(0).dot(C.col(0));
+        if (knupp && alpha >= beta_) continue;
+        Eigen::Matrix3d d;
+        const double t = corner_term<3>(T, C, alpha, knupp, beta_, exponent_, metric_, delta_, grad ? &d : nullptr);
+        if (!(t < kInf)) return kInf;
+        sum += t;
+        if (!grad) continue;
+        for (int j = 0; j < 3; ++j) G.col(neighbor(k, j)) += d.col(j);
+        G.col(k) -= d.rowwise().sum();
+      } else {
+        const Frame& f = frames_[c];
+        const Eigen::Vector3d e1 = points_.col(cell[neighbor(k, 0)]) - p;
+        const Eigen::Vector3d e2 = points_.col(cell[neighbor(k, 1)]) - p;
+        Eigen::Matrix2d T;
+        T << e1.dot(f.u), e2.dot(f.u), e1.dot(f.v), e2.dot(f.v);
+        const Eigen::Matrix2d C = cofactor(T);
+        const double alpha = T.determinant();
+        if (knupp && alpha >= beta_) continue;
+        Eigen::Matrix2d d;
+        const double t = corner_term<2>(T, C, alpha, knupp, beta_, exponent_, metric_, delta_, grad ? &d : nullptr);
+        if (!(t < kInf)) return kInf;
+        sum += t;
+        if (!grad) continue;
+        const Eigen::Vector3d g1 = d(0, 0) * f.u + d(1, 0) * f.v;
+        const Eigen::Vector3d g2 = d(0, 1) * f.u + d(1, 1) * f.v;
+        G.col(neighbor(k, 0)) += g1;
+        G.col(neighbor(k, 1)) += g2;
+        G.col(k) -= g1 + g2;
+      }
+    }
+    if (grad) std::copy(G.data(), G.data() + 3 * K, grad);
+    return sum;
+  }
+
+  static std::vector<Frame> reference_frames(const mesh::CellMesh<K>& mesh, const mesh::Topology<K>& topology) {
+    const int m = mesh.num_cells();
+    std::vector<Eigen::Vector3d> area(m);
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    for (int c = 0; c < m; ++c) {
+      const auto x = mesh::cell_points(mesh, c);
+      area[c] = 0.5 * (x.col(2) - x.col(0)).cross(x.col(3) - x.col(1));
+      total += area[c];
+    }
+    // Planar when every used node lies within a tiny fraction of the mesh's extent of the plane
+    // through their centroid normal to the total vector area.
+    bool planar = total.norm() > 0.0;
+    if (planar) {
+      const Eigen::Vector3d n = total.normalized();
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo, centroid = Eigen::Vector3d::Zero();
+      int used = 0;
+      for (int v = 0; v < mesh.num_points(); ++v) {
+        if (topology.node_offsets[v + 1] == topology.node_offsets[v]) continue;
+        lo = lo.cwiseMin(mesh.points.col(v));
+        hi = hi.cwiseMax(mesh.points.col(v));
+        centroid += mesh.points.col(v);
+        ++used;
+      }
+      centroid /= std::max(used, 1);
+      const double tolerance = 1e-9 * (hi - lo).norm();
+      for (int v = 0; v < mesh.num_points() && planar; ++v)
+        if (topology.node_offsets[v + 1] > topology.node_offsets[v])
+          planar = std::abs((mesh.points.col(v) - centroid).dot(n)) <= tolerance;
+    }
+    std::vector<Frame> frames(m);
+    for (int c = 0; c < m; ++c) {
+      Eigen::Vector3d n = total;
+      if (!planar) {
+        n.setZero();
+        for (int v : mesh.cells[c])
+          for (int e = topology.node_offsets[v]; e < topology.node_offsets[v + 1]; ++e) n += area[topology.node_cells[e]];
+        if (n.norm() == 0.0) n = area[c];
+      }
+      if (n.norm() == 0.0) n = Eigen::Vector3d::UnitZ();
+      frames[c].n = n.normalized();
+      frames[c].u = frames[c].n.unitOrthogonal();
+      frames[c].v = frames[c].n.cross(frames[c].u);
+    }
+    return frames;
+  }
+
+  std::vector<std::array<int, K>> cells_;
+  Eigen::Matrix3Xd points_;
+  int threads_;
+  std::vector<int> free_nodes_, free_index_;
+  std::vector<Frame> frames_;  // quads only, one per cell
+  std::vector<int> active_;
+  std::vector<int> gather_offsets_, gather_;
+  std::vector<double> cell_grad_, block_sums_;
+  std::vector<CornerCheck> check_blocks_;
+};
+
+}  // namespace
+
+std::string to_string(RegularizedMetric m) { return m == RegularizedMetric::kMeanRatio ? "mean-ratio" : "condition"; }
+
+RegularizedMetric parse_regularized_metric(const std::string& text) {
+  if (text == "mean-ratio") return RegularizedMetric::kMeanRatio;
+  if (text == "condition") return RegularizedMetric::kCondition;
+  throw InputError("regularized metric: expected 'mean-ratio' or 'condition', got '" + text + "'");
+}
+
+void UntangleProblem::set_knupp(double beta, double exponent) {
+  if (!(beta > 0.0)) throw InputError("untangle: beta must be positive");
+  if (!(exponent >= 1.0)) throw InputError("untangle: the Knupp exponent must be >= 1");
+  kind_ = Kind::kKnupp;
+  beta_ = beta * scale_;
+  exponent_ = exponent;
+}
+
+void UntangleProblem::set_regularized(RegularizedMetric metric, double delta) {
+  if (!(delta >= 0.0)) throw InputError("untangle: delta must be >= 0");
+  kind_ = Kind::kRegularized;
+  metric_ = metric;
+  delta_ = delta * scale_;
+}
+
+double UntangleProblem::value(const double* x) {
+  ++evaluations_;
+  return evaluate(x, nullptr);
+}
+
+double UntangleProblem::value_and_gradient(const double* x, double* g) {
+  ++evaluations_;
+  return evaluate(x, g);
+}
+
+template <int K>
+std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads) {
+  return std::make_unique<CellUntangleProblem<K>>(mesh, threads);
+}
+
+template <int K>
+int count_tangled(const mesh::CellMesh<K>& mesh) {
+  CellUntangleProblem<K> problem(mesh, 0);
+  return problem.check(problem.initial_point().data()).tangled_cells;
+}
+
+template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<8>&, int);
+template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<4>&, int);
+template int count_tangled(const mesh::CellMesh<8>&);
+template int count_tangled(const mesh::CellMesh<4>&);
+
+}  // namespace hexshape::optimizers

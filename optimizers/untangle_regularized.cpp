@@ -1,0 +1,107 @@
+// untangle regularized: simultaneous untangling and smoothing after Escobar et al. 2003
+// (untangle_problem.hpp). Each stage minimizes the regularized metric for a fixed delta with a
+// few L-BFGS iterations, then lowers delta from the most negative corner determinant,
+//   delta^2 = eps (eps - alpha_min)   (alpha_min, eps in units of the mean |det|),
+// never raising it. delta stays above eps while a corner is negative, so h(alpha) and F stay
+// finite and smooth; it shrinks as alpha_min approaches 0, which steepens the barrier.
+// The stage gives up (stalled) after several rounds without fewer tangled cells, fewer negative
+// corners or a larger alpha_min. With smooth_iterations > 0 it goes on smoothing once untangled.
+#include "optimizers/settings.hpp"
+#include "optimizers/untangle_stages.hpp"
+
+#include <cmath>
+
+namespace hexshape::optimizers {
+namespace {
+
+// Once untangled, more iterations with delta from the same rule (0 once every determinant is
+// above eps: the metric's own barrier) improve the shape; x ends at the last untangled iterate.
+CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetric metric, double eps, int iterations) {
+  CornerCheck check = run.problem().check(x.data());
+  if (iterations <= 0) return check;
+  const double alpha = check.min_determinant;
+  run.problem().set_regularized(metric, alpha < eps ? std::sqrt(eps * (eps - alpha)) : 0.0);
+  Eigen::VectorXd untangled = x;
+  CornerCheck untangled_check = check;
+  LbfgsOptions lbfgs;
+  lbfgs.max_iterations = iterations;
+  minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double) {
+    const CornerCheck c = run.observe(xi);
+    if (c.tangled_cells == 0) {
+      untangled = xi;
+      untangled_check = c;
+    }
+    return run.limit().has_value();
+  });
+  x = untangled;
+  return untangled_check;
+}
+
+}  // namespace
+
+UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
+  SettingsReader reader(settings, "untangle regularized");
+  const RegularizedMetric metric =
+      parse_regularized_metric(reader.choice("metric", "mean-ratio", {"mean-ratio", "condition"}));
+  const double eps = reader.number("epsilon", 1e-2, 1e-8, 1.0);
+  const int inner = reader.integer("inner_iterations", 25, 1, 100000);
+  const int patience = reader.integer("patience", 8, 1, 1000);
+  const int smooth = reader.integer("smooth_iterations", 0, 0, 1000000);
+  reader.finish();
+
+  UntangleStage stage;
+  stage.method = "regularized";
+  const auto start = run.elapsed();
+  const long evaluations0 = run.problem().evaluations();
+  const int iterations0 = run.iterations();
+  auto finish = [&](UntangleStatus status, const CornerCheck& check) {
+    stage.status = status;
+    stage.iterations = run.iterations() - iterations0;
+    stage.evaluations = run.problem().evaluations() - evaluations0;
+    stage.seconds = run.elapsed() - start;
+    stage.tangled_after = check.tangled_cells;
+    return stage;
+  };
+  auto delta_for = [&](double min_det) { return std::sqrt(eps * (eps - std::min(min_det, 0.0))); };
+
+  CornerCheck check = run.problem().check(x.data());
+  double delta = delta_for(check.min_determinant);
+  CornerCheck reference = check;
+  int without_progress = 0;
+  while (true) {
+    run.problem().set_regularized(metric, delta);
+    std::optional<UntangleStatus> stopped;
+    LbfgsOptions lbfgs;
+    lbfgs.max_iterations = std::max(0, std::min(inner, run.remaining_iterations()));
+    lbfgs.relative_decrease = 1e-12;
+    const LbfgsResult r = minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
+      check = run.observe(xi);
+      run.progress("regularized", check, f, false);
+      if (check.tangled_cells == 0) return true;
+      stopped = run.limit();
+      return stopped.has_value();
+    });
+    check = run.problem().check(x.data());
+    if (check.tangled_cells == 0) {
+      if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()));
+      run.progress("regularized", check, r.objective, true);
+      return finish(UntangleStatus::kUntangled, check);
+    }
+    if (stopped) return finish(*stopped, check);
+    if (auto limit = run.limit()) return finish(*limit, check);
+
+    const bool progressed = check.tangled_cells < reference.tangled_cells ||
+                            check.negative_corners < reference.negative_corners ||
+                            check.min_determinant > reference.min_determinant + 1e-6;
+    if (progressed) {
+      reference = check;
+      without_progress = 0;
+    } else if (++without_progress >= patience) {
+      run.progress("regularized", check, r.objective, true);
+      return finish(UntangleStatus::kStalled, check);
+    }
+    delta = std::min(delta, delta_for(check.min_determinant));
+  }
+}
+
+}  // namespace hexshape::optimizers

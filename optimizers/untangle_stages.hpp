@@ -1,0 +1,47 @@
+#pragma once
+// Internal to untangle(): what the two methods share while they run (the clock, the iteration
+// budget, interruption, the best iterate so far) and the two methods themselves.
+#include "optimizers/untangle.hpp"
+#include "optimizers/untangle_lbfgs.hpp"
+
+#include <chrono>
+#include <optional>
+
+namespace hexshape::optimizers {
+
+class UntangleRun {
+ public:
+  UntangleRun(UntangleProblem& problem, const UntangleOptions& options, const Eigen::VectorXd& start);
+
+  UntangleProblem& problem() { return problem_; }
+  const UntangleOptions& options() const { return options_; }
+
+  // After each L-BFGS iteration: counts it, checks the corners, keeps the best iterate (fewest
+  // tangled cells, then the largest smallest determinant).
+  CornerCheck observe(const Eigen::VectorXd& x);
+  // Interruption, time limit, iteration budget.
+  std::optional<UntangleStatus> limit() const;
+  int remaining_iterations() const { return options_.max_iterations - iterations_; }
+  int iterations() const { return iterations_; }
+  double elapsed() const;
+  const Eigen::VectorXd& best() const { return best_; }
+  const CornerCheck& best_check() const { return best_check_; }
+  // One progress line on stderr when options.progress (at most every 0.5 s unless `force`).
+  void progress(const std::string& method, const CornerCheck& check, double objective, bool force);
+
+ private:
+  UntangleProblem& problem_;
+  const UntangleOptions& options_;
+  std::chrono::steady_clock::time_point start_;
+  int iterations_ = 0;
+  double last_progress_ = -1.0;
+  Eigen::VectorXd best_;
+  CornerCheck best_check_;
+};
+
+// Both return with x at the stage's last iterate and status kUntangled when it has no tangled
+// cell, kStalled when the method gave up, or the limit that stopped it.
+UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
+UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
+
+}  // namespace hexshape::optimizers
