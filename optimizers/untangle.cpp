@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 namespace hexshape::optimizers {
 namespace {
@@ -18,15 +19,29 @@ bool better(const CornerCheck& a, const CornerCheck& b) {
   return a.min_determinant > b.min_determinant;
 }
 
-// The settings of one method: the object itself for a named method, its member for auto.
+// The settings each method reads (its SettingsReader rejects any other key).
+const std::set<std::string> kKnuppKeys = {"beta", "exponent", "retries", "patience"};
+const std::set<std::string> kRegularizedKeys = {"metric", "epsilon", "inner_iterations", "patience", "smooth_iterations"};
+
+// The settings of one method: the object itself for a named method. For auto, either
+// {"knupp": {...}, "regularized": {...}}, or flat keys, each given to the methods that read it.
 nlohmann::json settings_for(const UntangleOptions& options, UntangleMethod method) {
-  if (!options.settings.is_object()) throw InputError("untangle settings: expected a JSON object");
-  if (options.method != UntangleMethod::kAuto) return options.settings;
-  for (const auto& [key, value] : options.settings.items())
-    if (key != "knupp" && key != "regularized")
-      throw InputError("untangle settings." + key + ": unknown (auto takes {\"knupp\": {...}, \"regularized\": {...}})");
+  const nlohmann::json& all = options.settings;
+  if (!all.is_object()) throw InputError("untangle settings: expected a JSON object");
+  if (options.method != UntangleMethod::kAuto) return all;
   const std::string name = to_string(method);
-  return options.settings.contains(name) ? options.settings[name] : nlohmann::json::object();
+  const std::set<std::string>& keys = method == UntangleMethod::kKnupp ? kKnuppKeys : kRegularizedKeys;
+  nlohmann::json mine = nlohmann::json::object();
+  for (const auto& [key, value] : all.items()) {
+    if (key == "knupp" || key == "regularized") {
+      if (key == name) mine.update(value.is_object() ? value : throw InputError("untangle settings." + key + ": expected an object"));
+      continue;
+    }
+    if (!kKnuppKeys.count(key) && !kRegularizedKeys.count(key))
+      throw InputError("untangle settings." + key + ": unknown setting for untangle auto");
+    if (keys.count(key)) mine[key] = value;
+  }
+  return mine;
 }
 
 }  // namespace

@@ -52,12 +52,15 @@ struct UntangleOptions {
   const std::atomic<bool>* interrupt = nullptr;
   bool progress = false;  // one line per stage on stderr
   int threads = 0;        // 0: OpenMP's default
-  // Method settings; unknown keys are errors.
+  // Method settings; unknown keys are errors. Defaults chosen by measurement (untangle.cpp).
   //   knupp:       beta (fraction of the mean |det|, default 0.1), exponent q (default 2),
-  //                retries (beta / 4 each, default 2)
+  //                retries (beta / 4 each, default 2), patience (iterations without progress
+  //                before an attempt ends, default 100)
   //   regularized: metric ("mean-ratio" | "condition", default mean-ratio), epsilon (default
-  //                1e-2), inner_iterations (L-BFGS iterations per delta, default 25)
-  // For auto, {"knupp": {...}, "regularized": {...}}.
+  //                0.01), inner_iterations (L-BFGS iterations per delta, default 25), patience
+  //                (rounds without progress, default 8), smooth_iterations (after untangling,
+  //                default 100; 0 stops as soon as the mesh is untangled)
+  // For auto, flat keys go to the methods that read them, or {"knupp": {...}, "regularized": {...}}.
   nlohmann::json settings = nlohmann::json::object();
 };
 

@@ -25,6 +25,8 @@ CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetr
   CornerCheck untangled_check = check;
   LbfgsOptions lbfgs;
   lbfgs.max_iterations = iterations;
+  // Smoothing is a refinement: stop once an iteration gains less than 1e-6 of F.
+  lbfgs.relative_decrease = 1e-6;
   minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double) {
     const CornerCheck c = run.observe(xi);
     if (c.tangled_cells == 0) {
@@ -46,7 +48,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
   const double eps = reader.number("epsilon", 1e-2, 1e-8, 1.0);
   const int inner = reader.integer("inner_iterations", 25, 1, 100000);
   const int patience = reader.integer("patience", 8, 1, 1000);
-  const int smooth = reader.integer("smooth_iterations", 0, 0, 1000000);
+  const int smooth = reader.integer("smooth_iterations", 100, 0, 1000000);
   reader.finish();
 
   UntangleStage stage;
