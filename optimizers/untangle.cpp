@@ -28,9 +28,13 @@ const std::set<std::string> kRegularizedKeys = {"metric", "epsilon", "inner_iter
 nlohmann::json settings_for(const UntangleOptions& options, UntangleMethod method) {
   const nlohmann::json& all = options.settings;
   if (!all.is_object()) throw InputError("untangle settings: expected a JSON object");
-  if (options.method != UntangleMethod::kAuto) return all;
   const std::string name = to_string(method);
   const std::set<std::string>& keys = method == UntangleMethod::kKnupp ? kKnuppKeys : kRegularizedKeys;
+  if (options.method != UntangleMethod::kAuto) {
+    for (const auto& [key, value] : all.items())
+      if (!keys.count(key)) throw InputError("untangle settings." + key + ": unknown setting for untangle " + name);
+    return all;
+  }
   nlohmann::json mine = nlohmann::json::object();
   for (const auto& [key, value] : all.items()) {
     if (key == "knupp" || key == "regularized") {
@@ -115,6 +119,14 @@ template <int K>
 UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  // Every method's settings are checked before anything runs, so a typo is an error even on a
+  // mesh that needs no untangling.
+  std::vector<UntangleMethod> methods;
+  if (options.method == UntangleMethod::kAuto) methods = {UntangleMethod::kRegularized, UntangleMethod::kKnupp};
+  else methods = {options.method};
+  std::vector<nlohmann::json> settings;
+  for (UntangleMethod m : methods) settings.push_back(settings_for(options, m));
+
   std::unique_ptr<UntangleProblem> problem = make_untangle_problem(mesh, options.threads);
   Eigen::VectorXd x = problem->initial_point();
   const CornerCheck initial = problem->check(x.data());
@@ -139,13 +151,6 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options)
     result.wall_seconds = seconds();
     return result;
   }
-
-  std::vector<UntangleMethod> methods;
-  if (options.method == UntangleMethod::kAuto) methods = {UntangleMethod::kRegularized, UntangleMethod::kKnupp};
-  else methods = {options.method};
-  // Validate every method's settings before running any.
-  std::vector<nlohmann::json> settings;
-  for (UntangleMethod m : methods) settings.push_back(settings_for(options, m));
 
   UntangleRun run(*problem, options, x);
   bool untangled = false;

@@ -18,7 +18,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Sums over fixed blocks of cells keep the result independent of the thread count.
 constexpr int kBlock = 256;
-constexpr int kParallelBlocks = 8;
+// Below this many blocks a loop runs on one thread: on a shared machine each fork/join can wait
+// a scheduler time slice, which costs more than a few thousand cells take.
+constexpr int kParallelBlocks = 16;
 
 using metrics::cofactor;
 

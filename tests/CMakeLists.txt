@@ -27,4 +27,5 @@ endfunction()
 
 hexshape_tests(mesh "unit" hexshape_mesh)
 hexshape_tests(metrics "unit" hexshape_metrics)
+hexshape_tests(optimizers "unit" hexshape_optimizers)
 hexshape_tests(cli "unit;cli" hexshape_metrics)
