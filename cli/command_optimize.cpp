@@ -27,6 +27,14 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
                  optimizers::to_string(u.status).c_str(), u.initial_tangled, u.final_tangled, u.iterations,
                  u.wall_seconds);
   }
+  if (r.untangle && (s.optimizer.rfind("untangle", 0) == 0)) {
+    // The run ended with the untangling stage: no shape optimization to report.
+    std::fprintf(stderr, "  worst-corner condition %.4f -> %.4f, min scaled Jacobian %.4f -> %.4f, tangled %d -> %d\n",
+                 r.before.condition.max, r.after.condition.max, r.before.scaled_jacobian.min,
+                 r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
+    if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
+    return;
+  }
   std::fprintf(stderr,
                "%s: %s (%s)\n  %d iterations, %ld evaluations (%ld with gradient), %.3f s wall, %.3f s CPU\n"
                "  culled: %d cells in the objective, %d free nodes\n"
@@ -66,8 +74,9 @@ int command_optimize(const Args& argv) {
                  "--untangle never. Writes OUT as .vtk or .vtu (by extension) with per-cell quality arrays,\n"
                  "through a temporary file, so OUT is never left half-written. Progress goes to stderr, a\n"
                  "summary at the end (or one JSON object with --json). Ctrl-C stops at the next iteration and\n"
-                 "writes the best untangled mesh reached (exit 130). Exit 4: the input could not be untangled\n"
-                 "(nothing written unless --write-partial).");
+                 "writes the best mesh reached (exit 130; during untangling there is none yet, so only with\n"
+                 "--write-partial). Exit 4: the input could not be untangled with its boundary and fixed nodes\n"
+                 "where they are (nothing written unless --write-partial).");
   args.positional("IN", "input mesh (.vtk, .vtu, .mesh, ...)", &input);
   args.positional("OUT", "output mesh (.vtk or .vtu; .mesh also works)", &output);
   args.option("--metric", "NAME", "shape metric: condition (default), mean-ratio, modified-winslow, inverse-condition",

@@ -11,9 +11,19 @@
 //   regularized  Escobar et al. 2003: mean over corners of the mean ratio (or condition number)
 //                with alpha replaced by h(alpha) = (alpha + sqrt(alpha^2 + 4 delta^2)) / 2, delta
 //                from the most negative determinant, delta^2 = eps (eps - alpha_min), never
-//                increasing; untangles and smooths at once.
-//   auto         the default method (regularized, chosen by measurement: see untangle.cpp), and
-//                the other one from where it stopped if it stalls while still tangled.
+//                increasing; untangles and smooths at once, and keeps smoothing for a while
+//                once untangled (smooth_iterations).
+//   auto         regularized, then knupp from the best iterate if it stalls while still tangled.
+//
+// Why regularized is the default (measured, one thread): it untangled every one of 2,730
+// tangled inputs tried (grids of 4^3-16^3 hexes and 8^2-20^2 quads with interior nodes thrown
+// 0.6-10 h, the gmsh cube_subdiv mesh thrown 1-2 h), in about a third of Knupp's iterations, and
+// leaves a smoothed mesh (the perturbed grids come back exactly; pave2 ends at worst-corner
+// kappa/3 1.87 before any shape step). Knupp fails on hex grids thrown 5 h or more (folded
+// regions whose corners are all positive are a flat zero of its function) and on 2 of 30
+// cube_subdiv meshes thrown 2 h. Knupp's strength is locality: it moves only nodes near
+// tangled cells (274 of pave2's 2104 free nodes, against all of them), which is what an
+// untangle-only repair of a mesh one wants to keep should do (`--optimizer untangle-knupp`).
 //
 // A mesh that cannot be untangled ends with status `impossible` (a corner with alpha <= 0 has no
 // free node: known before any iteration) or `stalled` (the methods stop decreasing their

@@ -15,8 +15,10 @@ namespace hexshape::optimizers {
 namespace {
 
 // Once untangled, more iterations with delta from the same rule (0 once every determinant is
-// above eps: the metric's own barrier) improve the shape; x ends at the last untangled iterate.
-CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetric metric, double eps, int iterations) {
+// above eps: the metric's own barrier) improve the shape; x ends at the last untangled iterate
+// and `objective` at its F.
+CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetric metric, double eps, int iterations,
+                           double& objective) {
   CornerCheck check = run.problem().check(x.data());
   if (iterations <= 0) return check;
   const double alpha = check.min_determinant;
@@ -27,11 +29,12 @@ CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetr
   lbfgs.max_iterations = iterations;
   // Smoothing is a refinement: stop once an iteration gains less than 1e-6 of F.
   lbfgs.relative_decrease = 1e-6;
-  minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double) {
+  minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
     const CornerCheck c = run.observe(xi);
     if (c.tangled_cells == 0) {
       untangled = xi;
       untangled_check = c;
+      objective = f;
     }
     return run.limit().has_value();
   });
@@ -85,8 +88,9 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
     });
     check = run.problem().check(x.data());
     if (check.tangled_cells == 0) {
-      if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()));
-      run.progress("regularized", check, r.objective, true);
+      double f = r.objective;
+      if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()), f);
+      run.progress("regularized", check, f, true);
       return finish(UntangleStatus::kUntangled, check);
     }
     if (stopped) return finish(*stopped, check);
