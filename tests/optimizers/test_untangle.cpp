@@ -77,6 +77,28 @@ TEST(Untangle, SharedMeshCountsAsInTheReadme) {
   // The README's counts: 4 of 2704 and 36 of 125 tangled.
   EXPECT_EQ(optimizers::count_tangled(read_shared<8>("mesquite/pave2.e.vtk")), 4);
   EXPECT_EQ(optimizers::count_tangled(read_shared<8>("mesquite/hex_5_tangled.vtk")), 36);
+  // Along the reference normals the count agrees with the quality report on every shared mesh
+  // but inverted-hole-1, whose 32 free nodes sit inside the hole: 24 of its cells are mirrored
+  // whole (positive in their own plane), 4 more have a negative corner.
+  for (const auto& path : shared_meshes()) {
+    mesh::MeshFile file = mesh::read_mesh_file(path);
+    int ours, report;
+    if (!file.hexes.empty()) {
+      const mesh::HexMesh m = mesh::take_hex_mesh(std::move(file));
+      ours = optimizers::count_tangled(m);
+      report = metrics::summarize(m).tangled;
+    } else {
+      const mesh::QuadMesh m = mesh::take_quad_mesh(std::move(file));
+      ours = optimizers::count_tangled(m);
+      report = metrics::summarize(m).tangled;
+    }
+    if (path.filename() == "inverted-hole-1.vtk") {
+      EXPECT_EQ(ours, 28);
+      EXPECT_EQ(report, 4);
+    } else {
+      EXPECT_EQ(ours, report) << path;
+    }
+  }
 }
 
 // Measured over seeds 1..100 at 4^3 and 6^3 hexes and 8^2 and 16^2 quads, interior nodes moved
