@@ -10,5 +10,11 @@ add_library(hexshape_optimizers
   problem.cpp
   registry.cpp
   smart_laplace.cpp
+  untangle.cpp
+  untangle_knupp.cpp
+  untangle_lbfgs.cpp
+  untangle_optimizer.cpp
+  untangle_problem.cpp
+  untangle_regularized.cpp
   worst_cg.cpp)
 target_link_libraries(hexshape_optimizers PUBLIC hexshape_metrics ${HEXSHAPE_NLOPT} OpenMP::OpenMP_CXX)

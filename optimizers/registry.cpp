@@ -18,6 +18,9 @@ struct Registry {
       {"laplace", make_laplace},
       {"smart-laplace", make_smart_laplace},
       {"nlopt:", make_nlopt},
+      {"untangle", make_untangle},
+      {"untangle-knupp", make_untangle},
+      {"untangle-regularized", make_untangle},
   };
 
   const OptimizerFactory* find(const std::string& name) {

@@ -27,5 +27,6 @@ std::unique_ptr<Optimizer> make_laplace(const std::string& name);
 std::unique_ptr<Optimizer> make_smart_laplace(const std::string& name);
 // "nlopt:<ALGORITHM>"; throws InputError for an unknown or missing algorithm.
 std::unique_ptr<Optimizer> make_nlopt(const std::string& name);
+std::unique_ptr<Optimizer> make_untangle(const std::string& name);  // untangle_optimizer.cpp
 
 }  // namespace hexshape::optimizers
