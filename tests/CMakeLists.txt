@@ -21,7 +21,13 @@ function(hexshape_tests folder labels)
     add_executable(${target} "${source}")
     target_link_libraries(${target} PRIVATE hexshape_test_support GTest::gtest_main ${ARGN})
     add_dependencies(${target} hexshape)
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+    # Labels are set after discovery (a list passed through gtest_discover_tests' PROPERTIES
+    # loses its separators, so a second label would be read as a property name).
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_LIST ${target}_tests)
+    set(label_file "${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake")
+    file(WRITE "${label_file}"
+         "if(${target}_tests)\n  set_tests_properties(\${${target}_tests} PROPERTIES LABELS \"${labels}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${label_file}")
   endforeach()
 endfunction()
 
