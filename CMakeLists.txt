@@ -51,6 +51,8 @@ include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(mesh)
 add_subdirectory(metrics)
 add_subdirectory(optimizers)
+add_subdirectory(experiments)
+add_subdirectory(reproductions)
 add_subdirectory(cli)
 
 if(HEXSHAPE_BUILD_TESTS)

@@ -4,9 +4,11 @@ add_library(hexshape_cli STATIC
   command_generate.cpp
   command_optimize.cpp
   command_quality.cpp
+  command_reproduce.cpp
+  command_run.cpp
   interrupt.cpp
   mesh_input.cpp)
-target_link_libraries(hexshape_cli PUBLIC hexshape_optimizers hexshape_metrics hexshape_mesh)
+target_link_libraries(hexshape_cli PUBLIC hexshape_reproductions hexshape_experiments hexshape_optimizers hexshape_metrics hexshape_mesh)
 
 add_executable(hexshape main.cpp)
 target_link_libraries(hexshape PRIVATE hexshape_cli)

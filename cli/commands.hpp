@@ -12,6 +12,8 @@ int command_generate(const Args& args);
 int command_convert(const Args& args);
 int command_surface(const Args& args);
 int command_optimize(const Args& args);
+int command_run(const Args& args);
+int command_reproduce(const Args& args);
 
 // Exit codes shared by all commands.
 inline constexpr int kExitOk = 0;

@@ -16,6 +16,8 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"optimize", "improve the shape of a mesh by moving its interior nodes", hexshape::cli::command_optimize},
+    {"run", "run an experiment file (sweeps, repetitions, results.json, summary.csv, traces)", hexshape::cli::command_run},
+    {"reproduce", "reproduce the paper's results and write report.md (exit 1 if a check fails)", hexshape::cli::command_reproduce},
     {"quality", "report the shape quality of a mesh (table or --json)", hexshape::cli::command_quality},
     {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
     {"convert", "convert a mesh between formats (.vtk .vtu .mesh .obj .off .ply .stl)", hexshape::cli::command_convert},

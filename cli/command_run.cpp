@@ -1,0 +1,44 @@
+#include "cli/arguments.hpp"
+#include "cli/commands.hpp"
+#include "cli/interrupt.hpp"
+#include "experiments/experiment_file.hpp"
+#include "experiments/spec.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+namespace hexshape::cli {
+
+int command_run(const Args& argv) {
+  std::string spec_file, out;
+  int threads = 0;
+  bool quiet = false;
+  Arguments args("run", "EXP.json [options]",
+                 "Runs an experiment file (schema: experiments/README.md). The whole spec, every sweep point\n"
+                 "and repetition, is validated before the first run. Writes to the output folder:\n"
+                 "results.json (spec, version, git commit, machine, timings, every run's summary with quality\n"
+                 "before and after), summary.csv (one row per run), trace-<run>.csv and the meshes the spec asks\n"
+                 "for, each atomically. Ctrl-C stops the current run at its next iteration, keeps what has\n"
+                 "finished (marked interrupted) and exits 130.");
+  args.positional("EXP.json", "the experiment file", &spec_file);
+  args.option("--out", "DIR", "output folder (default results/<experiment name>)", &out);
+  args.option("--threads", "N", "threads for runs whose spec leaves problem.threads at 0 (default: all)", &threads);
+  args.flag("--quiet", "no progress on stderr", &quiet);
+  if (!args.parse(argv)) return kExitOk;
+  if (threads < 0) throw UsageError("run: --threads must be >= 0");
+
+  experiments::RunFileOptions options;
+  if (out.empty()) {
+    const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
+    out = (std::filesystem::path("results") / spec.name).string();
+  }
+  options.out_dir = out;
+  options.threads = threads;
+  options.quiet = quiet;
+  options.interrupt = &interrupt_flag();
+  const experiments::RunFileOutcome outcome = experiments::run_experiment_file(spec_file, options);
+  if (!quiet) std::cerr << "run: " << outcome.status << "; results in " << out << "/results.json\n";
+  return outcome.status == "interrupted" ? kExitInterrupted : kExitOk;
+}
+
+}  // namespace hexshape::cli

@@ -1,0 +1,15 @@
+add_library(hexshape_experiments
+  experiment_file.cpp
+  experiment_types.cpp
+  json_reader.cpp
+  mesh_source.cpp
+  provenance.cpp
+  runner.cpp
+  spec.cpp
+  sweep.cpp)
+target_link_libraries(hexshape_experiments PUBLIC hexshape_optimizers hexshape_metrics hexshape_mesh nlohmann_json::nlohmann_json)
+target_compile_definitions(hexshape_experiments PRIVATE
+  HEXSHAPE_VERSION="${PROJECT_VERSION}"
+  HEXSHAPE_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
+  HEXSHAPE_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  HEXSHAPE_DEFAULT_SHARED_DIR="${HEXSHAPE_SHARED_DIR}")

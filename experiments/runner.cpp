@@ -1,0 +1,268 @@
+#include "experiments/runner.hpp"
+
+#include "mesh/atomic_file.hpp"
+#include "mesh/mesh_file.hpp"
+#include "metrics/quality.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace hexshape::experiments {
+namespace {
+
+Json number_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json optional_number(const std::optional<double>& v) { return v ? number_or_null(*v) : Json(nullptr); }
+
+std::string run_id(int index, int total) {
+  const int width = std::max(3, static_cast<int>(std::to_string(std::max(total - 1, 0)).size()));
+  std::string s = std::to_string(index);
+  return std::string(width - std::min<int>(width, s.size()), '0') + s;
+}
+
+// The "interior" rule: fix every node of an element outside the culled list, so only nodes whose
+// elements are all in the list move (the optimizers' Problem then culls the same list, since
+// culling depends on the geometry and p only).
+template <int K>
+int fix_culled_boundary(mesh::CellMesh<K>& m, const optimizers::OptimizeRequest& request) {
+  if (!request.problem.cull) return 0;
+  optimizers::ProblemOptions options = request.problem;
+  options.floor = 0.0;
+  const std::unique_ptr<optimizers::Problem> problem = optimizers::make_problem(m, request.metric, options);
+  std::vector<std::uint8_t> kept(m.num_cells(), 0);
+  for (int c : problem->active_cells()) kept[c] = 1;
+  if (m.fixed.empty()) m.fixed.assign(m.num_points(), 0);
+  const mesh::FreeNodes before = problem->free_nodes();
+  for (int c = 0; c < m.num_cells(); ++c)
+    if (!kept[c])
+      for (int v : m.cells[c]) m.fixed[v] = 1;
+  int newly = 0;
+  for (int v : before.nodes) newly += m.fixed[v] != 0;
+  return newly;
+}
+
+// F without the floor over the same culled list and free nodes, at the initial and final points.
+template <int K>
+void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3Xd& final_points,
+                         const optimizers::OptimizeRequest& request, RunRecord& rec) {
+  optimizers::ProblemOptions options = request.problem;
+  options.floor = 0.0;
+  const std::unique_ptr<optimizers::Problem> problem = optimizers::make_problem(initial, request.metric, options);
+  if (problem->num_active_cells() == 0) return;
+  Eigen::VectorXd x = problem->initial_point();
+  rec.unfloored_initial = problem->value(x.data());
+  const auto& nodes = problem->free_nodes().nodes;
+  for (int i = 0; i < static_cast<int>(nodes.size()); ++i) x.segment<3>(3 * i) = final_points.col(nodes[i]);
+  rec.unfloored_final = problem->value(x.data());
+}
+
+template <int K>
+void write_run_mesh(const std::filesystem::path& path, const mesh::CellMesh<K>& m) {
+  mesh::WriteOptions write;
+  write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+  mesh::write_mesh(path, m, write);
+}
+
+template <int K>
+void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::OptimizeRequest& request,
+               const RunSpec& run, const RunnerOptions& options, const Outputs& outputs, RunRecord& rec) {
+  if (run.free_nodes == FreeNodeRule::kInterior) rec.fixed_by_rule = fix_culled_boundary(m, request);
+  const mesh::CellMesh<K> initial = m;
+  rec.result = optimizers::optimize(m, request);
+  unfloored_objective(initial, m.points, request, rec);
+  if (m.num_points() > 0) rec.max_displacement = (m.points - initial.points).colwise().norm().maxCoeff();
+  if (built.unperturbed) {
+    const Eigen::VectorXd d = (m.points - *built.unperturbed).colwise().norm();
+    rec.grid_distance_max = d.size() ? d.maxCoeff() : 0.0;
+    rec.grid_distance_rms = d.size() ? std::sqrt(d.squaredNorm() / d.size()) : 0.0;
+  }
+  if (!options.out_dir.empty() && outputs.meshes != "none") {
+    const std::string ext = "." + outputs.format;
+    if (outputs.meshes == "initial-and-final") {
+      const std::string name = "mesh-" + rec.id + "-initial" + ext;
+      write_run_mesh(options.out_dir / name, initial);
+      rec.files.push_back(name);
+    }
+    const std::string name = "mesh-" + rec.id + ext;
+    write_run_mesh(options.out_dir / name, m);
+    rec.files.push_back(name);
+  }
+  if (options.keep_meshes) {
+    BuiltMesh before;
+    before.mesh = initial;
+    before.unperturbed = built.unperturbed;
+    before.spacing = built.spacing;
+    rec.initial_mesh = std::move(before);
+    BuiltMesh after;
+    after.mesh = m;
+    after.unperturbed = built.unperturbed;
+    after.spacing = built.spacing;
+    rec.final_mesh = std::move(after);
+  }
+}
+
+void write_outputs(const ExperimentSpec& spec, const ExperimentResult& result, const RunnerOptions& options) {
+  if (!options.out_dir.empty() && spec.outputs.summary)
+    mesh::write_file_atomically(options.out_dir / "summary.csv", summary_csv(result));
+  if (options.checkpoint) options.checkpoint(result_to_json(spec, result));
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string csv_number(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "" : (v > 0 ? "inf" : "-inf");
+  std::ostringstream out;
+  out.precision(10);
+  out << v;
+  return out.str();
+}
+
+std::string csv_optional(const std::optional<double>& v) { return v ? csv_number(*v) : ""; }
+
+}  // namespace
+
+ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& options) {
+  ExperimentResult result;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+  const int total = static_cast<int>(spec.runs.size());
+  for (int index = 0; index < total; ++index) {
+    if (options.interrupt && options.interrupt->load()) {
+      result.status = "interrupted";
+      break;
+    }
+    const RunSpec& run = spec.runs[index];
+    RunRecord rec;
+    rec.id = run_id(index, total);
+    rec.run = run;
+    const auto run_start = std::chrono::steady_clock::now();
+    optimizers::OptimizeRequest request = run.request;
+    if (request.problem.threads == 0) request.problem.threads = options.threads;
+    request.options.interrupt = options.interrupt;
+    request.options.progress = !options.quiet;
+    if (!options.quiet)
+      std::fprintf(stderr, "[%d/%d] run %s: %s%s%s\n", index + 1, total, rec.id.c_str(), run.mesh.describe().c_str(),
+                   run.label.empty() ? "" : ", ", run.label.c_str());
+    try {
+      BuiltMesh built = build_mesh(run.mesh);
+      rec.spacing = built.spacing;
+      if (auto* hex = std::get_if<mesh::HexMesh>(&built.mesh)) run_cells(*hex, built, request, run, options, spec.outputs, rec);
+      else run_cells(std::get<mesh::QuadMesh>(built.mesh), built, request, run, options, spec.outputs, rec);
+      rec.interrupted = rec.result.summary.status == optimizers::Status::kInterrupted;
+      rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+      if (!options.out_dir.empty() && spec.outputs.trace) {
+        const std::string name = "trace-" + rec.id + ".csv";
+        optimizers::write_trace_csv(options.out_dir / name, rec.result.summary.trace);
+        rec.files.push_back(name);
+      }
+    } catch (const std::exception& e) {
+      result.status = "failed";
+      result.error = "run " + rec.id + " (" + run.mesh.describe() + (run.label.empty() ? "" : ", " + run.label) + "): " + e.what();
+      result.seconds = elapsed();
+      write_outputs(spec, result, options);
+      throw InputError(result.error);
+    }
+    if (!options.quiet) {
+      const auto& r = rec.result;
+      std::fprintf(stderr, "[%d/%d] run %s: %s after %d iterations, worst %.4g -> %.4g, %.2f s\n", index + 1, total,
+                   rec.id.c_str(), optimizers::to_string(r.summary.status).c_str(), r.summary.iterations,
+                   r.before.condition.max, r.after.condition.max, rec.seconds);
+    }
+    const bool interrupted = rec.interrupted;
+    result.runs.push_back(std::move(rec));
+    if (interrupted) result.status = "interrupted";
+    result.seconds = elapsed();
+    write_outputs(spec, result, options);
+    if (interrupted) break;
+  }
+  result.seconds = elapsed();
+  write_outputs(spec, result, options);
+  return result;
+}
+
+Json run_to_json(const RunRecord& rec) {
+  const auto& r = rec.result;
+  Json j = optimizers::to_json(r, false);
+  j["id"] = rec.id;
+  j["point"] = rec.run.point;
+  j["repetition"] = rec.run.repetition;
+  j["seed"] = rec.run.seed ? Json(*rec.run.seed) : Json(nullptr);
+  j["label"] = rec.run.label;
+  j["parameters"] = rec.run.parameters;
+  j["spec"] = rec.run.resolved;
+  j["interrupted"] = rec.interrupted;
+  j["mesh"] = {{"source", rec.run.mesh.describe()},
+               {"kind", rec.run.mesh.is_quad() || rec.run.mesh.cell_kind == "quad" ? "quad" : "hex"},
+               {"cells", r.before.cells},
+               {"nodes", r.before.nodes},
+               {"spacing", rec.spacing > 0 ? Json(rec.spacing) : Json(nullptr)}};
+  j["free_node_rule"] = to_string(rec.run.free_nodes);
+  j["fixed_by_rule"] = rec.fixed_by_rule;
+  j["objective"] = {{"initial", number_or_null(r.summary.initial_objective)},
+                    {"final", number_or_null(r.summary.final_objective)}};
+  j["objective_unfloored"] = {{"initial", optional_number(rec.unfloored_initial)},
+                              {"final", optional_number(rec.unfloored_final)}};
+  j["max_displacement"] = rec.max_displacement;
+  j["grid_distance"] = {{"max", optional_number(rec.grid_distance_max)},
+                        {"rms", optional_number(rec.grid_distance_rms)},
+                        {"max_over_h", rec.grid_distance_max && rec.spacing > 0 ? Json(*rec.grid_distance_max / rec.spacing)
+                                                                                : Json(nullptr)}};
+  j["files"] = rec.files;
+  j["run_seconds"] = rec.seconds;
+  return j;
+}
+
+Json result_to_json(const ExperimentSpec& spec, const ExperimentResult& result) {
+  Json runs = Json::array();
+  for (const auto& r : result.runs) runs.push_back(run_to_json(r));
+  Json j = {{"status", result.status},
+            {"points", spec.points},
+            {"repetitions", spec.repetitions},
+            {"planned_runs", spec.runs.size()},
+            {"finished_runs", result.runs.size()},
+            {"seconds", result.seconds},
+            {"runs", std::move(runs)}};
+  if (!result.error.empty()) j["error"] = result.error;
+  return j;
+}
+
+std::string summary_csv(const ExperimentResult& result) {
+  std::ostringstream out;
+  out << "run,point,repetition,seed,label,mesh,cells,nodes,metric,optimizer,p,floor,measure,gradient,free_node_rule,"
+         "active_cells,free_nodes,status,iterations,evaluations,gradient_evaluations,wall_seconds,cpu_seconds,"
+         "objective_initial,objective_final,unfloored_initial,unfloored_final,worst_before,worst_after,mean_before,"
+         "mean_after,rms_max_before,rms_max_after,min_sj_before,min_sj_after,tangled_after,max_displacement,"
+         "grid_distance_max_over_h\n";
+  for (const auto& rec : result.runs) {
+    const auto& r = rec.result;
+    const auto& p = rec.run.request.problem;
+    const double floor = p.floor.value_or(rec.run.request.metric == "condition" ? p.p * p.p : 0.0);
+    out << rec.id << ',' << rec.run.point << ',' << rec.run.repetition << ','
+        << (rec.run.seed ? std::to_string(*rec.run.seed) : "") << ',' << csv_field(rec.run.label) << ','
+        << csv_field(rec.run.mesh.describe()) << ',' << r.before.cells << ',' << r.before.nodes << ','
+        << rec.run.request.metric << ',' << csv_field(rec.run.request.optimizer) << ',' << csv_number(p.p) << ','
+        << csv_number(floor) << ',' << optimizers::to_string(p.measure) << ',' << optimizers::to_string(p.gradient) << ','
+        << to_string(rec.run.free_nodes) << ',' << r.active_cells << ',' << r.free_nodes << ','
+        << optimizers::to_string(r.summary.status) << ',' << r.summary.iterations << ',' << r.summary.evaluations << ','
+        << r.summary.gradient_evaluations << ',' << csv_number(r.summary.wall_seconds) << ','
+        << csv_number(r.summary.cpu_seconds) << ',' << csv_number(r.summary.initial_objective) << ','
+        << csv_number(r.summary.final_objective) << ',' << csv_optional(rec.unfloored_initial) << ','
+        << csv_optional(rec.unfloored_final) << ',' << csv_number(r.before.condition.max) << ','
+        << csv_number(r.after.condition.max) << ',' << csv_number(r.before.condition.mean) << ','
+        << csv_number(r.after.condition.mean) << ',' << csv_number(r.before.rms_condition.max) << ','
+        << csv_number(r.after.rms_condition.max) << ',' << csv_number(r.before.scaled_jacobian.min) << ','
+        << csv_number(r.after.scaled_jacobian.min) << ',' << r.after.tangled << ',' << csv_number(rec.max_displacement)
+        << ','
+        << (rec.grid_distance_max && rec.spacing > 0 ? csv_number(*rec.grid_distance_max / rec.spacing) : "") << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace hexshape::experiments

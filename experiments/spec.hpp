@@ -1,0 +1,68 @@
+#pragma once
+// An experiment as data (schema and examples: experiments/README.md). Loading a spec validates
+// all of it before anything runs: the sweep is expanded and every point, with every repetition
+// seed, is read strictly (unknown keys, wrong types, out-of-range values, missing files,
+// unknown metric or optimizer names, optimizer settings the optimizer rejects), each error a
+// one-line InputError naming the JSON path.
+//
+// Top level: name, description, type, label, mesh, metric, optimizer, problem, stop, sweep,
+// repetitions, outputs. `type` selects what runs (experiment_types.hpp); "optimize" (the
+// default) is read here, other types read their own keys.
+#include "experiments/json_reader.hpp"
+#include "experiments/mesh_source.hpp"
+#include "optimizers/optimize.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hexshape::experiments {
+
+// Which nodes move when culling leaves part of the mesh out of the objective (paper, Sections
+// 3-4): "culled" = every non-boundary node of a kept element (the optimizers' Problem as it is);
+// "interior" = only nodes whose elements are all kept, i.e. the boundary of the kept list is
+// fixed too ("positions of nodes on the boundary of epsilon are assumed to be fixed").
+enum class FreeNodeRule { kCulled, kInterior };
+std::string to_string(FreeNodeRule rule);
+
+struct Outputs {
+  bool summary = true;               // summary.csv
+  bool trace = true;                 // trace-<run>.csv
+  std::string meshes = "none";       // none | final | initial-and-final
+  std::string format = "vtu";        // vtu | vtk
+};
+
+// One run: a sweep point with one repetition seed, fully resolved.
+struct RunSpec {
+  int point = 0;            // index of the sweep point
+  int repetition = 0;
+  std::optional<std::uint64_t> seed;  // the repetition's seed, when repetitions are used
+  std::string label;        // from the point's "label", else the values the sweep set
+  Json parameters;          // path -> value for what the sweep and repetition set
+  Json resolved;            // the point's full JSON (what the run used)
+  MeshSource mesh;
+  optimizers::OptimizeRequest request;
+  FreeNodeRule free_nodes = FreeNodeRule::kCulled;
+};
+
+struct ExperimentSpec {
+  std::string name;
+  std::string description;
+  std::string type = "optimize";
+  Json raw;                           // the spec as written
+  std::filesystem::path source;       // the spec file (empty when parsed from memory)
+  std::filesystem::path base_dir;     // relative paths resolve here
+  std::vector<RunSpec> runs;          // empty for types other than optimize
+  Outputs outputs;
+  int points = 0;
+  int repetitions = 1;
+};
+
+// Parses and validates. `base_dir` resolves relative file paths; `name_fallback` names an
+// experiment without "name".
+ExperimentSpec parse_experiment(const Json& spec, const std::filesystem::path& base_dir,
+                                const std::string& name_fallback = "experiment");
+// Reads the file (a JSON syntax error names the file, line and column) and parses it.
+ExperimentSpec load_experiment(const std::filesystem::path& file);
+
+}  // namespace hexshape::experiments

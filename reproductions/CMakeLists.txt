@@ -1,0 +1,41 @@
+# The paper's numbers, the known failures and the experiment files the reproductions run are
+# compiled in (embedded_files.cpp is regenerated whenever one of them changes).
+set(embedded
+  reproductions/paper/laplace.json
+  reproductions/paper/section5.json
+  reproductions/paper/table3.json
+  reproductions/paper/table4.json
+  reproductions/known_failures.json
+  experiments/section5-perturbed.json
+  experiments/section5-uniform.json
+  experiments/table3-laplace.json
+  experiments/table3-meshes.json
+  experiments/table3-readings.json
+  experiments/table4-amplitudes.json
+  experiments/table4-fast.json
+  experiments/table4-large.json
+  experiments/table4-paper.json)
+set(embedded_paths)
+foreach(file ${embedded})
+  list(APPEND embedded_paths "${PROJECT_SOURCE_DIR}/${file}")
+endforeach()
+string(REPLACE ";" "," embedded_arg "${embedded}")
+set(generated "${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp")
+add_custom_command(OUTPUT "${generated}"
+  COMMAND "${CMAKE_COMMAND}" "-DOUTPUT=${generated}" "-DROOT=${PROJECT_SOURCE_DIR}" "-DFILES=${embedded_arg}"
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake"
+  DEPENDS ${embedded_paths} "${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake"
+  COMMENT "Embedding the reproduction data"
+  VERBATIM)
+
+add_library(hexshape_reproductions
+  check.cpp
+  embedded.cpp
+  report.cpp
+  reproduction.cpp
+  section5.cpp
+  shared_meshes.cpp
+  table3.cpp
+  table4.cpp
+  "${generated}")
+target_link_libraries(hexshape_reproductions PUBLIC hexshape_experiments)
