@@ -133,6 +133,7 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions&
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
   const int total = static_cast<int>(spec.runs.size());
+  write_outputs(spec, result, options);  // results.json says "running" from the start
   for (int index = 0; index < total; ++index) {
     if (options.interrupt && options.interrupt->load()) {
       result.status = "interrupted";

@@ -10,6 +10,7 @@ set(embedded
   experiments/section5-uniform.json
   experiments/table3-laplace.json
   experiments/table3-meshes.json
+  experiments/table3-optimizers.json
   experiments/table3-readings.json
   experiments/table4-amplitudes.json
   experiments/table4-fast.json

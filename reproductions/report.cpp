@@ -123,7 +123,10 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
   for (const auto& r : report.results)
     for (const auto& c : r.checks)
       ct.row({"`" + c.id + "`", "**" + to_string(c.outcome) + "**" + (known.count(c.id) && c.outcome == Outcome::kFail ? " (known)" : ""),
-              one_line(c.measured.empty() ? c.note : c.measured), one_line(c.criterion)});
+              one_line(c.measured.empty() ? c.note
+                       : c.outcome == Outcome::kSkip && !c.note.empty() ? c.measured + " (" + c.note + ")"
+                                                                        : c.measured),
+              one_line(c.criterion)});
   md << ct.str() << "\n";
   bool any_failure = false;
   for (const auto& r : report.results)

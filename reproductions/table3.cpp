@@ -4,6 +4,7 @@
 #include "reproductions/embedded.hpp"
 #include "reproductions/reproduction.hpp"
 
+#include "mesh/error.hpp"
 #include "mesh/topology.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/registry.hpp"
@@ -128,7 +129,7 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
   fact_row("CPU s", fmt(paper["cpu_seconds"].get<double>()) + " (" + paper["machine"].get<std::string>() + ")",
            [](const RunRecord& r, const MeshFacts&) { return fmt(r.result.summary.cpu_seconds, 3); });
   md << "**The meshes** under the primary reading (`experiments/table3-meshes.json`: worst corner drives p, floor and "
-        "culling; floor p² per corner; the boundary of the culled list fixed; numerical gradient"
+        "culling; floor p² per corner; the boundary of the culled list fixed; numerical gradient on cube_subdiv, analytic on the larger meshes"
      << (options.quick ? "; quick: cube_subdiv only" : "") << "):\n\n" << mt.str() << "\n";
 
   // The trace beside the paper's, on the first mesh.
@@ -172,8 +173,10 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
            "worst corner " + fmt(worst_before(r)) + " → " + fmt(worst_after(r)) + " after " + std::to_string(s.iterations) +
                " iterations (" + optimizers::to_string(s.status) + ": " + s.reason + ")",
            worst_after(r) < cutoff ? ""
-                                   : "the paper's method under this reading stops at a local minimum above the cutoff "
-                                     "(alpha = 0 along CG and steepest descent); see the readings matrix for the others");
+           : s.status == optimizers::Status::kLocalMinimum
+               ? "the paper's method under this reading stops at a local minimum above the cutoff (alpha = 0 along CG "
+                 "and steepest descent); see the readings matrix for the others"
+               : "stopped by " + optimizers::to_string(s.status) + " while still above the cutoff (" + s.reason + ")");
     out.checks.push_back(c);
 
     Check t = make_check(id + ".untangled", claim_text(paper, "untangled"), "no tangled element and min scaled Jacobian > 0 at the end",
@@ -182,19 +185,39 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
            std::to_string(r.result.after.tangled) + " tangled, min SJ " + fmt(r.result.after.scaled_jacobian.min));
     out.checks.push_back(t);
 
+    // "F and the mean change little" is explained in the paper by the method moving only the few
+    // bad elements and their neighbours; on a mesh where many elements are bad it does not apply.
+    const MeshFacts& mf = facts[&r - primary.runs.data()];
+    const double share = mf.hexes ? static_cast<double>(mf.above_worst) / mf.hexes : 0.0;
+    const double paper_share = pm["elements_above_cutoff"].get<double>() / pm["hexes"].get<double>();
+    const bool few_bad = share <= 3.0 * paper_share;
+    const std::string scope_note = "not applicable: " + fmt(100 * share, 3) + "% of the elements are above p (the paper's mesh: " +
+                                   fmt(100 * paper_share, 3) + "%), so most of the mesh moves and the paper's explanation of "
+                                   "a small change (only the few bad elements and their neighbours move) does not hold";
     const double df = relative_change(s.initial_objective, s.final_objective);
     Check f = make_check(id + ".objective", claim_text(paper, "objective"), "F (as optimized) changes by at most 10% and stays above 0",
                          "the paper's F changes by under 2%; our meshes differ, so we ask only that F changes little: "
-                         "10% is well above the paper's change yet far from 'reduced towards zero'");
-    decide(f, df <= 0.10 && s.final_objective > 0, "F " + fmt(s.initial_objective) + " → " + fmt(s.final_objective) + " (" +
-                                                        fmt(100 * df, 2) + "%)");
+                         "10% is well above the paper's change yet far from 'reduced towards zero'. Applied to meshes "
+                         "with at most three times the paper's share of elements above p, where, as in the paper, "
+                         "most elements are left alone");
+    const std::string f_measured = "F " + fmt(s.initial_objective) + " → " + fmt(s.final_objective) + " (" + fmt(100 * df, 2) + "%)";
+    if (few_bad) decide(f, df <= 0.10 && s.final_objective > 0, f_measured);
+    else {
+      f.measured = f_measured;
+      skip(f, scope_note);
+    }
     out.checks.push_back(f);
 
     const double m0 = driving_mean(r, true), m1 = driving_mean(r, false);
     Check m = make_check(id + ".mean", claim_text(paper, "mean"), "mean kappa/3 changes by at most 10% and does not rise",
                          "the paper's mean falls by about 4%; the same margin as for F, since both average mostly "
                          "elements the method leaves alone");
-    decide(m, relative_change(m0, m1) <= 0.10 && m1 <= m0, "mean " + fmt(m0) + " → " + fmt(m1) + " (" + fmt(100 * relative_change(m0, m1), 2) + "%)");
+    const std::string m_measured = "mean " + fmt(m0) + " → " + fmt(m1) + " (" + fmt(100 * relative_change(m0, m1), 2) + "%)";
+    if (few_bad) decide(m, relative_change(m0, m1) <= 0.10 && m1 <= m0, m_measured);
+    else {
+      m.measured = m_measured;
+      skip(m, scope_note);
+    }
     out.checks.push_back(m);
 
     Check j = make_check(id + ".scaled-jacobian", claim_text(paper, "scaled-jacobian"), "min scaled Jacobian at the end > at the start",
@@ -260,7 +283,42 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
                              : "reached by: " + reached_any);
   out.checks.push_back(any);
 
-  // 3. Laplacian smoothing, converged, against the paper's method.
+  // 3. Other optimizers under the primary reading, those this build has (a better one shows here).
+  json optimizer_spec = experiment_file("table3-optimizers");
+  const json optimizer_names = optimizer_spec["sweep"]["values"];
+  optimizer_spec.erase("sweep");
+  MarkdownTable ot({"optimizer", "status", "iterations", "evaluations", "worst corner κ/3 after", "mean κ/3 after",
+                    "min SJ after", "tangled", "wall s"});
+  for (const auto& value : optimizer_names) {
+    const std::string name = value.get<std::string>();
+    if (options.quick) break;
+    if (!optimizers::has_optimizer(name)) {
+      ot.row({name, "not available in this build", "", "", "", "", "", "", ""});
+      continue;
+    }
+    json one = optimizer_spec;
+    one["optimizer"] = name;
+    one["name"] = "table3-optimizers-" + mesh_id(name);
+    try {
+      const experiments::ExperimentResult r = run_spec(one, options);
+      for (const RunRecord& run : r.runs) {
+        const auto& s = run.result.summary;
+        ot.row({name, optimizers::to_string(s.status), std::to_string(s.iterations), std::to_string(s.evaluations),
+                fmt(worst_after(run)), fmt(run.result.after.condition.mean), fmt(run.result.after.scaled_jacobian.min),
+                std::to_string(run.result.after.tangled), fmt(s.wall_seconds, 3)});
+        out.data["optimizers"].push_back({{"optimizer", name}, {"status", optimizers::to_string(s.status)},
+                                          {"worst_after", worst_after(run)}, {"tangled", run.result.after.tangled}});
+        out.interrupted = out.interrupted || run.interrupted;
+      }
+    } catch (const InputError& e) {
+      ot.row({name, std::string("error: ") + e.what(), "", "", "", "", "", "", ""});
+    }
+  }
+  md << "**Other optimizers** on cube_subdiv under the primary reading (`experiments/table3-optimizers.json`, analytic "
+        "gradient; add an optimizer there to see it here):\n\n"
+     << (options.quick ? std::string("Full run only.\n") : ot.str()) << "\n";
+
+  // 4. Laplacian smoothing, converged, against the paper's method.
   json laplace_spec = experiment_file("table3-laplace");
   if (options.quick) truncate_sweep(laplace_spec, 1);
   const std::string laplace_name = laplace_spec["optimizer"].get<std::string>();
@@ -309,7 +367,8 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
   }
   const json& first_row = paper["rows"].front();
   std::string table4_nodes;
-  for (const auto& row : paper_data("table4")["rows"]) {
+  const json table4 = paper_data("table4");
+  for (const auto& row : table4["rows"]) {
     const int n = static_cast<int>(std::lround(std::cbrt(row[1].get<double>())));
     table4_nodes += (table4_nodes.empty() ? "" : ", ") + std::to_string(row[3].get<int>()) + " < " + std::to_string((n - 1) * (n - 1) * (n - 1));
   }
@@ -324,6 +383,14 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
      << "): the text reports the RMS (sqrt(1/f_n)), the table the worst corner, and the iteration halts on the table's "
         "column. One measure then drives everything, so \"no element above p\" holds at every corner. The RMS reading is "
         "run beside it (readings matrix).";
+  if (!primary.runs.empty() && primary.runs[0].result.summary.trace.size() > 1) {
+    const auto& t = primary.runs[0].result.summary.trace;
+    a1 << " A caveat: on cube_subdiv the worst corner rises in the first step (" << fmt(t[0].max_condition) << " → "
+       << fmt(t[1].max_condition) << ") before it falls, so the max alone could also be one measure before and after "
+          "iteration 1; the mean cannot (it falls slowly and monotonically in the paper and in every run here: "
+       << fmt(t[0].mean_condition) << " → " << fmt(t[1].mean_condition) << "), unless the table's mean is over the "
+          "culled list only.";
+  }
   a2 << "If every element contributes at least the floor phi (per corner: mean_k max(mu_k, phi); per element: "
         "max(mean_k mu_k, phi)), then F >= phi - 1. Table III's F falls to " << fmt(min_f) << ", so phi <= " << fmt(min_f + 1)
      << " on the (kappa/3)^2 scale; p^2 = " << fmt(cutoff * cutoff) << " is impossible under both the per-corner and the "

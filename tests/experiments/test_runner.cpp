@@ -206,7 +206,7 @@ TEST(Runner, InterruptionStopsAndKeepsWhatFinished) {
   options.interrupt = &flag;
   int checkpoints = 0;
   options.checkpoint = [&](const Json&) {
-    if (++checkpoints == 1) flag = true;  // as if Ctrl-C came during the second run
+    if (++checkpoints == 2) flag = true;  // after the first run: as if Ctrl-C came during the second
   };
   const auto result = experiments::run_experiment(spec, options);
   EXPECT_EQ(result.status, "interrupted");

@@ -1,0 +1,85 @@
+// The quick reproduction in CI (ctest -L reproduction): every reproduction at reduced size; each
+// check must pass unless reproductions/known_failures.json lists it with a reason. A change that
+// breaks a reproduction fails here.
+#include "reproductions/embedded.hpp"
+#include "reproductions/report.hpp"
+#include "tests/support/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace hexshape::testing {
+namespace {
+
+void run_quick(const std::string& id) {
+  ScratchDir dir;
+  reproductions::ReproduceOptions options;
+  options.out_dir = dir.path();
+  options.quick = true;
+  options.quiet = true;
+  const reproductions::Report report = reproductions::run_reproductions(options, {id});
+  ASSERT_EQ(report.results.size(), 1u);
+  const auto known = reproductions::known_failures();
+  EXPECT_FALSE(report.results[0].checks.empty());
+  for (const auto& c : report.results[0].checks) {
+    if (c.outcome == reproductions::Outcome::kFail && !known.count(c.id))
+      ADD_FAILURE() << c.id << " FAILS: " << c.measured << (c.note.empty() ? "" : " (" + c.note + ")")
+                    << "\n  criterion: " << c.criterion;
+    if (c.outcome == reproductions::Outcome::kPass && known.count(c.id))
+      std::printf("note: %s passes although reproductions/known_failures.json lists it; remove it there\n", c.id.c_str());
+  }
+  reproductions::write_report(report, options);
+  const std::string md = read_text(dir / "report.md");
+  EXPECT_NE(md.find("## Checks"), std::string::npos);
+  EXPECT_NE(md.find("## Interpretations"), std::string::npos);
+  EXPECT_NE(md.find("## Shared meshes"), std::string::npos);
+  const auto json = nlohmann::json::parse(read_text(dir / "report.json"));
+  EXPECT_EQ(json["mode"], "quick");
+  EXPECT_EQ(json["reproductions"][id]["checks"].size(), report.results[0].checks.size());
+}
+
+TEST(ReproductionQuick, Section5) { run_quick("section5"); }
+TEST(ReproductionQuick, Table4) { run_quick("table4"); }
+TEST(ReproductionQuick, Table3) { run_quick("table3"); }
+
+TEST(ReproductionData, PaperNumbersCarryTheirSource) {
+  for (const std::string name : {"section5", "table3", "table4", "laplace"}) {
+    const nlohmann::json j = reproductions::paper_data(name);
+    ASSERT_TRUE(j.contains("source")) << name;
+    EXPECT_TRUE(j["source"].contains("section")) << name;
+    EXPECT_TRUE(j["source"].contains("line") || j["source"].contains("lines")) << name;
+    EXPECT_TRUE(j["source"].contains("page")) << name;
+  }
+  // The paper's own fit reproduces its extrapolation: 0.01 (10^6)^1.2 s is about 44 h.
+  const nlohmann::json t4 = reproductions::paper_data("table4");
+  const double seconds = t4["fit"]["c"].get<double>() * std::pow(t4["extrapolation"]["nodes"].get<double>(), t4["fit"]["a"].get<double>());
+  EXPECT_NEAR(seconds / 3600.0, t4["extrapolation"]["hours"].get<double>(), 0.5);
+}
+
+TEST(ReproductionData, KnownFailuresAreRealCheckIds) {
+  // Every id in known_failures.json must be one a reproduction can produce (a typo would
+  // silently allow nothing).
+  const std::set<std::string> suffixes = {"cutoff", "laplace"};
+  for (const auto& [id, reason] : reproductions::known_failures()) {
+    EXPECT_EQ(id.rfind("table3.", 0), 0u) << id;
+    EXPECT_TRUE(suffixes.count(id.substr(id.rfind('.') + 1))) << id;
+    EXPECT_FALSE(reason.empty()) << id;
+  }
+}
+
+TEST(ReproduceCommand, WritesTheReportAndExitsByTheChecks) {
+  ScratchDir dir;
+  const RunResult r = run_hexshape({"reproduce", "--quick", "--only", "section5", "--out", dir.path().string(), "--quiet"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "report.md"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "report.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "section5-uniform" / "results.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "section5-perturbed" / "summary.csv"));
+  const RunResult bad = run_hexshape({"reproduce", "--only", "table5", "--out", dir.path().string()});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("unknown reproduction 'table5' (known: section5, table4, table3)"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace hexshape::testing
