@@ -146,6 +146,11 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
   md << "- **Tangled, inverted.** Tangled = some corner determinant det(A_k) <= 0 (the paper's definition); no optimizer "
         "here accepts a tangled iterate except Laplace, which reports it. Inverted elements (a weaker notion) are not "
         "tested.\n";
+  md << "- **Figures 2–3 (quad level sets, convexity) and Table II / Figure 1 (hex gallery).** Not reproduced by this "
+        "report: they are studies of their own (experiment types \"level-set\" and \"convexity\", the hex gallery), "
+        "run with `hexshape run`; their plots are linked below when they are under the output folder.\n";
+  md << "- **The quad objective** (F with kappa/2 and 1/(4N)) is what the metrics compute for quad meshes; no "
+        "reproduction here uses it.\n";
   md << "- **The time limit q.** Wall seconds of the optimization; every limit in these experiments is far above what "
         "the runs need, so none binds (a run that hit it would say time-limit in its status).\n\n";
 

@@ -429,7 +429,9 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
         "culled rule also lets elements outside the list that touch a free node degrade without limit, since they are "
         "checked for tangling but are not in F"
      << (std::isfinite(crushed_sj) ? " (with floor 0 it ends with min scaled Jacobian " + fmt(crushed_sj) + ")" : "")
-     << ". Primary: interior; the culled rule is in the readings matrix.";
+     << ". Primary: interior; the culled rule is in the readings matrix. The culled list itself is the paper's: every "
+        "element whose condition is >= p, and every element sharing a node with one (\"neighbouring elements\"; "
+        "sharing a face only would keep fewer).";
   out.interpretations.push_back({"ambiguity-1", "Ambiguity 1: which \"element condition number\" (worst corner or RMS over corners).", a1.str()});
   out.interpretations.push_back({"ambiguity-2", "Ambiguity 2: the floor and Table III's F.", a2.str()});
   out.interpretations.push_back({"free-nodes", "Free nodes after culling.", a3.str()});

@@ -166,8 +166,8 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   }
   const experiments::ExperimentResult paper_runs = run_spec(faithful, options);
   const experiments::ExperimentResult fast_runs = run_spec(fast, options);
-  experiments::ExperimentResult large_runs;
-  if (!options.quick) large_runs = run_spec(large, options);
+  if (options.quick) truncate_sweep(large, 1);  // 40^3 only; 100^3 belongs to the full run
+  const experiments::ExperimentResult large_runs = run_spec(large, options);
 
   Check setup = make_check("table4.setup", "A brick of side 10 meshed at sizes 1.0 to 0.5: 1000 to 8000 hexes (Table IV).",
                            "every run's hex count equals the paper's for that size",
@@ -280,11 +280,10 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
 
   // 4. Past the paper: the fast configuration on larger bricks.
   Check large_check = make_check("table4.large", "(beyond the paper) The fast configuration reaches the target on 40^3 and 100^3 hexes.",
-                                 "stops at the target, worst corner kappa/3 < 2, untangled",
+                                 std::string("stops at the target, worst corner kappa/3 < 2, untangled") +
+                                     (options.quick ? " (quick run: 40^3 only)" : ""),
                                  "the stopping rule itself: no tolerance");
-  if (options.quick) {
-    skip(large_check, "quick run: 40^3 and 100^3 are run only by the full reproduction");
-  } else {
+  {
     target_check(large_check, large_runs);
     MarkdownTable lt({"hexes", "not culled", "free nodes", "status", "iterations", "evaluations", "wall s", "CPU s",
                       "worst κ/3 before → after", "fit extrapolation (fast) for these nodes"});
@@ -298,7 +297,8 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
                                    {"iterations", s.iterations}, {"status", optimizers::to_string(s.status)}});
     }
     md << "**Past the paper** (`experiments/table4-large.json`, fast configuration, optimizer `"
-       << large["optimizer"].get<std::string>() << "`):\n\n" << lt.str() << "\n";
+       << large["optimizer"].get<std::string>() << "`" << (options.quick ? "; quick: 40^3 only" : "") << "):\n\n"
+       << lt.str() << "\n";
   }
   out.checks.push_back(large_check);
 
