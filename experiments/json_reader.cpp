@@ -158,11 +158,15 @@ std::string suggestion(const std::string& word, const std::set<std::string>& kno
 
 std::string ErrorNamer::name(const std::string& path) const {
   if (prefix_.empty()) return path;
-  if (base_ && point_) {
-    const std::vector<PathStep> steps = parse_path(path, "internal");
-    const Json* in_base = find_at(*base_, steps);
-    const Json* in_point = find_at(*point_, steps);
-    if (in_base && in_point && *in_base == *in_point) return path;
+  if (base_ && point_ && !path.empty()) {
+    try {
+      const std::vector<PathStep> steps = parse_path(path, "");
+      const Json* in_base = find_at(*base_, steps);
+      const Json* in_point = find_at(*point_, steps);
+      if (in_base && in_point && *in_base == *in_point) return path;
+    } catch (const InputError&) {
+      // A key that cannot be addressed by a path (it contains '.' or '['): name it from the sweep.
+    }
   }
   return path.empty() ? prefix_ : prefix_ + "." + path;
 }

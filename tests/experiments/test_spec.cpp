@@ -177,6 +177,9 @@ TEST(Spec, SweepErrorsNameThePoint) {
   spec["sweep"] = Json::parse(R"({"product": [{"path": "problem.p", "values": [2]}, {"paths": ["a", "b"], "values": [[1]]}]})");
   EXPECT_EQ(error_of(spec), "sweep.product[1].values[0]: expected an array of 2 values, one per path");
 
+  spec["sweep"] = Json::parse(R"([{"problem": {"a.b[": 1}}])");
+  EXPECT_EQ(error_of(spec).substr(0, 35), "sweep[0].problem.a.b[: unknown key ");
+
   spec["sweep"] = Json::parse(R"({"path": "problem..p", "values": [2]})");
   EXPECT_EQ(error_of(spec).substr(0, 46), "sweep.path: malformed path 'problem..p' (empty");
 }
