@@ -174,7 +174,10 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
       md << "- Why this tolerance: " << one_line(c.why) << "\n";
       if (!c.measured.empty()) md << "- Measured: " << one_line(c.measured) << "\n";
       if (!c.note.empty()) md << "- Note: " << one_line(c.note) << "\n";
-      if (known.count(c.id)) md << "- Known failure: " << known.at(c.id) << "\n";
+      if (known.count(c.id))
+        md << (c.outcome == Outcome::kFail ? "- Known failure: " + known.at(c.id)
+                                           : "- Listed as a known failure (" + known.at(c.id) + ") but did not fail here")
+           << "\n";
       md << "\n";
     }
   report.markdown = md.str();

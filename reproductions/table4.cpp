@@ -261,12 +261,24 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   ft.row({"ours, paper-faithful (CPU s)", fmt(ours.c, 3), fmt(ours.a, 3), hours(ours.at(n_big)), std::to_string(ours.points)});
   ft.row({"ours, fast (wall s)", fmt(ours_fast.c, 3), fmt(ours_fast.a, 3), hours(ours_fast.at(n_big)),
           std::to_string(ours_fast.points)});
-  md << "**Timing fit** CPU = c·N^a, least squares on log–log, N = free nodes after culling:\n\n" << ft.str() << "\n";
+  std::vector<std::pair<double, double>> fast_all = fast_points;
+  for (const RunRecord& r : large_runs.runs) fast_all.emplace_back(r.result.free_nodes, r.result.summary.wall_seconds);
+  const Fit ours_fast_all = fit_power_law(fast_all);
+  ft.row({"ours, fast with the larger bricks (wall s)", fmt(ours_fast_all.c, 3), fmt(ours_fast_all.a, 3),
+          hours(ours_fast_all.at(n_big)), std::to_string(ours_fast_all.points)});
+  md << "**Timing fit** CPU = c·N^a, least squares on log–log, N = free nodes after culling. Runs of a fraction of a "
+        "second carry fixed costs (thread start-up, quality measurement at every iteration) that a power law does not "
+        "model, so the fits on the paper's sizes extrapolate poorly; the row with the larger bricks includes measured "
+        "times near a million nodes:\n\n"
+     << ft.str() << "\n";
+
   out.data["fit"] = {{"paper_stated", {{"c", stated.c}, {"a", stated.a}, {"seconds_at", stated.at(n_big)}}},
                      {"paper_rows", {{"c", theirs.c}, {"a", theirs.a}, {"seconds_at", theirs.at(n_big)}}},
                      {"faithful", {{"c", ours.c}, {"a", ours.a}, {"seconds_at", ours.at(n_big)}, {"points", ours.points}}},
                      {"fast", {{"c", ours_fast.c}, {"a", ours_fast.a}, {"seconds_at", ours_fast.at(n_big)}, {"points", ours_fast.points}}},
                      {"nodes", n_big}};
+  out.data["fit"]["fast_with_large"] = {{"c", ours_fast_all.c}, {"a", ours_fast_all.a}, {"seconds_at", ours_fast_all.at(n_big)},
+                                        {"points", ours_fast_all.points}};
 
   Check exponent = make_check("table4.exponent", "CPU = 0.01 N^1.2 gives a very good fit to the data (Table IV).",
                               "our paper-faithful fit's exponent a within 0.3 of the paper's",
