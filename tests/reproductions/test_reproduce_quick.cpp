@@ -1,6 +1,7 @@
 // The quick reproduction in CI (ctest -L reproduction): every reproduction at reduced size; each
 // check must pass unless reproductions/known_failures.json lists it with a reason. A change that
 // breaks a reproduction fails here.
+#include "optimizers/registry.hpp"
 #include "reproductions/embedded.hpp"
 #include "reproductions/report.hpp"
 #include "tests/support/test_support.hpp"
@@ -22,7 +23,15 @@ void run_quick(const std::string& id) {
   ASSERT_EQ(report.results.size(), 1u);
   const auto known = reproductions::known_failures();
   EXPECT_FALSE(report.results[0].checks.empty());
+  // The Laplace comparison is a known failure only while the laplace optimizer is missing (it
+  // comes with branch opt); once it is registered, the comparison must pass.
+  const bool laplace_built = optimizers::has_optimizer("laplace");
   for (const auto& c : report.results[0].checks) {
+    const bool laplace_check = c.id.size() > 8 && c.id.compare(c.id.size() - 8, 8, ".laplace") == 0;
+    if (laplace_check && laplace_built && c.outcome == reproductions::Outcome::kFail) {
+      ADD_FAILURE() << c.id << " FAILS with the laplace optimizer built in: " << c.measured << " (" << c.note << ")";
+      continue;
+    }
     if (c.outcome == reproductions::Outcome::kFail && !known.count(c.id))
       ADD_FAILURE() << c.id << " FAILS: " << c.measured << (c.note.empty() ? "" : " (" + c.note + ")")
                     << "\n  criterion: " << c.criterion;
