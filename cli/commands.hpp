@@ -14,6 +14,8 @@ int command_surface(const Args& args);
 int command_optimize(const Args& args);
 int command_levelset(const Args& args);
 int command_gallery(const Args& args);
+int command_run(const Args& args);
+int command_reproduce(const Args& args);
 
 // Exit codes shared by all commands.
 inline constexpr int kExitOk = 0;

@@ -396,6 +396,7 @@ ConvexitySpec parse_convexity_spec(const nlohmann::json& json) {
   if (!(s.amplitude >= 0.0 && s.amplitude < 0.5)) spec_error("amplitude", "expected a number in [0, 0.5)");
   if (const nlohmann::json* o = spec.find("options")) s.options = parse_options(*o, "options");
   s.name = check_stem(spec.string("name", s.name), "name");
+  spec.string("description", "");  // free text for people; `hexshape run` shows it
   spec.finish();
   return s;
 }
@@ -606,6 +607,7 @@ SegmentSpec parse_segment_spec(const nlohmann::json& json) {
   s.samples = spec.positive_int("samples", s.samples);
   if (s.samples < 3 || s.samples > 100001) spec_error("samples", "expected an integer from 3 to 100001");
   s.name = check_stem(spec.string("name", s.name), "name");
+  spec.string("description", "");  // free text for people; `hexshape run` shows it
   spec.allow("found");
   spec.finish();
   return s;

@@ -124,6 +124,7 @@ LevelSetSpec parse_level_set_spec(const nlohmann::json& json) {
     s.range = {lo.x() - pad.x(), hi.x() + pad.x(), lo.y() - pad.y(), hi.y() + pad.y()};
   }
   s.name = spec.string("name", "levelset-" + s.configuration + "-" + s.metric);
+  spec.string("description", "");  // free text for people; `hexshape run` shows it
   if (s.name.empty() || s.name.find('/') != std::string::npos || s.name[0] == '.')
     spec_error("name", "expected a file stem (no '/', not starting with '.')");
   spec.finish();

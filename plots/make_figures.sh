@@ -15,7 +15,7 @@ mkdir -p "$out/data" "$out/segments"
 for spec in experiments/levelset-fig2.json experiments/levelset-fig3.json experiments/levelset-regular.json; do
   "$hexshape" levelset "$spec" --out "$out/data" --quiet
 done
-"$python" plots/level_sets.py "$out"/data/levelset-{fig2,fig3,regular}-condition.json --out "$out"
+"$python" plots/level_sets.py "$out"/data/levelset-{fig2,fig3,regular}.json --out "$out"
 
 spec=experiments/convexity.json
 if [[ "${QUICK:-0}" == 1 ]]; then
