@@ -44,8 +44,10 @@ TEST(Limits, TimeLimitIsHonoured) {
     OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
     EXPECT_EQ(r.summary.status, Status::kTimeLimit) << optimizer << ": " << r.summary.reason;
     EXPECT_GE(r.summary.wall_seconds, limit) << optimizer;
-    // One line search or sweep past the limit at most (generous: the machine is shared).
-    EXPECT_LT(r.summary.wall_seconds, limit + 0.7) << optimizer;
+    // It stops at the first check after the limit: every recorded iteration but the last one
+    // ended within the limit (a logical test, not a timing one: the machine is shared).
+    const auto& trace = r.summary.trace;
+    for (std::size_t i = 0; i + 1 < trace.size(); ++i) EXPECT_LE(trace[i].seconds, limit) << optimizer << " row " << i;
     EXPECT_GT(r.summary.evaluations, 1) << optimizer;
     EXPECT_TRUE(r.problem->feasible(r.x.data())) << optimizer;
   }
