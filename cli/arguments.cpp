@@ -95,7 +95,10 @@ std::string Arguments::help() const {
   out << "\noptions:\n";
   for (const auto& o : options_) {
     std::string left = o.name + (o.metavar.empty() ? "" : " " + o.metavar);
-    out << "  " << left << std::string(left.size() < 22 ? 22 - left.size() : 1, ' ') << o.help << '\n';
+    std::string text = o.help;
+    for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 1))
+      text.insert(at + 1, std::string(24, ' '));
+    out << "  " << left << std::string(left.size() < 22 ? 22 - left.size() : 1, ' ') << text << '\n';
   }
   out << "  --help                show this help\n";
   return out.str();
