@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 
 namespace hexshape::testing {
 namespace {
@@ -35,9 +36,21 @@ struct LongRun {
   }
 };
 
+// A limit worth many evaluations on this machine, now: the test is about stopping, and a shared
+// machine can make one evaluation take longer than any fixed limit.
+double limit_for(const LongRun& run) {
+  auto problem = optimizers::make_problem(run.mesh, "condition", run.problem());
+  Eigen::VectorXd x = problem->initial_point(), g(x.size());
+  const auto start = std::chrono::steady_clock::now();
+  problem->value_and_gradient(x.data(), g.data());
+  problem->quality(x.data());
+  const double once = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::max(0.3, 20.0 * once);
+}
+
 TEST(Limits, TimeLimitIsHonoured) {
   const LongRun run;
-  const double limit = 0.3;
+  const double limit = limit_for(run);
   for (const char* optimizer : kOptimizers) {
     optimizers::OptimizerOptions options = run.options(optimizer);
     options.time_limit = limit;
