@@ -1,0 +1,85 @@
+#pragma once
+// Helpers shared by the mesh tests: the cells of a file as a mesh, exact mesh comparison, and
+// the check that a reader rejects input with one InputError line naming the file and the place.
+#include "mesh/error.hpp"
+#include "mesh/mesh_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <regex>
+#include <string>
+
+namespace hexshape::testing {
+
+// The hexes of a file when it has any, otherwise its quads; all points kept.
+struct SomeMesh {
+  bool hex = false;
+  mesh::HexMesh hexes;
+  mesh::QuadMesh quads;
+};
+
+inline SomeMesh some_mesh(mesh::MeshFile file) {
+  SomeMesh m;
+  m.hex = !file.hexes.empty();
+  if (m.hex) m.hexes = mesh::take_hex_mesh(std::move(file));
+  else m.quads = mesh::take_quad_mesh(std::move(file));
+  return m;
+}
+
+// Bit-for-bit equality of coordinates (so -0.0 and 0.0 differ, as they would in a file).
+inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Points bit for bit, cells exactly, and the fixed flags when `with_fixed`.
+template <int K>
+void expect_same_mesh(const mesh::CellMesh<K>& expected, const mesh::MeshFile& actual, bool with_fixed,
+                      const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_EQ(actual.points.cols(), expected.points.cols());
+  int differing = 0;
+  for (Eigen::Index i = 0; i < expected.points.cols(); ++i)
+    for (int d = 0; d < 3; ++d)
+      if (!same_bits(actual.points(d, i), expected.points(d, i)) && differing++ < 3)
+        ADD_FAILURE() << "point " << i << " coordinate " << d << ": " << actual.points(d, i) << " != "
+                      << expected.points(d, i);
+  EXPECT_EQ(differing, 0) << "coordinates that differ";
+  EXPECT_EQ(mesh::cells_of<K>(actual), expected.cells);
+  EXPECT_EQ(K == 8 ? actual.quads.size() : actual.hexes.size(), 0u);
+  EXPECT_EQ(actual.other_cells, 0u);
+  if (with_fixed) {
+    EXPECT_EQ(actual.fixed, expected.fixed);
+  }
+}
+
+// Runs `parse`, which must throw an InputError whose message is a single line starting with
+// `label` followed by ":<line>: " (or ": byte <offset>: " when `place` is kByte, or ": " alone
+// for errors about the whole file). Returns the message for further checks.
+enum class Place { kLine, kByte, kLineOrByte, kFile };
+
+template <class Parse>
+std::string expect_input_error(Parse&& parse, const std::string& label, Place place = Place::kLineOrByte) {
+  try {
+    parse();
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "more than one line: " << message;
+    EXPECT_EQ(message.rfind(label, 0), 0u) << "does not start with the file name: " << message;
+    const std::string rest = message.substr(std::min(label.size(), message.size()));
+    const char* pattern = nullptr;
+    switch (place) {
+      case Place::kLine: pattern = "^:[0-9]+: .+"; break;
+      case Place::kByte: pattern = "^: byte [0-9]+: .+"; break;
+      case Place::kLineOrByte: pattern = "^(:[0-9]+|: byte [0-9]+): .+"; break;
+      case Place::kFile: pattern = "^: .+"; break;
+    }
+    EXPECT_TRUE(std::regex_match(rest, std::regex(pattern))) << "does not name the place: " << message;
+    return message;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected an InputError, got another exception: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "expected an InputError, but the input was accepted";
+  return {};
+}
+
+}  // namespace hexshape::testing
