@@ -125,7 +125,9 @@ void check_perturbations(const mesh::CellMesh<K>& original) {
         } else {
           moved += !same;
         }
-        if constexpr (K == 4) EXPECT_EQ(m.points(2, v), original.points(2, v));
+        if constexpr (K == 4) {
+          EXPECT_EQ(m.points(2, v), original.points(2, v));
+        }
       }
       EXPECT_EQ(moved, r.moved);
     }
