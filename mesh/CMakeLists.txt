@@ -5,6 +5,7 @@ add_library(hexshape_mesh
   element_geometry.cpp
   generators.cpp
   medit.cpp
+  obj_off.cpp
   mesh_file.cpp
   openmesh_bridge.cpp
   topology.cpp

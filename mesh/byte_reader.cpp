@@ -3,35 +3,50 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
 namespace hexshape::mesh {
 
 ByteReader::ByteReader(std::string label, std::string data, int first_line)
-    : label_(std::move(label)), data_(std::move(data)), line_(first_line) {}
+    : label_(std::move(label)), data_(std::move(data)), line_(first_line), first_line_(first_line) {}
 
 void ByteReader::seek(std::size_t pos) {
   if (pos < pos_) {
     pos_ = 0;
-    line_ = 1;
+    line_ = first_line_;
   }
   pos = std::min(pos, data_.size());
   for (; pos_ < pos; ++pos_)
     if (data_[pos_] == '\n') ++line_;
 }
 
-ByteReader ByteReader::from_file(const std::filesystem::path& path) {
+void require_regular_file(const std::filesystem::path& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found)
+    throw InputError(path.string() + ": cannot open (no such file)");
+  if (status.type() == std::filesystem::file_type::directory)
     throw InputError(path.string() + ": is a directory, not a mesh file");
+  if (!ec && status.type() != std::filesystem::file_type::regular)
+    throw InputError(path.string() + ": not a regular file");
+}
+
+std::string ByteReader::read_file(const std::filesystem::path& path) {
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open (no such file or no permission)");
+  if (!in) throw InputError(path.string() + ": cannot open (no permission?)");
   std::ostringstream buffer;
   buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path.string() + ": read error");
   std::string data = std::move(buffer).str();
   if (data.empty()) throw InputError(path.string() + ": empty file");
-  return ByteReader(path.string(), std::move(data));
+  return data;
+}
+
+ByteReader ByteReader::from_file(const std::filesystem::path& path) {
+  return ByteReader(path.string(), read_file(path));
 }
 
 void ByteReader::skip_whitespace() {
@@ -87,8 +102,9 @@ double ByteReader::real() {
   double value = 0.0;
   const char* first = t.data();
   if (!t.empty() && t[0] == '+') ++first;
+  if (first != t.data() && first != t.data() + t.size() && *first == '-') first = t.data() + t.size();
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), value);
-  if (ec == std::errc::result_out_of_range) fail("number out of range: '" + std::string(t) + "'");
+  if (ec == std::errc::result_out_of_range) fail("number out of range: '" + std::string(t.substr(0, 40)) + "'");
   if (ec != std::errc() || ptr != t.data() + t.size())
     fail("expected a number, found '" + std::string(t.substr(0, 40)) + "'");
   return value;
@@ -99,7 +115,9 @@ long long ByteReader::integer() {
   long long value = 0;
   const char* first = t.data();
   if (!t.empty() && t[0] == '+') ++first;
+  if (first != t.data() && first != t.data() + t.size() && *first == '-') first = t.data() + t.size();
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), value);
+  if (ec == std::errc::result_out_of_range) fail("integer out of range: '" + std::string(t.substr(0, 40)) + "'");
   if (ec != std::errc() || ptr != t.data() + t.size())
     fail("expected an integer, found '" + std::string(t.substr(0, 40)) + "'");
   return value;
@@ -115,6 +133,24 @@ void ByteReader::require_room(std::size_t count, std::size_t bytes_each, std::st
   if (bytes_each != 0 && count > remaining() / bytes_each)
     fail(std::string(what) + ": the header announces " + std::to_string(count) +
          " values but the file is too short to hold them");
+}
+
+void ByteReader::require_tokens(std::size_t count, std::string_view what) {
+  if (count > (remaining() + 1) / 2)
+    fail(std::string(what) + ": the header announces " + std::to_string(count) +
+         " values but the file is too short to hold them");
+}
+
+std::size_t ByteReader::product(std::size_t a, std::size_t b, std::string_view what) const {
+  if (b != 0 && a > SIZE_MAX / b) fail(std::string(what) + ": size too large");
+  return a * b;
+}
+
+void ByteReader::fail_at(std::size_t position, std::string_view what) const {
+  position = std::min(position, data_.size());
+  if (binary_seen_) throw InputError(label_ + ": byte " + std::to_string(position) + ": " + std::string(what));
+  const auto newlines = std::count(data_.begin(), data_.begin() + static_cast<std::ptrdiff_t>(position), '\n');
+  throw InputError(label_ + ":" + std::to_string(newlines + first_line_) + ": " + std::string(what));
 }
 
 std::string ByteReader::where() const {

@@ -15,8 +15,11 @@ namespace hexshape::mesh {
 class ByteReader {
  public:
   ByteReader(std::string label, std::string data, int first_line = 1);
-  // Reads the whole file; fails with "<path>: cannot open" or "<path>: empty file".
+  // Reads the whole file; fails with "<path>: cannot open", "<path>: empty file", or when the
+  // path is a folder or not a regular file (a device or pipe could be endless).
   static ByteReader from_file(const std::filesystem::path& path);
+  // The whole content of a file, with the same checks as from_file.
+  static std::string read_file(const std::filesystem::path& path);
 
   // Skips blanks, tabs, CR and LF (counting lines).
   void skip_whitespace();
@@ -45,14 +48,21 @@ class ByteReader {
   // Fails unless `count` items of at least `bytes_each` bytes can still follow: a header that
   // announces more than the file can hold is rejected before anything is allocated.
   void require_room(std::size_t count, std::size_t bytes_each, std::string_view what);
+  // The same for `count` whitespace-separated text tokens, which need at least 2 count - 1 bytes.
+  void require_tokens(std::size_t count, std::string_view what);
+  // a * b, failing (instead of wrapping) when the product does not fit.
+  std::size_t product(std::size_t a, std::size_t b, std::string_view what) const;
   std::string where() const;
   [[noreturn]] void fail(std::string_view what) const;
+  // Fails naming an earlier place in the file (a position() taken while reading).
+  [[noreturn]] void fail_at(std::size_t position, std::string_view what) const;
 
  private:
   std::string label_;
   std::string data_;
   std::size_t pos_ = 0;
   int line_ = 1;
+  int first_line_ = 1;
   bool binary_seen_ = false;
 };
 
@@ -80,5 +90,8 @@ T ByteReader::little_endian() {
 }
 
 bool iequals(std::string_view a, std::string_view b);
+
+// Fails with "<path>: ..." unless the path names an existing regular file (after symlinks).
+void require_regular_file(const std::filesystem::path& path);
 
 }  // namespace hexshape::mesh

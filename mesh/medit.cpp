@@ -57,13 +57,15 @@ class Parser {
         cells(file_.quads);
       } else if (iequals(keyword, "RequiredVertices")) {
         const long long n = count();
+        in_.require_tokens(static_cast<std::size_t>(n), "RequiredVertices");
         for (long long i = 0; i < n; ++i) required.push_back(index());
+        have_required_ = true;
       } else {
         skip_section(keyword);
       }
     }
     if (!have_vertices_) in_.fail("no Vertices section");
-    if (!required.empty()) {
+    if (have_required_) {
       file_.fixed.assign(file_.points.cols(), 0);
       for (long long v : required) file_.fixed[v] = 1;
     }
@@ -86,18 +88,22 @@ class Parser {
     return n;
   }
 
+  // MEDIT numbers vertices from 1.
   long long index() {
     skip_comments();
-    const long long id = in_.integer() - 1;
+    const long long id = in_.integer();
     if (!have_vertices_) in_.fail("element section before Vertices");
-    return checked_index(in_, id, file_.points.cols());
+    if (id < 1 || id > file_.points.cols())
+      in_.fail("vertex " + std::to_string(id) + " out of range [1, " + std::to_string(file_.points.cols()) + "]");
+    return id - 1;
   }
 
   void vertices() {
     if (have_vertices_) in_.fail("a second Vertices section");
     const long long n = count();
     if (n > INT32_MAX) in_.fail("too many vertices");
-    in_.require_room(static_cast<std::size_t>(n), static_cast<std::size_t>(2 * (dimension_ + 1)), "Vertices");
+    in_.require_tokens(in_.product(static_cast<std::size_t>(n), static_cast<std::size_t>(dimension_ + 1), "Vertices"),
+                       "Vertices");
     file_.points.setZero(3, n);
     for (long long i = 0; i < n; ++i) {
       skip_comments();
@@ -110,13 +116,14 @@ class Parser {
   template <std::size_t K>
   void cells(std::vector<std::array<int, K>>& out) {
     const long long n = count();
-    in_.require_room(static_cast<std::size_t>(n), 2 * (K + 1), "element section");
+    in_.require_tokens(in_.product(static_cast<std::size_t>(n), K + 1, "element section"), "element section");
     out.reserve(out.size() + n);
     for (long long c = 0; c < n; ++c) {
       std::array<int, K> cell;
       for (auto& v : cell) v = static_cast<int>(index());
       in_.integer();  // reference
-      check_distinct_nodes(in_, cell, c);
+      if (const int node = repeated_node(cell); node >= 0)
+        in_.fail("element " + std::to_string(c + 1) + " uses vertex " + std::to_string(node + 1) + " twice");
       out.push_back(cell);
     }
   }
@@ -131,8 +138,9 @@ class Parser {
       }
       const long long n = count();
       const int per = skip.integers + skip.reals;
-      in_.require_room(static_cast<std::size_t>(n), static_cast<std::size_t>(2 * per), keyword);
-      for (long long i = 0; i < n * per; ++i) in_.token();
+      const std::size_t tokens = in_.product(static_cast<std::size_t>(n), static_cast<std::size_t>(per), keyword);
+      in_.require_tokens(tokens, keyword);
+      for (std::size_t i = 0; i < tokens; ++i) in_.token();
       if (s < kElementSkips) file_.other_cells += static_cast<std::size_t>(n);
       return;
     }
@@ -143,6 +151,7 @@ class Parser {
   MeshFile file_;
   long long dimension_ = 3;
   bool have_vertices_ = false;
+  bool have_required_ = false;  // a RequiredVertices section, even an empty one, means flags
 };
 
 }  // namespace
@@ -152,8 +161,7 @@ MeshFile parse_medit(std::string label, std::string content) {
 }
 
 MeshFile read_medit(const std::filesystem::path& path) {
-  ByteReader file = ByteReader::from_file(path);
-  return parse_medit(path.string(), file.data());
+  return parse_medit(path.string(), ByteReader::read_file(path));
 }
 
 template <int K>

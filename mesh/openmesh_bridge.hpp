@@ -1,7 +1,8 @@
 #pragma once
-// The bridge to OpenMesh: quad surface meshes load and save in every format OpenMesh knows
-// (OBJ, OFF, PLY, STL, ...), and the boundary of a hex mesh becomes an OpenMesh quad mesh with
-// outward-facing quads, writable as OBJ/OFF.
+// The bridge to OpenMesh: quad surface meshes load and save in the surface formats (OBJ, OFF,
+// PLY, STL, OM), and the boundary of a hex mesh becomes an OpenMesh quad mesh with
+// outward-facing quads, writable as OBJ/OFF. OBJ and OFF are read and written by obj_off.hpp
+// (exact doubles; OpenMesh 9 goes through float for them), the others by OpenMesh.
 #include "mesh/cell_mesh.hpp"
 #include "mesh/mesh_file.hpp"
 
@@ -28,6 +29,7 @@ void write_openmesh(const std::filesystem::path& path, const QuadMesh& mesh);
 
 // The boundary faces of a hex mesh (faces used by one hex), oriented outward, with only the
 // nodes they use. `original_ids`, when given, receives each surface vertex's hex-mesh node id.
+// Throws InputError when the faces do not form a manifold surface (OpenMesh cannot hold it).
 SurfaceMesh boundary_surface(const HexMesh& mesh, std::vector<int>* original_ids = nullptr);
 
 }  // namespace hexshape::mesh

@@ -6,8 +6,10 @@
 #include "mesh/text_format.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <cstdint>
+#include <span>
 #include <string>
 
 namespace hexshape::mesh {
@@ -64,19 +66,18 @@ class Parser {
   void header() {
     const std::string_view first = in_.line();
     if (first.rfind("# vtk DataFile", 0) != 0) in_.fail("not a legacy VTK file (no '# vtk DataFile' header)");
-    version5_ = first.find("5.") != std::string_view::npos;
     in_.line();  // title
     const std::string_view mode = in_.token();
     if (iequals(mode, "BINARY")) {
       binary_ = true;
     } else if (!iequals(mode, "ASCII")) {
-      in_.fail("expected ASCII or BINARY, found '" + std::string(mode) + "'");
+      in_.fail("expected ASCII or BINARY, found '" + std::string(mode.substr(0, 40)) + "'");
     }
     in_.line();
     if (!iequals(in_.token(), "DATASET")) in_.fail("expected DATASET");
     const std::string_view kind = in_.token();
     if (!iequals(kind, "UNSTRUCTURED_GRID"))
-      in_.fail("dataset " + std::string(kind) + " is not supported (only UNSTRUCTURED_GRID)");
+      in_.fail("dataset " + std::string(kind.substr(0, 40)) + " is not supported (only UNSTRUCTURED_GRID)");
     in_.line();
   }
 
@@ -86,10 +87,12 @@ class Parser {
     return static_cast<std::size_t>(n);
   }
 
+  std::size_t num_cells() const { return cell_offsets_.empty() ? 0 : cell_offsets_.size() - 1; }
+
   // After a keyword line in a binary file the data starts right after its newline.
   void end_keyword_line() {
     const std::string_view rest = in_.line();
-    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + std::string(rest) + "'");
+    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + std::string(rest.substr(0, 40)) + "'");
   }
 
   double read_real(Scalar s) {
@@ -103,11 +106,7 @@ class Parser {
 
   long long read_integer(Scalar s) {
     if (!binary_) {
-      if (s == Scalar::kFloat || s == Scalar::kDouble) {
-        const double v = in_.real();
-        if (v != static_cast<double>(static_cast<long long>(v))) in_.fail("expected an integer value");
-        return static_cast<long long>(v);
-      }
+      if (s == Scalar::kFloat || s == Scalar::kDouble) return checked_integral(in_, in_.real(), "integer data");
       return in_.integer();
     }
     switch (s) {
@@ -123,23 +122,22 @@ class Parser {
         if (v > static_cast<std::uint64_t>(INT64_MAX)) in_.fail("integer out of range");
         return static_cast<long long>(v);
       }
-      case Scalar::kFloat: case Scalar::kDouble: {
-        const double v = read_real(s);
-        return static_cast<long long>(v);
-      }
+      case Scalar::kFloat: case Scalar::kDouble: return checked_integral(in_, read_real(s), "integer data");
       case Scalar::kBit: break;
     }
     in_.fail("bit arrays are only supported as point flags");
   }
 
+  // Fails unless `values` values of type `s` can still follow.
   void require(std::size_t values, Scalar s, std::string_view what) {
-    in_.require_room(values, binary_ ? std::max<std::size_t>(scalar_bytes(s), 1) : 2, what);
+    if (binary_) in_.require_room(values, std::max<std::size_t>(scalar_bytes(s), 1), what);
+    else in_.require_tokens(values, what);
   }
 
   // Reads `n` values of a point or cell array, keeping them only when `keep` is given.
   void values(std::size_t n, Scalar s, std::vector<double>* keep, std::string_view what) {
     if (binary_ && s == Scalar::kBit) {
-      const std::size_t bytes = (n + 7) / 8;
+      const std::size_t bytes = n / 8 + (n % 8 != 0);
       in_.require_room(bytes, 1, what);
       const std::size_t start = in_.position();
       if (keep) {
@@ -153,19 +151,17 @@ class Parser {
       return;
     }
     require(n, s, what);
-    if (binary_ && !keep) {
-      in_.skip_bytes(n * scalar_bytes(s));
+    if (!keep) {
+      if (binary_) {
+        in_.skip_bytes(n * scalar_bytes(s));  // require() bounds the product by the bytes left
+      } else {
+        for (std::size_t i = 0; i < n; ++i) in_.token();
+      }
       return;
     }
-    if (keep) keep->resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!binary_ && !keep) {
-        in_.token();
-        continue;
-      }
-      const double v = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
-      (*keep)[i] = v;
-    }
+    keep->resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      (*keep)[i] = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
   }
 
   void section() {
@@ -183,6 +179,9 @@ class Parser {
     }
     if (iequals(keyword, "CELL_DATA")) {
       attribute_size_ = count("CELL_DATA");
+      if (have_cells_ && attribute_size_ != num_cells())
+        in_.fail("CELL_DATA " + std::to_string(attribute_size_) + " does not match CELLS " +
+                 std::to_string(num_cells()));
       point_mode_ = false;
       return end_keyword_line();
     }
@@ -192,18 +191,19 @@ class Parser {
     if (iequals(keyword, "TEXTURE_COORDINATES")) {
       in_.token();
       const std::size_t dim = count("TEXTURE_COORDINATES");
-      return attribute_data(dim, parse_scalar(in_, in_.token()), nullptr);
+      return attribute_data(dim, parse_scalar(in_, in_.token()));
     }
     if (iequals(keyword, "COLOR_SCALARS")) {
       in_.token();
       const std::size_t dim = count("COLOR_SCALARS");
-      return attribute_data(dim, binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr);
+      return attribute_data(dim, binary_ ? Scalar::kUInt8 : Scalar::kFloat);
     }
     if (iequals(keyword, "LOOKUP_TABLE")) {
       in_.token();
       const std::size_t size = count("LOOKUP_TABLE");
       end_keyword_line();
-      return values(4 * size, binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr, "LOOKUP_TABLE");
+      return values(in_.product(4, size, "LOOKUP_TABLE"), binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr,
+                    "LOOKUP_TABLE");
     }
     if (iequals(keyword, "FIELD")) return field();
     if (iequals(keyword, "METADATA")) return metadata();
@@ -212,6 +212,7 @@ class Parser {
   }
 
   void points() {
+    if (have_points_) in_.fail("a second POINTS section");
     const std::size_t n = count("POINTS");
     const Scalar s = parse_scalar(in_, in_.token());
     end_keyword_line();
@@ -223,8 +224,15 @@ class Parser {
     have_points_ = true;
   }
 
+  // Where the next value starts, for errors found later about the cell that begins there.
+  std::size_t value_position() {
+    if (!binary_) in_.skip_whitespace();
+    return in_.position();
+  }
+
   void cells() {
     if (!have_points_) in_.fail("CELLS before POINTS");
+    if (have_cells_) in_.fail("a second CELLS section");
     const std::size_t n = count("CELLS");
     const std::size_t size = count("CELLS");
     end_keyword_line();
@@ -233,9 +241,10 @@ class Parser {
     require(size, Scalar::kInt32, "CELLS");
     cell_offsets_.resize(n + 1);
     cell_offsets_[0] = 0;
-    connectivity_.clear();
+    cell_starts_.resize(n);
     connectivity_.reserve(size - n);
     for (std::size_t c = 0; c < n; ++c) {
+      cell_starts_[c] = value_position();
       const long long npts = read_integer(Scalar::kInt32);
       if (npts < 0 || static_cast<std::size_t>(npts) > size) in_.fail("cell " + std::to_string(c) + ": bad node count");
       if (connectivity_.size() + n + static_cast<std::size_t>(npts) > size)
@@ -248,6 +257,7 @@ class Parser {
     have_cells_ = true;
   }
 
+  // VTK 5.1: CELLS <number of offsets> <connectivity size>, then the two arrays.
   void cells_v5(std::size_t num_offsets, std::size_t num_connectivity) {
     if (num_offsets == 0) in_.fail("CELLS: no offsets");
     in_.token();  // OFFSETS
@@ -269,25 +279,38 @@ class Parser {
     end_keyword_line();
     require(num_connectivity, s, "CONNECTIVITY");
     connectivity_.resize(num_connectivity);
-    for (std::size_t i = 0; i < num_connectivity; ++i)
+    cell_starts_.assign(num_offsets - 1, in_.position());
+    std::size_t next_cell = 0;
+    for (std::size_t i = 0; i < num_connectivity; ++i) {
+      const std::size_t at = value_position();
+      for (; next_cell < cell_starts_.size() && cell_offsets_[next_cell] == i; ++next_cell) cell_starts_[next_cell] = at;
       connectivity_[i] = checked_index(in_, read_integer(s), file_.points.cols());
+    }
     have_cells_ = true;
   }
 
   void cell_types() {
     if (!have_cells_) in_.fail("CELL_TYPES before CELLS");
+    if (have_types_) in_.fail("a second CELL_TYPES section");
     const std::size_t n = count("CELL_TYPES");
     end_keyword_line();
-    if (n + 1 != cell_offsets_.size())
-      in_.fail("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(cell_offsets_.size() - 1));
+    if (n != num_cells())
+      in_.fail("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(num_cells()));
     require(n, Scalar::kInt32, "CELL_TYPES");
     types_.resize(n);
     for (std::size_t c = 0; c < n; ++c) {
-      types_[c] = static_cast<int>(read_integer(Scalar::kInt32));
+      const long long type = read_integer(Scalar::kInt32);
+      types_[c] = type == kVtkHex || type == kVtkQuad ? static_cast<int>(type) : 0;
       const std::size_t npts = cell_offsets_[c + 1] - cell_offsets_[c];
-      if ((types_[c] == kVtkHex && npts != 8) || (types_[c] == kVtkQuad && npts != 4))
-        in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(types_[c]) + " has " +
+      if ((type == kVtkHex && npts != 8) || (type == kVtkQuad && npts != 4))
+        in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(type) + " has " +
                  std::to_string(npts) + " nodes");
+      if (type == kVtkHex || type == kVtkQuad) {
+        const int* ids = connectivity_.data() + cell_offsets_[c];
+        const int node = type == kVtkHex ? repeated_node(std::span<const int, 8>(ids, 8))
+                                         : repeated_node(std::span<const int, 4>(ids, 4));
+        if (node >= 0) in_.fail_at(cell_starts_[c], repeated_node_message(static_cast<long long>(c), node));
+      }
     }
     have_types_ = true;
   }
@@ -298,9 +321,10 @@ class Parser {
     std::size_t components = 1;
     const std::string rest(in_.line());
     if (!rest.empty()) {
-      ByteReader sub(in_.label(), rest);
-      components = static_cast<std::size_t>(sub.integer());
-      if (components < 1 || components > 4) in_.fail("SCALARS: bad number of components");
+      ByteReader sub(in_.label(), rest, in_.line_number() - 1);
+      const long long c = sub.integer();
+      if (c < 1 || c > 4 || !sub.at_end()) sub.fail("SCALARS: bad number of components");
+      components = static_cast<std::size_t>(c);
     }
     if (iequals(in_.peek_token(), "LOOKUP_TABLE")) {
       in_.token();
@@ -318,17 +342,24 @@ class Parser {
     attribute_values(components, s, false);
   }
 
-  void attribute_data(std::size_t components, Scalar s, std::vector<double>* keep) {
+  void attribute_data(std::size_t components, Scalar s) {
     end_keyword_line();
-    values(components * attribute_size_, s, keep, "attribute data");
+    values(in_.product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
   }
 
   void attribute_values(std::size_t components, Scalar s, bool is_fixed) {
-    if (!is_fixed) return values(components * attribute_size_, s, nullptr, "attribute data");
+    if (!is_fixed) return values(in_.product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
+    read_fixed(attribute_size_, s);
+  }
+
+  void read_fixed(std::size_t n, Scalar s) {
     std::vector<double> flags;
-    values(attribute_size_, s, &flags, "fixed");
+    values(n, s, &flags, "fixed");
     file_.fixed.resize(flags.size());
-    for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
+    for (std::size_t i = 0; i < flags.size(); ++i) {
+      if (!std::isfinite(flags[i])) in_.fail("fixed: flag " + std::to_string(i) + " is not a finite number");
+      file_.fixed[i] = flags[i] != 0.0;
+    }
   }
 
   void field() {
@@ -346,13 +377,9 @@ class Parser {
       const Scalar s = parse_scalar(in_, in_.token());
       end_keyword_line();
       if (point_mode_ && name == "fixed" && components == 1 && tuples == attribute_size_) {
-        std::vector<double> flags;
-        values(tuples, s, &flags, "fixed");
-        file_.fixed.resize(flags.size());
-        for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
+        read_fixed(tuples, s);
       } else {
-        if (tuples != 0 && components > SIZE_MAX / tuples) in_.fail("FIELD array too large");
-        values(components * tuples, s, nullptr, "FIELD array");
+        values(in_.product(components, tuples, "FIELD array"), s, nullptr, "FIELD array");
       }
     }
   }
@@ -367,18 +394,15 @@ class Parser {
   }
 
   void assemble() {
-    const std::size_t n = types_.size();
-    for (std::size_t c = 0; c < n; ++c) {
+    for (std::size_t c = 0; c < types_.size(); ++c) {
       const int* ids = connectivity_.data() + cell_offsets_[c];
       if (types_[c] == kVtkHex) {
         std::array<int, 8> cell;
         std::copy(ids, ids + 8, cell.begin());
-        check_distinct_nodes(in_, cell, static_cast<long long>(c));
         file_.hexes.push_back(cell);
       } else if (types_[c] == kVtkQuad) {
         std::array<int, 4> cell;
         std::copy(ids, ids + 4, cell.begin());
-        check_distinct_nodes(in_, cell, static_cast<long long>(c));
         file_.quads.push_back(cell);
       } else {
         ++file_.other_cells;
@@ -391,13 +415,13 @@ class Parser {
   ByteReader in_;
   MeshFile file_;
   bool binary_ = false;
-  bool version5_ = false;
   bool have_points_ = false, have_cells_ = false, have_types_ = false;
   bool point_mode_ = true;
   std::size_t attribute_size_ = 0;
   std::vector<std::size_t> cell_offsets_;
+  std::vector<std::size_t> cell_starts_;  // where each cell's entry begins in the file
   std::vector<int> connectivity_;
-  std::vector<int> types_;
+  std::vector<int> types_;  // kVtkHex, kVtkQuad, or 0 for any other kind
 };
 
 template <class T>
@@ -416,8 +440,7 @@ MeshFile parse_vtk_legacy(std::string label, std::string content) {
 }
 
 MeshFile read_vtk_legacy(const std::filesystem::path& path) {
-  ByteReader file = ByteReader::from_file(path);
-  return parse_vtk_legacy(path.string(), file.data());
+  return parse_vtk_legacy(path.string(), ByteReader::read_file(path));
 }
 
 template <int K>
@@ -440,7 +463,7 @@ void write_vtk_legacy(const std::filesystem::path& path, const CellMesh<K>& mesh
       out << text;
     }
   }
-  out << (bin ? "\n" : "") << "CELLS " << m << ' ' << m * (K + 1) << '\n';
+  out << (bin ? "\n" : "") << "CELLS " << m << ' ' << static_cast<long long>(m) * (K + 1) << '\n';
   for (const auto& cell : mesh.cells) {
     if (bin) {
       put_big_endian<std::int32_t>(out, K);

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <optional>
 
 namespace hexshape::mesh {
 namespace {
@@ -58,7 +59,15 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
 struct Array {
   std::string type, name, format;
   int components = 1;
+  bool integral = false;  // an integer type: values were checked to be integers
   std::vector<double> values;
+};
+
+// Where an element's text lies in the file: `begin` at '<', `close` at its '>', `end` just past
+// its closing tag (or `close` + 1 when it is self-closing, <Tag/>).
+struct Element {
+  std::size_t begin = 0, close = 0, end = 0;
+  bool empty = false;
 };
 
 class Parser {
@@ -73,6 +82,8 @@ class Parser {
     if (vtk.count("compressor")) in_.fail("compressed VTU data is not supported");
     if (vtk.count("byte_order") && vtk["byte_order"] != "LittleEndian")
       in_.fail("big-endian VTU data is not supported");
+    if (vtk.count("header_type") && vtk["header_type"] != "UInt64" && vtk["header_type"] != "UInt32")
+      in_.fail("header_type must be UInt32 or UInt64");
     header64_ = vtk.count("header_type") && vtk["header_type"] == "UInt64";
     if (d.find("<AppendedData") != std::string::npos) in_.fail("appended VTU data is not supported");
     auto piece = attributes_of("Piece");
@@ -82,26 +93,29 @@ class Parser {
 
     MeshFile file;
     file.source = in_.label();
-    const Array points = array_in("Points", "", np, 3);
+    const Element points_section = section("Points");
+    const Array points = array_in(points_section, "Points", "", np, 3);
     file.points.resize(3, np);
     for (long long i = 0; i < np; ++i)
       for (int k = 0; k < 3; ++k) file.points(k, i) = checked_coordinate(in_, points.values[3 * i + k]);
-    const Array offsets = array_in("Cells", "offsets", nc, 1);
-    const Array types = array_in("Cells", "types", nc, 1);
-    const long long nconn = nc == 0 ? 0 : static_cast<long long>(offsets.values.back());
-    const Array conn = array_in("Cells", "connectivity", nconn, 1);
+    const Element cells_section = section("Cells");
+    const Array offsets = array_in(cells_section, "Cells", "offsets", nc, 1);
+    const Array types = array_in(cells_section, "Cells", "types", nc, 1);
+    const long long nconn = nc == 0 ? 0 : checked_integral(in_, offsets.values.back(), "offsets");
+    if (nconn < 0) in_.fail("cell offsets out of order");
+    const Array conn = array_in(cells_section, "Cells", "connectivity", nconn, 1);
     long long previous = 0;
     for (long long c = 0; c < nc; ++c) {
-      const auto end = static_cast<long long>(offsets.values[c]);
+      const long long end = checked_integral(in_, offsets.values[c], "offsets");
       if (end < previous || end > nconn) in_.fail("cell offsets out of order");
-      const int type = static_cast<int>(types.values[c]);
+      const long long type = checked_integral(in_, types.values[c], "types");
       const long long size = end - previous;
       auto take = [&](auto& cell) {
         if (size != static_cast<long long>(cell.size()))
           in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(type) + " has " +
                    std::to_string(size) + " nodes");
         for (std::size_t k = 0; k < cell.size(); ++k)
-          cell[k] = checked_index(in_, static_cast<long long>(conn.values[previous + k]), np);
+          cell[k] = checked_index(in_, checked_integral(in_, conn.values[previous + k], "connectivity"), np);
         check_distinct_nodes(in_, cell, c);
       };
       if (type == kVtkHex) {
@@ -117,9 +131,9 @@ class Parser {
       }
       previous = end;
     }
-    const std::size_t point_data = d.find("<PointData");
-    if (point_data != std::string::npos && d.find("Name=\"fixed\"", point_data) != std::string::npos) {
-      const Array fixed = array_in("PointData", "fixed", np, 1);
+    if (const std::optional<Element> point_data = optional_section("PointData");
+        point_data && find_array(*point_data, "fixed")) {
+      const Array fixed = array_in(*point_data, "PointData", "fixed", np, 1);
       file.fixed.resize(np);
       for (long long i = 0; i < np; ++i) file.fixed[i] = fixed.values[i] != 0.0;
     }
@@ -135,6 +149,7 @@ class Parser {
     } catch (const InputError&) {
     }
     if (v < 0) in_.fail(std::string(what) + " is missing or not a non-negative integer");
+    if (v > INT32_MAX) in_.fail(std::string(what) + " is too large");
     return v;
   }
 
@@ -170,33 +185,79 @@ class Parser {
     return parse_attributes(at + std::strlen(tag) + 1, close);
   }
 
-  // The DataArray inside <section> whose Name is `name` (any name when empty).
-  Array array_in(const char* section, const std::string& name, long long count, int components) {
+  // The first <tag ...> element (followed by a blank, '>' or '/', so <Points> is not <PointData>).
+  std::optional<Element> optional_section(const std::string& tag) {
     const std::string& d = in_.data();
-    const std::size_t sec = d.find(std::string("<") + section);
-    if (sec == std::string::npos) in_.fail(std::string("no <") + section + "> element");
-    const std::size_t sec_end = d.find(std::string("</") + section, sec);
-    std::size_t at = sec;
-    while (true) {
-      at = d.find("<DataArray", at + 1);
-      if (at == std::string::npos || at > sec_end)
-        in_.fail(std::string("no DataArray ") + (name.empty() ? "" : "'" + name + "' ") + "in <" + section + ">");
-      const std::size_t close = d.find('>', at);
-      if (close == std::string::npos) in_.fail("unterminated <DataArray>");
-      auto attrs = parse_attributes(at + 10, close);
-      if (!name.empty() && attrs["Name"] != name) continue;
-      Array a;
-      a.type = attrs["type"];
-      a.format = attrs.count("format") ? attrs["format"] : "ascii";
-      if (attrs.count("NumberOfComponents")) a.components = static_cast<int>(to_count(attrs["NumberOfComponents"], "NumberOfComponents"));
-      if (a.components != components)
-        in_.fail("DataArray " + attrs["Name"] + ": expected " + std::to_string(components) + " components");
-      const std::size_t body_end = d.find("</DataArray>", close);
-      if (body_end == std::string::npos) in_.fail("unterminated <DataArray>");
-      in_.seek(close + 1);
-      read_values(a, close + 1, body_end, static_cast<std::size_t>(count) * components);
-      return a;
+    const std::string open = "<" + tag;
+    for (std::size_t at = d.find(open); at != std::string::npos; at = d.find(open, at + 1)) {
+      const std::size_t after = at + open.size();
+      if (after < d.size() && d[after] != '>' && d[after] != '/' && !std::isspace(static_cast<unsigned char>(d[after])))
+        continue;
+      Element e;
+      e.begin = at;
+      e.close = d.find('>', at);
+      if (e.close == std::string::npos) in_.fail("unterminated <" + tag + ">");
+      e.empty = d[e.close - 1] == '/';
+      if (e.empty) {
+        e.end = e.close + 1;
+      } else {
+        const std::size_t closing = d.find("</" + tag, e.close);
+        if (closing == std::string::npos) {
+          in_.seek(at);
+          in_.fail("<" + tag + "> is not closed");
+        }
+        e.end = closing;
+      }
+      return e;
     }
+    return std::nullopt;
+  }
+
+  Element section(const std::string& tag) {
+    const std::optional<Element> e = optional_section(tag);
+    if (!e) in_.fail("no <" + tag + "> element");
+    return *e;
+  }
+
+  // The DataArray inside `sec` whose Name is `name` (any name when empty), as the position of
+  // its '<'.
+  std::optional<std::size_t> find_array(const Element& sec, const std::string& name) {
+    if (sec.empty) return std::nullopt;
+    const std::string& d = in_.data();
+    for (std::size_t at = d.find("<DataArray", sec.close); at != std::string::npos && at < sec.end;
+         at = d.find("<DataArray", at + 1)) {
+      const std::size_t close = d.find('>', at);
+      if (close == std::string::npos || close > sec.end) {
+        in_.seek(at);
+        in_.fail("unterminated <DataArray>");
+      }
+      if (name.empty() || parse_attributes(at + 10, close)["Name"] == name) return at;
+    }
+    return std::nullopt;
+  }
+
+  Array array_in(const Element& sec, const char* section, const std::string& name, long long count, int components) {
+    const std::optional<std::size_t> found = find_array(sec, name);
+    if (!found) in_.fail(std::string("no DataArray ") + (name.empty() ? "" : "'" + name + "' ") + "in <" + section + ">");
+    const std::string& d = in_.data();
+    const std::size_t at = *found;
+    const std::size_t close = d.find('>', at);
+    in_.seek(at);
+    auto attrs = parse_attributes(at + 10, close);
+    Array a;
+    a.type = attrs["type"];
+    a.name = attrs["Name"];
+    a.format = attrs.count("format") ? attrs["format"] : "ascii";
+    const long long announced = attrs.count("NumberOfComponents") ? to_count(attrs["NumberOfComponents"], "NumberOfComponents") : 1;
+    if (announced != components)
+      in_.fail("DataArray " + a.name + ": expected " + std::to_string(components) + " components");
+    a.components = components;
+    if (d[close - 1] == '/') in_.fail("DataArray " + a.name + " has no data");
+    const std::size_t body_end = d.find("</DataArray>", close);
+    if (body_end == std::string::npos || body_end > sec.end) in_.fail("unterminated <DataArray>");
+    in_.seek(close + 1);
+    read_values(a, close + 1, body_end, in_.product(static_cast<std::size_t>(count), static_cast<std::size_t>(components), "DataArray"));
+    return a;
   }
 
   void read_values(Array& a, std::size_t begin, std::size_t end, std::size_t count) {
@@ -215,25 +276,33 @@ class Parser {
     const Type* type = nullptr;
     for (const auto& t : kTypes)
       if (a.type == t.name) type = &t;
-    if (!type) in_.fail("unknown DataArray type '" + a.type + "'");
+    if (!type) in_.fail("unknown DataArray type '" + a.type.substr(0, 40) + "'");
+    a.integral = !type->real;
     if (a.format == "ascii") {
-      in_.require_room(count, 2, "DataArray");
       ByteReader body(in_.label(), d.substr(begin, end - begin), in_.line_number());
+      body.require_tokens(count, "DataArray " + a.name);
       a.values.resize(count);
-      for (std::size_t i = 0; i < count; ++i) a.values[i] = body.real();
-      if (!body.at_end()) body.fail("more values than expected in DataArray");
+      for (std::size_t i = 0; i < count; ++i) {
+        a.values[i] = body.real();
+        // Integers beyond 2^53 do not survive as doubles; no mesh needs them.
+        if (a.integral) checked_integral(body, a.values[i], "DataArray " + a.name);
+      }
+      if (!body.at_end()) body.fail("more values than expected in DataArray " + a.name);
       return;
     }
-    if (a.format != "binary") in_.fail("DataArray format '" + a.format + "' is not supported");
+    if (a.format != "binary") in_.fail("DataArray format '" + a.format.substr(0, 40) + "' is not supported");
     const auto bytes = base64_decode(std::string_view(d).substr(begin, end - begin));
     if (!bytes) in_.fail("invalid base64 data");
     const std::size_t header = header64_ ? 8 : 4;
     if (bytes->size() < header) in_.fail("binary DataArray too short");
+    const std::size_t held = bytes->size() - header;
     std::uint64_t announced = 0;
     std::memcpy(&announced, bytes->data(), header);
-    if (announced != bytes->size() - header || announced != count * static_cast<std::size_t>(type->bytes))
-      in_.fail("binary DataArray holds " + std::to_string(bytes->size() - header) + " bytes, expected " +
-               std::to_string(count * type->bytes));
+    if (count > held / static_cast<std::size_t>(type->bytes) || announced != held ||
+        held != count * static_cast<std::size_t>(type->bytes))
+      in_.fail("binary DataArray " + a.name + " holds " + std::to_string(held) + " bytes (header says " +
+               std::to_string(announced) + "), expected " + std::to_string(count) + " values of " +
+               std::to_string(type->bytes) + " bytes");
     a.values.resize(count);
     const char* p = bytes->data() + header;
     for (std::size_t i = 0; i < count; ++i, p += type->bytes) {
@@ -247,6 +316,8 @@ class Parser {
         if (type->is_signed && type->bytes < 8 && (u >> (8 * type->bytes - 1)) & 1)
           u |= ~std::uint64_t(0) << (8 * type->bytes);
         v = type->is_signed ? static_cast<double>(static_cast<std::int64_t>(u)) : static_cast<double>(u);
+        // An (U)Int64 beyond 2^63 rounds to 2^63 or more: not an index, and not convertible back.
+        if (!(v < 0x1p63)) in_.fail("DataArray " + a.name + ": integer out of range");
       }
       a.values[i] = v;
     }
@@ -263,8 +334,7 @@ MeshFile parse_vtu(std::string label, std::string content) {
 }
 
 MeshFile read_vtu(const std::filesystem::path& path) {
-  ByteReader file = ByteReader::from_file(path);
-  return parse_vtu(path.string(), file.data());
+  return parse_vtu(path.string(), ByteReader::read_file(path));
 }
 
 template <int K>
