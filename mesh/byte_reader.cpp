@@ -129,16 +129,17 @@ void ByteReader::skip_bytes(std::size_t n) {
   binary_seen_ = true;
 }
 
+std::string ByteReader::too_short(std::string_view what, std::size_t count) {
+  return std::string(what) + ": the header announces " + std::to_string(count) +
+         " values but the file is too short to hold them";
+}
+
 void ByteReader::require_room(std::size_t count, std::size_t bytes_each, std::string_view what) {
-  if (bytes_each != 0 && count > remaining() / bytes_each)
-    fail(std::string(what) + ": the header announces " + std::to_string(count) +
-         " values but the file is too short to hold them");
+  if (!has_room(count, bytes_each)) fail(too_short(what, count));
 }
 
 void ByteReader::require_tokens(std::size_t count, std::string_view what) {
-  if (count > (remaining() + 1) / 2)
-    fail(std::string(what) + ": the header announces " + std::to_string(count) +
-         " values but the file is too short to hold them");
+  if (!has_tokens(count)) fail(too_short(what, count));
 }
 
 std::size_t ByteReader::product(std::size_t a, std::size_t b, std::string_view what) const {

@@ -50,6 +50,11 @@ class ByteReader {
   void require_room(std::size_t count, std::size_t bytes_each, std::string_view what);
   // The same for `count` whitespace-separated text tokens, which need at least 2 count - 1 bytes.
   void require_tokens(std::size_t count, std::string_view what);
+  bool has_room(std::size_t count, std::size_t bytes_each) const {
+    return bytes_each == 0 || count <= remaining() / bytes_each;
+  }
+  bool has_tokens(std::size_t count) const { return count <= (remaining() + 1) / 2; }
+  static std::string too_short(std::string_view what, std::size_t count);
   // a * b, failing (instead of wrapping) when the product does not fit.
   std::size_t product(std::size_t a, std::size_t b, std::string_view what) const;
   std::string where() const;

@@ -128,17 +128,26 @@ class Parser {
     in_.fail("bit arrays are only supported as point flags");
   }
 
-  // Fails unless `values` values of type `s` can still follow.
-  void require(std::size_t values, Scalar s, std::string_view what) {
-    if (binary_) in_.require_room(values, std::max<std::size_t>(scalar_bytes(s), 1), what);
-    else in_.require_tokens(values, what);
+  // Errors about what a keyword line announces name that line.
+  [[noreturn]] void fail_header(const std::string& what) const { in_.fail_at(header_at_, what); }
+
+  std::size_t product(std::size_t a, std::size_t b, std::string_view what) const {
+    if (b != 0 && a > SIZE_MAX / b) fail_header(std::string(what) + ": size too large");
+    return a * b;
   }
 
-  // Reads `n` values of a point or cell array, keeping them only when `keep` is given.
+  // Fails unless `values` values of type `s` can still follow.
+  void require(std::size_t values, Scalar s, std::string_view what) {
+    const bool room = binary_ ? in_.has_room(values, std::max<std::size_t>(scalar_bytes(s), 1)) : in_.has_tokens(values);
+    if (!room) fail_header(ByteReader::too_short(what, values));
+  }
+
+  // Reads `n` values of a point or cell array, keeping them only when `keep` is given (and then
+  // checking that each is finite).
   void values(std::size_t n, Scalar s, std::vector<double>* keep, std::string_view what) {
     if (binary_ && s == Scalar::kBit) {
       const std::size_t bytes = n / 8 + (n % 8 != 0);
-      in_.require_room(bytes, 1, what);
+      if (!in_.has_room(bytes, 1)) fail_header(ByteReader::too_short(what, n));
       const std::size_t start = in_.position();
       if (keep) {
         keep->resize(n);
@@ -160,11 +169,15 @@ class Parser {
       return;
     }
     keep->resize(n);
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
       (*keep)[i] = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
+      if (!std::isfinite((*keep)[i])) in_.fail(std::string(what) + ": value " + std::to_string(i) + " is not a finite number");
+    }
   }
 
   void section() {
+    in_.skip_whitespace();
+    header_at_ = in_.position();
     const std::string keyword(in_.token());
     if (iequals(keyword, "POINTS")) return points();
     if (iequals(keyword, "CELLS")) return cells();
@@ -172,7 +185,7 @@ class Parser {
     if (iequals(keyword, "POINT_DATA")) {
       attribute_size_ = count("POINT_DATA");
       if (have_points_ && attribute_size_ != static_cast<std::size_t>(file_.points.cols()))
-        in_.fail("POINT_DATA " + std::to_string(attribute_size_) + " does not match POINTS " +
+        fail_header("POINT_DATA " + std::to_string(attribute_size_) + " does not match POINTS " +
                  std::to_string(file_.points.cols()));
       point_mode_ = true;
       return end_keyword_line();
@@ -180,7 +193,7 @@ class Parser {
     if (iequals(keyword, "CELL_DATA")) {
       attribute_size_ = count("CELL_DATA");
       if (have_cells_ && attribute_size_ != num_cells())
-        in_.fail("CELL_DATA " + std::to_string(attribute_size_) + " does not match CELLS " +
+        fail_header("CELL_DATA " + std::to_string(attribute_size_) + " does not match CELLS " +
                  std::to_string(num_cells()));
       point_mode_ = false;
       return end_keyword_line();
@@ -202,7 +215,7 @@ class Parser {
       in_.token();
       const std::size_t size = count("LOOKUP_TABLE");
       end_keyword_line();
-      return values(in_.product(4, size, "LOOKUP_TABLE"), binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr,
+      return values(product(4, size, "LOOKUP_TABLE"), binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr,
                     "LOOKUP_TABLE");
     }
     if (iequals(keyword, "FIELD")) return field();
@@ -216,7 +229,7 @@ class Parser {
     const std::size_t n = count("POINTS");
     const Scalar s = parse_scalar(in_, in_.token());
     end_keyword_line();
-    if (n > static_cast<std::size_t>(INT32_MAX)) in_.fail("too many points");
+    if (n > static_cast<std::size_t>(INT32_MAX)) fail_header("too many points");
     require(3 * n, s, "POINTS");
     file_.points.resize(3, static_cast<Eigen::Index>(n));
     for (std::size_t i = 0; i < n; ++i)
@@ -237,7 +250,7 @@ class Parser {
     const std::size_t size = count("CELLS");
     end_keyword_line();
     if (iequals(in_.peek_token(), "OFFSETS")) return cells_v5(n, size);
-    if (size < n) in_.fail("CELLS size is smaller than the number of cells");
+    if (size < n) fail_header("CELLS size is smaller than the number of cells");
     require(size, Scalar::kInt32, "CELLS");
     cell_offsets_.resize(n + 1);
     cell_offsets_[0] = 0;
@@ -253,13 +266,15 @@ class Parser {
         connectivity_.push_back(checked_index(in_, read_integer(Scalar::kInt32), file_.points.cols()));
       cell_offsets_[c + 1] = connectivity_.size();
     }
-    if (connectivity_.size() + n != size) in_.fail("CELLS size does not match the cell list");
+    if (connectivity_.size() + n != size) fail_header("CELLS size does not match the cell list");
     have_cells_ = true;
   }
 
   // VTK 5.1: CELLS <number of offsets> <connectivity size>, then the two arrays.
   void cells_v5(std::size_t num_offsets, std::size_t num_connectivity) {
-    if (num_offsets == 0) in_.fail("CELLS: no offsets");
+    if (num_offsets == 0) fail_header("CELLS: no offsets");
+    in_.skip_whitespace();
+    header_at_ = in_.position();
     in_.token();  // OFFSETS
     Scalar s = parse_scalar(in_, in_.token());
     end_keyword_line();
@@ -273,7 +288,9 @@ class Parser {
       cell_offsets_[i] = static_cast<std::size_t>(v);
     }
     if (cell_offsets_.front() != 0 || cell_offsets_.back() != num_connectivity)
-      in_.fail("OFFSETS do not span the connectivity");
+      fail_header("OFFSETS do not span the connectivity");
+    in_.skip_whitespace();
+    header_at_ = in_.position();
     if (!iequals(in_.token(), "CONNECTIVITY")) in_.fail("expected CONNECTIVITY");
     s = parse_scalar(in_, in_.token());
     end_keyword_line();
@@ -295,7 +312,7 @@ class Parser {
     const std::size_t n = count("CELL_TYPES");
     end_keyword_line();
     if (n != num_cells())
-      in_.fail("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(num_cells()));
+      fail_header("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(num_cells()));
     require(n, Scalar::kInt32, "CELL_TYPES");
     types_.resize(n);
     for (std::size_t c = 0; c < n; ++c) {
@@ -344,22 +361,20 @@ class Parser {
 
   void attribute_data(std::size_t components, Scalar s) {
     end_keyword_line();
-    values(in_.product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
+    values(product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
   }
 
   void attribute_values(std::size_t components, Scalar s, bool is_fixed) {
-    if (!is_fixed) return values(in_.product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
+    if (!is_fixed) return values(product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
     read_fixed(attribute_size_, s);
   }
 
   void read_fixed(std::size_t n, Scalar s) {
+    fixed_at_ = header_at_;
     std::vector<double> flags;
     values(n, s, &flags, "fixed");
     file_.fixed.resize(flags.size());
-    for (std::size_t i = 0; i < flags.size(); ++i) {
-      if (!std::isfinite(flags[i])) in_.fail("fixed: flag " + std::to_string(i) + " is not a finite number");
-      file_.fixed[i] = flags[i] != 0.0;
-    }
+    for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
   }
 
   void field() {
@@ -371,15 +386,20 @@ class Parser {
         in_.token();
         metadata();
       }
+      in_.skip_whitespace();
+      header_at_ = in_.position();
       const std::string name(in_.token());
       const std::size_t components = count("FIELD array");
       const std::size_t tuples = count("FIELD array");
       const Scalar s = parse_scalar(in_, in_.token());
       end_keyword_line();
-      if (point_mode_ && name == "fixed" && components == 1 && tuples == attribute_size_) {
+      if (point_mode_ && name == "fixed" && components == 1) {
+        if (tuples != attribute_size_)
+          fail_header("fixed: " + std::to_string(tuples) + " tuples, but POINT_DATA announces " +
+                      std::to_string(attribute_size_));
         read_fixed(tuples, s);
       } else {
-        values(in_.product(components, tuples, "FIELD array"), s, nullptr, "FIELD array");
+        values(product(components, tuples, "FIELD array"), s, nullptr, "FIELD array");
       }
     }
   }
@@ -409,7 +429,7 @@ class Parser {
       }
     }
     if (!file_.fixed.empty() && file_.fixed.size() != static_cast<std::size_t>(file_.points.cols()))
-      in_.fail("the fixed array does not have one value per point");
+      in_.fail_at(fixed_at_, "the fixed array does not have one value per point");
   }
 
   ByteReader in_;
@@ -418,6 +438,8 @@ class Parser {
   bool have_points_ = false, have_cells_ = false, have_types_ = false;
   bool point_mode_ = true;
   std::size_t attribute_size_ = 0;
+  std::size_t header_at_ = 0;  // where the keyword line being read starts
+  std::size_t fixed_at_ = 0;   // where the fixed array's keyword line starts
   std::vector<std::size_t> cell_offsets_;
   std::vector<std::size_t> cell_starts_;  // where each cell's entry begins in the file
   std::vector<int> connectivity_;
