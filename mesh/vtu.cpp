@@ -59,9 +59,12 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
 struct Array {
   std::string type, name, format;
   int components = 1;
-  bool integral = false;  // an integer type: values were checked to be integers
+  std::size_t at = 0;  // where its <DataArray> starts, for errors about its values
   std::vector<double> values;
 };
+
+// What every value of an array must be.
+enum class Check { kFinite, kInteger };
 
 // Where an element's text lies in the file: `begin` at '<', `close` at its '>', `end` just past
 // its closing tag (or `close` + 1 when it is self-closing, <Tag/>).
@@ -77,6 +80,10 @@ class Parser {
   MeshFile parse() {
     const std::string& d = in_.data();
     if (d.find("<VTKFile") == std::string::npos) in_.fail("not a VTK XML file (no <VTKFile>)");
+    if (d.find("</VTKFile>") == std::string::npos) {
+      in_.seek(d.size());
+      in_.fail("the file ends before </VTKFile> (truncated?)");
+    }
     auto vtk = attributes_of("VTKFile");
     if (vtk["type"] != "UnstructuredGrid") in_.fail("VTKFile type is not UnstructuredGrid");
     if (vtk.count("compressor")) in_.fail("compressed VTU data is not supported");
@@ -94,29 +101,36 @@ class Parser {
     MeshFile file;
     file.source = in_.label();
     const Element points_section = section("Points");
-    const Array points = array_in(points_section, "Points", "", np, 3);
+    const Array points = array_in(points_section, "Points", "", np, 3, Check::kFinite);
     file.points.resize(3, np);
     for (long long i = 0; i < np; ++i)
-      for (int k = 0; k < 3; ++k) file.points(k, i) = checked_coordinate(in_, points.values[3 * i + k]);
+      for (int k = 0; k < 3; ++k) file.points(k, i) = points.values[3 * i + k];
+    // Values of these three were checked to be integers, so the conversions below are exact.
     const Element cells_section = section("Cells");
-    const Array offsets = array_in(cells_section, "Cells", "offsets", nc, 1);
-    const Array types = array_in(cells_section, "Cells", "types", nc, 1);
-    const long long nconn = nc == 0 ? 0 : checked_integral(in_, offsets.values.back(), "offsets");
-    if (nconn < 0) in_.fail("cell offsets out of order");
-    const Array conn = array_in(cells_section, "Cells", "connectivity", nconn, 1);
+    const Array offsets = array_in(cells_section, "Cells", "offsets", nc, 1, Check::kInteger);
+    const Array types = array_in(cells_section, "Cells", "types", nc, 1, Check::kInteger);
+    const long long nconn = nc == 0 ? 0 : static_cast<long long>(offsets.values.back());
+    if (nconn < 0) in_.fail_at(offsets.at, "negative cell offset " + std::to_string(nconn));
+    const Array conn = array_in(cells_section, "Cells", "connectivity", nconn, 1, Check::kInteger);
     long long previous = 0;
     for (long long c = 0; c < nc; ++c) {
-      const long long end = checked_integral(in_, offsets.values[c], "offsets");
-      if (end < previous || end > nconn) in_.fail("cell offsets out of order");
-      const long long type = checked_integral(in_, types.values[c], "types");
+      const auto end = static_cast<long long>(offsets.values[c]);
+      if (end < previous || end > nconn)
+        in_.fail_at(offsets.at, "cell offset " + std::to_string(end) + " out of order (cell " + std::to_string(c) + ")");
+      const auto type = static_cast<long long>(types.values[c]);
       const long long size = end - previous;
       auto take = [&](auto& cell) {
         if (size != static_cast<long long>(cell.size()))
-          in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(type) + " has " +
-                   std::to_string(size) + " nodes");
-        for (std::size_t k = 0; k < cell.size(); ++k)
-          cell[k] = checked_index(in_, checked_integral(in_, conn.values[previous + k], "connectivity"), np);
-        check_distinct_nodes(in_, cell, c);
+          in_.fail_at(offsets.at, "cell " + std::to_string(c) + " of type " + std::to_string(type) + " has " +
+                                      std::to_string(size) + " nodes");
+        for (std::size_t k = 0; k < cell.size(); ++k) {
+          const auto id = static_cast<long long>(conn.values[previous + k]);
+          if (id < 0 || id >= np)
+            in_.fail_at(conn.at, "cell " + std::to_string(c) + ": node index " + std::to_string(id) + " out of range [0, " +
+                                     std::to_string(np) + ")");
+          cell[k] = static_cast<int>(id);
+        }
+        if (const int node = repeated_node(cell); node >= 0) in_.fail_at(conn.at, repeated_node_message(c, node));
       };
       if (type == kVtkHex) {
         std::array<int, 8> cell;
@@ -133,7 +147,7 @@ class Parser {
     }
     if (const std::optional<Element> point_data = optional_section("PointData");
         point_data && find_array(*point_data, "fixed")) {
-      const Array fixed = array_in(*point_data, "PointData", "fixed", np, 1);
+      const Array fixed = array_in(*point_data, "PointData", "fixed", np, 1, Check::kFinite);
       file.fixed.resize(np);
       for (long long i = 0; i < np; ++i) file.fixed[i] = fixed.values[i] != 0.0;
     }
@@ -180,6 +194,7 @@ class Parser {
     const std::string& d = in_.data();
     const std::size_t at = d.find(std::string("<") + tag);
     if (at == std::string::npos) in_.fail(std::string("no <") + tag + "> element");
+    in_.seek(at);
     const std::size_t close = d.find('>', at);
     if (close == std::string::npos) in_.fail(std::string("unterminated <") + tag + ">");
     return parse_attributes(at + std::strlen(tag) + 1, close);
@@ -236,7 +251,8 @@ class Parser {
     return std::nullopt;
   }
 
-  Array array_in(const Element& sec, const char* section, const std::string& name, long long count, int components) {
+  Array array_in(const Element& sec, const char* section, const std::string& name, long long count, int components,
+                 Check check) {
     const std::optional<std::size_t> found = find_array(sec, name);
     if (!found) in_.fail(std::string("no DataArray ") + (name.empty() ? "" : "'" + name + "' ") + "in <" + section + ">");
     const std::string& d = in_.data();
@@ -245,6 +261,7 @@ class Parser {
     in_.seek(at);
     auto attrs = parse_attributes(at + 10, close);
     Array a;
+    a.at = at;
     a.type = attrs["type"];
     a.name = attrs["Name"];
     a.format = attrs.count("format") ? attrs["format"] : "ascii";
@@ -256,11 +273,12 @@ class Parser {
     const std::size_t body_end = d.find("</DataArray>", close);
     if (body_end == std::string::npos || body_end > sec.end) in_.fail("unterminated <DataArray>");
     in_.seek(close + 1);
-    read_values(a, close + 1, body_end, in_.product(static_cast<std::size_t>(count), static_cast<std::size_t>(components), "DataArray"));
+    read_values(a, close + 1, body_end,
+                in_.product(static_cast<std::size_t>(count), static_cast<std::size_t>(components), "DataArray"), check);
     return a;
   }
 
-  void read_values(Array& a, std::size_t begin, std::size_t end, std::size_t count) {
+  void read_values(Array& a, std::size_t begin, std::size_t end, std::size_t count, Check check) {
     const std::string& d = in_.data();
     struct Type {
       const char* name;
@@ -277,15 +295,21 @@ class Parser {
     for (const auto& t : kTypes)
       if (a.type == t.name) type = &t;
     if (!type) in_.fail("unknown DataArray type '" + a.type.substr(0, 40) + "'");
-    a.integral = !type->real;
+    const std::string what = "DataArray " + a.name;
+    auto checked = [&](const ByteReader& at, double v) {
+      if (check == Check::kFinite && !std::isfinite(v)) at.fail(what + ": value is not a finite number");
+      // Integers beyond 2^53 do not survive as doubles; no mesh needs them.
+      if (check == Check::kInteger || !type->real) checked_integral(at, v, what);
+      return v;
+    };
     if (a.format == "ascii") {
       ByteReader body(in_.label(), d.substr(begin, end - begin), in_.line_number());
-      body.require_tokens(count, "DataArray " + a.name);
+      body.require_tokens(count, what);
       a.values.resize(count);
       for (std::size_t i = 0; i < count; ++i) {
-        a.values[i] = body.real();
-        // Integers beyond 2^53 do not survive as doubles; no mesh needs them.
-        if (a.integral) checked_integral(body, a.values[i], "DataArray " + a.name);
+        if (body.at_end())
+          body.fail(what + " holds " + std::to_string(i) + " values, expected " + std::to_string(count));
+        a.values[i] = checked(body, body.real());
       }
       if (!body.at_end()) body.fail("more values than expected in DataArray " + a.name);
       return;
@@ -319,7 +343,7 @@ class Parser {
         // An (U)Int64 beyond 2^63 rounds to 2^63 or more: not an index, and not convertible back.
         if (!(v < 0x1p63)) in_.fail("DataArray " + a.name + ": integer out of range");
       }
-      a.values[i] = v;
+      a.values[i] = checked(in_, v);
     }
   }
 

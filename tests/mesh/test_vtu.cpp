@@ -1,0 +1,328 @@
+// VTU: exact round trips of every shared mesh (ASCII and base64), hand-written files in the
+// forms VTK writes (UInt32 headers, Float32 points, self-closing sections), and one-line errors
+// naming the line for bad input, including sizes announced in attributes and base64 headers.
+#include "mesh/base64.hpp"
+#include "mesh/generators.hpp"
+#include "mesh/vtu.hpp"
+#include "tests/mesh/mesh_test_util.hpp"
+#include "tests/support/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+namespace hexshape::testing {
+namespace {
+
+const std::string kLabel = "test.vtu";
+
+mesh::MeshFile parse(const std::string& text) { return mesh::parse_vtu(kLabel, text); }
+
+std::string reject(const std::string& text, const std::string& what = "") {
+  const std::string message = expect_input_error([&] { parse(text); }, kLabel, Place::kLine);
+  EXPECT_NE(message.find(what), std::string::npos) << message;
+  return message;
+}
+
+void expect_error_at(const std::string& text, int line, const std::string& what) {
+  SCOPED_TRACE("expected line " + std::to_string(line) + ": " + what);
+  const std::string message = reject(text, what);
+  EXPECT_EQ(message.rfind(kLabel + ":" + std::to_string(line) + ": ", 0), 0u) << message;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("replaced: '" + from + "' not in the text");
+  return text.replace(at, from.size(), to);
+}
+
+mesh::HexMesh two_hexes() {
+  mesh::HexMesh m = mesh::structured_box(2, 1, 1, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 1, 1));
+  m.fixed = {1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0};
+  return m;
+}
+
+// Line 6: the fixed array; 10: the points; 13-15: connectivity, offsets, types.
+const std::string kTwoHexes =
+    "<?xml version=\"1.0\"?>\n"
+    "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    "  <UnstructuredGrid>\n"
+    "    <Piece NumberOfPoints=\"12\" NumberOfCells=\"2\">\n"
+    "      <PointData Scalars=\"fixed\">\n"
+    "        <DataArray type=\"Int32\" Name=\"fixed\" format=\"ascii\">1 0 0 1 0 0 1 0 0 1 0 0</DataArray>\n"
+    "      </PointData>\n"
+    "      <CellData/>\n"
+    "      <Points>\n"
+    "        <DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0 1 0 0 2 0 0 0 1 0 1 1 0 2 1 0 "
+    "0 0 1 1 0 1 2 0 1 0 1 1 1 1 1 2 1 1</DataArray>\n"
+    "      </Points>\n"
+    "      <Cells>\n"
+    "        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10</DataArray>\n"
+    "        <DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">8 16</DataArray>\n"
+    "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">12 12</DataArray>\n"
+    "      </Cells>\n"
+    "    </Piece>\n"
+    "  </UnstructuredGrid>\n"
+    "</VTKFile>\n";
+
+template <class T>
+std::string raw_bytes(const std::vector<T>& values) {
+  std::string bytes(values.size() * sizeof(T), '\0');
+  std::memcpy(bytes.data(), values.data(), bytes.size());
+  return bytes;
+}
+
+// A base64 DataArray body: the byte count (UInt32 or UInt64) then the data, each encoded on
+// its own as VTK does.
+template <class Header = std::uint32_t>
+std::string base64_block(const std::string& bytes, std::uint64_t announced) {
+  std::string text;
+  const Header h = static_cast<Header>(announced);
+  mesh::base64_encode(std::string_view(reinterpret_cast<const char*>(&h), sizeof h), text);
+  mesh::base64_encode(bytes, text);
+  return text;
+}
+template <class Header = std::uint32_t>
+std::string base64_block(const std::string& bytes) {
+  return base64_block<Header>(bytes, bytes.size());
+}
+
+std::string binary_two_hexes(const std::string& connectivity_body) {
+  std::string text = kTwoHexes;
+  text = replaced(text, "format=\"ascii\">0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10<", "format=\"binary\">" + connectivity_body + "<");
+  return text;
+}
+
+std::string binary_connectivity(std::vector<std::int32_t> ids) { return binary_two_hexes(base64_block(raw_bytes(ids))); }
+
+const std::vector<std::int32_t> kConnectivity{0, 1, 4, 3, 6, 7, 10, 9, 1, 2, 5, 4, 7, 8, 11, 10};
+
+TEST(Vtu, ReadsAHandWrittenFile) {
+  expect_same_mesh(two_hexes(), parse(kTwoHexes), true, "ascii");
+  expect_same_mesh(two_hexes(), parse(binary_connectivity(kConnectivity)), true, "base64, UInt32 header");
+  // Everything in base64 with a UInt64 header, Float64 points, Int64 cells.
+  std::vector<double> points;
+  for (Eigen::Index i = 0; i < 12; ++i)
+    for (int d = 0; d < 3; ++d) points.push_back(two_hexes().points(d, i));
+  std::string text = replaced(kTwoHexes, "byte_order=", "header_type=\"UInt64\" byte_order=");
+  text = replaced(text, "type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0 1 0 0 2 0 0 0 1 0 1 1 0 2 1 0 0 0 1 1 0 1 2 0 1 0 1 1 1 1 1 2 1 1",
+                  "type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">\n          " +
+                      base64_block<std::uint64_t>(raw_bytes(points)) + "\n        ");
+  std::vector<std::int64_t> conn(kConnectivity.begin(), kConnectivity.end());
+  text = replaced(text, "type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10",
+                  "type=\"Int64\" Name=\"connectivity\" format=\"binary\">" + base64_block<std::uint64_t>(raw_bytes(conn)));
+  text = replaced(text, "type=\"UInt8\" Name=\"types\" format=\"ascii\">12 12",
+                  "type=\"UInt8\" Name=\"types\" format=\"binary\">" + base64_block<std::uint64_t>(std::string("\x0c\x0c")));
+  expect_same_mesh(two_hexes(), parse(text), true, "base64, UInt64 header");
+}
+
+TEST(Vtu, SharedMeshesRoundTrip) {
+  ScratchDir dir;
+  for (const auto& path : shared_meshes()) {
+    const SomeMesh m = some_mesh(mesh::read_mesh_file(path));
+    for (const bool binary : {false, true}) {
+      const auto out = dir / (path.stem().string() + (binary ? ".bin.vtu" : ".txt.vtu"));
+      mesh::WriteOptions options;
+      options.binary = binary;
+      const int cells = m.hex ? m.hexes.num_cells() : m.quads.num_cells();
+      options.cell_fields.push_back({"fixed", std::vector<double>(cells, 1.0), 1});  // a cell array, not the flag
+      options.cell_fields.push_back({"quality", std::vector<double>(cells, 0.5), 1});
+      if (m.hex) mesh::write_vtu(out, m.hexes, options);
+      else mesh::write_vtu(out, m.quads, options);
+      const mesh::MeshFile back = mesh::read_vtu(out);
+      if (m.hex) expect_same_mesh(m.hexes, back, true, out.string());
+      else expect_same_mesh(m.quads, back, true, out.string());
+    }
+  }
+}
+
+TEST(Vtu, SectionsAndArraysAreFoundByNameAndPlace) {
+  // No point flags; a cell array named fixed; a self-closing PointData; a FieldData block and
+  // a comment-like attribute order.
+  std::string text = replaced(kTwoHexes,
+                              "      <PointData Scalars=\"fixed\">\n        <DataArray type=\"Int32\" Name=\"fixed\" "
+                              "format=\"ascii\">1 0 0 1 0 0 1 0 0 1 0 0</DataArray>\n      </PointData>\n      <CellData/>\n",
+                              "      <PointData/>\n      <CellData>\n        <DataArray format=\"ascii\" Name=\"fixed\" "
+                              "type=\"Int8\">1 1</DataArray>\n      </CellData>\n");
+  text = replaced(text, "  <UnstructuredGrid>\n", "  <UnstructuredGrid>\n    <FieldData>\n      <DataArray type=\"Float64\" "
+                                                  "Name=\"TIME\" NumberOfTuples=\"1\" format=\"ascii\">0.5</DataArray>\n    </FieldData>\n");
+  const mesh::MeshFile f = parse(text);
+  mesh::HexMesh expected = two_hexes();
+  expected.fixed.clear();
+  expect_same_mesh(expected, f, true, "no point flags");
+  // Cells listed in another order inside <Cells>.
+  const std::string reordered = replaced(
+      kTwoHexes, "        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10</DataArray>\n",
+      "");
+  expect_same_mesh(two_hexes(),
+                   parse(replaced(reordered, "      </Cells>",
+                                  "        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 4 3 6 7 10 9 1 "
+                                  "2 5 4 7 8 11 10</DataArray>\n      </Cells>")),
+                   true, "reordered");
+}
+
+TEST(Vtu, MixedAndOtherCells) {
+  std::string text = replaced(kTwoHexes, "NumberOfCells=\"2\"", "NumberOfCells=\"4\"");
+  text = replaced(text, ">0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10<", ">0 1 4 3 0 1 3 6 0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10<");
+  text = replaced(text, ">8 16<", ">4 8 16 24<");
+  text = replaced(text, ">12 12<", ">9 10 12 12<");
+  const mesh::MeshFile f = parse(text);
+  EXPECT_EQ(f.hexes, two_hexes().cells);
+  EXPECT_EQ(f.quads, (std::vector<std::array<int, 4>>{{0, 1, 4, 3}}));
+  EXPECT_EQ(f.other_cells, 1u);
+  const std::string tets_only = replaced(replaced(replaced(kTwoHexes, ">0 1 4 3 6 7 10 9 1 2 5 4 7 8 11 10<", ">0 1 3 6 1 2 4 7<"),
+                                                  ">8 16<", ">4 8<"),
+                                         ">12 12<", ">10 10<");
+  mesh::MeshFile t = parse(tets_only);
+  EXPECT_EQ(t.other_cells, 2u);
+  expect_input_error([&] { mesh::take_hex_mesh(std::move(t)); }, kLabel, Place::kFile);
+}
+
+TEST(Vtu, MissingDirectoryAndEmptyFiles) {
+  ScratchDir dir;
+  write_text(dir / "empty.vtu", "");
+  std::filesystem::create_directory(dir / "folder.vtu");
+  for (const char* name : {"missing.vtu", "folder.vtu", "empty.vtu"}) {
+    const std::string path = (dir / name).string();
+    expect_input_error([&] { mesh::read_vtu(path); }, path, Place::kFile);
+  }
+}
+
+TEST(Vtu, NotASupportedVtu) {
+  reject("garbage\n", "not a VTK XML file");
+  reject(std::string("\x89PNG\r\n\x1a\n\0\0\0", 11), "not a VTK XML file");
+  expect_error_at(replaced(kTwoHexes, "UnstructuredGrid\" version", "PolyData\" version"), 2, "not UnstructuredGrid");
+  expect_error_at(replaced(kTwoHexes, "byte_order=", "compressor=\"vtkZLibDataCompressor\" byte_order="), 2, "compressed");
+  expect_error_at(replaced(kTwoHexes, "LittleEndian", "BigEndian"), 2, "big-endian");
+  expect_error_at(replaced(kTwoHexes, "byte_order=", "header_type=\"UInt16\" byte_order="), 2, "header_type");
+  reject(replaced(kTwoHexes, "</VTKFile>", "<AppendedData encoding=\"raw\">_abc</AppendedData></VTKFile>"), "appended");
+  reject(replaced(kTwoHexes, "  </UnstructuredGrid>", "    <Piece NumberOfPoints=\"0\" NumberOfCells=\"0\"/>\n  </UnstructuredGrid>"),
+         "more than one Piece");
+  expect_error_at(replaced(kTwoHexes, "format=\"ascii\">8 16", "format=\"raw\">8 16"), 14, "not supported");
+  expect_error_at(replaced(kTwoHexes, "type=\"Int32\" Name=\"offsets\"", "type=\"Int128\" Name=\"offsets\""), 14, "unknown DataArray type");
+  reject(replaced(kTwoHexes, "0 1 1 1 1 1 2 1 1</DataArray>", "0 1 1 1 1 1 2 1 1</Array>"), "");
+  reject(replaced(kTwoHexes, "<DataArray type=\"Float32\"", "<Array type=\"Float32\""), "no DataArray in <Points>");
+  reject(replaced(kTwoHexes, "<Points>", "<Pts>"), "no <Points>");
+  reject(replaced(kTwoHexes, "Name=\"types\"", "Name=\"kinds\""), "no DataArray 'types'");
+  reject(replaced(kTwoHexes, "</Cells>", ""), "not closed");
+  reject(kTwoHexes.substr(0, kTwoHexes.find("12 12</DataArray>") + 5), "");
+}
+
+TEST(Vtu, CountsAndIndices) {
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\"", "NumberOfPoints=\"13\""), 10, "too short");
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\"", "NumberOfPoints=\"11\""), 10, "more values than expected");
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\"", "NumberOfPoints=\"-12\""), 4, "NumberOfPoints");
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\"", "NumberOfPoints=\"twelve\""), 4, "NumberOfPoints");
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\" ", ""), 4, "NumberOfPoints is missing");
+  expect_error_at(replaced(kTwoHexes, "NumberOfCells=\"2\"", "NumberOfCells=\"3\""), 14, "too short");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 17<"), 13, "holds 16 values, expected 17");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 15<"), 13, "more values");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">9 16<"), 14, "has 9 nodes");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">16 8<"), 13, "more values");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 7 16<"), 14, "more values");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 1e300<"), 14, "");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 nan<"), 14, "integer");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 -16<"), 14, "negative cell offset");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">-8 16<"), 14, "out of order");
+  expect_error_at(replaced(kTwoHexes, ">12 12<", ">12 1.5<"), 15, "integer");
+  expect_error_at(replaced(kTwoHexes, "1 2 5 4 7 8 11 10<", "1 2 5 4 7 8 11 12<"), 13, "out of range");
+  expect_error_at(replaced(kTwoHexes, "1 2 5 4 7 8 11 10<", "1 2 5 4 7 8 11 -1<"), 13, "out of range");
+  expect_error_at(replaced(kTwoHexes, "1 2 5 4 7 8 11 10<", "1 2 5 4 7 8 11 1<"), 13, "uses node 1 twice");
+  EXPECT_NO_THROW(parse(replaced(kTwoHexes, "Int32\" Name=\"connectivity\"", "Float64\" Name=\"connectivity\"")));
+  expect_error_at(replaced(replaced(kTwoHexes, "Int32\" Name=\"connectivity\"", "Float64\" Name=\"connectivity\""), " 11 10<", " 11 9.5<"),
+                  13, "integer");
+  expect_error_at(replaced(kTwoHexes, "NumberOfComponents=\"3\"", "NumberOfComponents=\"2\""), 10, "expected 3 components");
+  expect_error_at(replaced(kTwoHexes, "NumberOfComponents=\"3\"", "NumberOfComponents=\"4294967299\""), 10, "");
+  expect_error_at(replaced(kTwoHexes, ">1 0 0 1 0 0 1 0 0 1 0 0<", ">1 0 0 1 0 0 1 0 0 1 0<"), 6, "too short");
+}
+
+TEST(Vtu, NonFiniteCoordinates) {
+  for (const char* bad : {"nan", "inf", "-inf", "1e999"})
+    expect_error_at(replaced(kTwoHexes, ">0 0 0 1 0 0 2", std::string(">0 0 0 1 ") + bad + " 0 2"), 10, "");
+  const std::string multiline = replaced(kTwoHexes, " 0 0 1 1 0 1 2 0 1 ", "\n0 0 1 1 0 1 2 0 1\n0 1 1 1 nan 1 ");
+  expect_error_at(multiline, 12, "not a finite number");
+  std::vector<float> points(36, 0.0f);
+  points[7] = std::numeric_limits<float>::quiet_NaN();
+  const std::string binary =
+      replaced(kTwoHexes, "format=\"ascii\">0 0 0 1 0 0 2 0 0 0 1 0 1 1 0 2 1 0 0 0 1 1 0 1 2 0 1 0 1 1 1 1 1 2 1 1",
+               "format=\"binary\">" + base64_block(raw_bytes(points)));
+  expect_error_at(binary, 10, "not a finite number");
+}
+
+TEST(Vtu, Base64Bodies) {
+  std::vector<std::int32_t> ids = kConnectivity;
+  expect_error_at(binary_two_hexes("!!!!"), 13, "invalid base64");
+  expect_error_at(binary_two_hexes("AAA"), 13, "too short");
+  expect_error_at(binary_two_hexes(base64_block(raw_bytes(ids), 60)), 13, "header says 60");
+  expect_error_at(binary_two_hexes(base64_block(raw_bytes(ids), 0xFFFFFFFFu)), 13, "");
+  ids.pop_back();
+  expect_error_at(binary_connectivity(ids), 13, "expected 16 values");
+  ids.push_back(10);
+  ids.push_back(3);
+  expect_error_at(binary_connectivity(ids), 13, "expected 16 values");
+  ids = kConnectivity;
+  ids[15] = 1 << 30;
+  expect_error_at(binary_connectivity(ids), 13, "out of range");
+  ids[15] = -5;
+  expect_error_at(binary_connectivity(ids), 13, "out of range");
+  // UInt64 values that do not fit a signed 64-bit integer.
+  std::vector<std::uint64_t> huge(2, ~std::uint64_t(0));
+  expect_error_at(replaced(kTwoHexes, "type=\"Int32\" Name=\"offsets\" format=\"ascii\">8 16",
+                           "type=\"UInt64\" Name=\"offsets\" format=\"binary\">" + base64_block(raw_bytes(huge))),
+                  14, "out of range");
+}
+
+// Sizes announced in attributes or base64 headers are checked against the data before
+// anything is allocated.
+TEST(Vtu, HugeCountsFailFast) {
+  const auto start = std::chrono::steady_clock::now();
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\"", "NumberOfPoints=\"1000000000000\""), 4, "too large");
+  expect_error_at(replaced(kTwoHexes, "NumberOfPoints=\"12\"", "NumberOfPoints=\"2000000000\""), 10, "too short");
+  expect_error_at(replaced(kTwoHexes, "NumberOfCells=\"2\"", "NumberOfCells=\"2147483647\""), 14, "too short");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 4000000000000000000<"), 13, "too short");
+  expect_error_at(replaced(kTwoHexes, ">8 16<", ">8 9223372036854775807<"), 14, "integer");
+  expect_error_at(binary_two_hexes(base64_block(raw_bytes(kConnectivity), 0xFFFFFFF0u)), 13, "");
+  // A count whose byte size wraps around 2^64 to exactly what the body holds.
+  const std::string wrap = replaced(
+      binary_two_hexes(base64_block<std::uint64_t>(raw_bytes(kConnectivity))), "byte_order=", "header_type=\"UInt64\" byte_order=");
+  expect_error_at(replaced(wrap, ">8 16<", ">8 4611686018427387920<"), 13, "");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
+TEST(Vtu, TruncatedFilesAreRejected) {
+  ScratchDir dir;
+  for (const auto& path : shared_meshes()) {
+    SCOPED_TRACE(path.string());
+    const SomeMesh m = some_mesh(mesh::read_mesh_file(path));
+    for (const bool binary : {false, true}) {
+      const auto out = dir / "out.vtu";
+      mesh::WriteOptions options;
+      options.binary = binary;
+      if (m.hex) mesh::write_vtu(out, m.hexes, options);
+      else mesh::write_vtu(out, m.quads, options);
+      const std::string text = read_text(out);
+      const std::size_t end = text.rfind("</Cells>");
+      for (double f : {0.0, 0.01, 0.2, 0.4, 0.6, 0.8, 0.95, 0.999})
+        expect_input_error([&] { parse(text.substr(0, static_cast<std::size_t>(f * static_cast<double>(end)))); }, kLabel,
+                           Place::kLine);
+    }
+  }
+}
+
+TEST(Vtu, EveryPrefixOfASmallFile) {
+  for (const std::string& text : {kTwoHexes, binary_connectivity(kConnectivity)}) {
+    int accepted = 0;
+    for (std::size_t n = 0; n < text.size(); ++n) {
+      try {
+        parse(text.substr(0, n));
+        ++accepted;
+      } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+      }
+    }
+    EXPECT_LE(accepted, 1) << "only the final newline may be cut";
+  }
+}
+
+}  // namespace
+}  // namespace hexshape::testing
