@@ -10,22 +10,24 @@
 namespace hexshape::mesh {
 namespace {
 
-// Sections whose entries are skipped: (keyword, integers per entry incl. the reference, reals).
+// Sections whose entries are skipped: (keyword, integers per entry incl. the reference, reals,
+// whether the entries are cells, to be counted as skipped).
 struct Skip {
   std::string_view keyword;
   int integers;
   int reals;
+  bool cells;
 };
 constexpr Skip kSkipped[] = {
-    {"Edges", 3, 0},          {"Triangles", 4, 0},      {"Tetrahedra", 5, 0},
-    {"Prisms", 7, 0},         {"Pyramids", 6, 0},       {"Corners", 1, 0},
-    {"Ridges", 1, 0},         {"RequiredEdges", 1, 0},  {"RequiredTriangles", 1, 0},
-    {"RequiredQuadrilaterals", 1, 0}, {"Normals", 0, 3}, {"Tangents", 0, 3},
-    {"NormalAtVertices", 2, 0}, {"TangentAtVertices", 2, 0}, {"TangentAtEdges", 3, 0},
-    {"NormalAtTriangleVertices", 3, 0}, {"NormalAtQuadrilateralVertices", 3, 0},
-    {"EdgesP2", 4, 0},        {"TrianglesP2", 7, 0},    {"TetrahedraP2", 11, 0},
-    {"QuadrilateralsQ2", 10, 0}, {"HexahedraQ2", 28, 0}, {"Identifier", 0, 0}};
-constexpr int kElementSkips = 10;  // the first entries of kSkipped that are cells
+    {"Edges", 3, 0, true},          {"Triangles", 4, 0, true},      {"Tetrahedra", 5, 0, true},
+    {"Prisms", 7, 0, true},         {"Pyramids", 6, 0, true},       {"EdgesP2", 4, 0, true},
+    {"TrianglesP2", 7, 0, true},    {"TetrahedraP2", 11, 0, true},  {"QuadrilateralsQ2", 10, 0, true},
+    {"HexahedraQ2", 28, 0, true},   {"Corners", 1, 0, false},       {"Ridges", 1, 0, false},
+    {"RequiredEdges", 1, 0, false}, {"RequiredTriangles", 1, 0, false},
+    {"RequiredQuadrilaterals", 1, 0, false}, {"Normals", 0, 3, false}, {"Tangents", 0, 3, false},
+    {"NormalAtVertices", 2, 0, false}, {"TangentAtVertices", 2, 0, false}, {"TangentAtEdges", 3, 0, false},
+    {"NormalAtTriangleVertices", 3, 0, false}, {"NormalAtQuadrilateralVertices", 3, 0, false},
+    {"Identifier", 0, 0, false}};
 
 class Parser {
  public:
@@ -129,8 +131,7 @@ class Parser {
   }
 
   void skip_section(const std::string& keyword) {
-    for (int s = 0; s < static_cast<int>(std::size(kSkipped)); ++s) {
-      const Skip& skip = kSkipped[s];
+    for (const Skip& skip : kSkipped) {
       if (!iequals(skip.keyword, keyword)) continue;
       if (skip.keyword == "Identifier") {
         in_.line();
@@ -141,7 +142,7 @@ class Parser {
       const std::size_t tokens = in_.product(static_cast<std::size_t>(n), static_cast<std::size_t>(per), keyword);
       in_.require_tokens(tokens, keyword);
       for (std::size_t i = 0; i < tokens; ++i) in_.token();
-      if (s < kElementSkips) file_.other_cells += static_cast<std::size_t>(n);
+      if (skip.cells) file_.other_cells += static_cast<std::size_t>(n);
       return;
     }
     in_.fail("unknown MEDIT section '" + keyword.substr(0, 40) + "'");
