@@ -114,18 +114,30 @@ class OffParser {
       in_.fail("not an OFF file (no OFF header)");
     }
     if (iequals(in_.peek_token(), "BINARY")) in_.fail("binary OFF is not supported");
+    skip_comments();
+    const std::size_t header = in_.position();
+    // Errors about what the counts announce name the line they are on.
+    auto require_tokens = [&](std::size_t tokens, const char* what) {
+      if (!in_.has_tokens(tokens)) in_.fail_at(header, ByteReader::too_short(what, tokens));
+    };
+    auto product = [&](std::size_t a, std::size_t b, const char* what) {
+      if (b != 0 && a > SIZE_MAX / b) in_.fail_at(header, std::string(what) + ": size too large");
+      return a * b;
+    };
     const long long nv = count("vertex count");
     const long long nf = count("face count");
     count("edge count");
-    if (nv > INT32_MAX) in_.fail("too many vertices");
-    in_.require_tokens(in_.product(static_cast<std::size_t>(nv), 3, "vertices"), "vertices");
+    if (nv > INT32_MAX) in_.fail_at(header, "too many vertices");
+    require_tokens(product(static_cast<std::size_t>(nv), 3, "vertices"), "vertices");
+    const std::size_t face_tokens = product(static_cast<std::size_t>(nf), 4, "faces");
+    if (face_tokens > SIZE_MAX - 3 * static_cast<std::size_t>(nv)) in_.fail_at(header, "faces: size too large");
+    require_tokens(face_tokens + 3 * static_cast<std::size_t>(nv), "faces");
     file_.points.resize(3, nv);
     for (long long i = 0; i < nv; ++i) {
       skip_comments();
       for (int d = 0; d < 3; ++d) file_.points(d, i) = checked_coordinate(in_, in_.real());
       in_.line();  // per-vertex extras (colours) to the end of the line
     }
-    in_.require_tokens(in_.product(static_cast<std::size_t>(nf), 4, "faces"), "faces");
     for (long long f = 0; f < nf; ++f) {
       skip_comments();
       const long long n = in_.integer();

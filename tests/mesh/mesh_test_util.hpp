@@ -8,6 +8,7 @@
 
 #include <cstring>
 #include <regex>
+#include <stdexcept>
 #include <string>
 
 namespace hexshape::testing {
@@ -25,6 +26,14 @@ inline SomeMesh some_mesh(mesh::MeshFile file) {
   if (m.hex) m.hexes = mesh::take_hex_mesh(std::move(file));
   else m.quads = mesh::take_quad_mesh(std::move(file));
   return m;
+}
+
+// `text` with the first occurrence of `from` replaced (throws if it is absent, so a test whose
+// template changed fails loudly instead of testing nothing).
+inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("replaced: '" + from + "' not in the text");
+  return text.replace(at, from.size(), to);
 }
 
 // Bit-for-bit equality of coordinates (so -0.0 and 0.0 differ, as they would in a file).

@@ -30,12 +30,6 @@ void expect_error_at(const std::string& text, int line, const std::string& what)
   EXPECT_EQ(message.rfind(kLabel + ":" + std::to_string(line) + ": ", 0), 0u) << message;
 }
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::logic_error("replaced: '" + from + "' not in the text");
-  return text.replace(at, from.size(), to);
-}
-
 mesh::HexMesh two_hexes() {
   mesh::HexMesh m = mesh::structured_box(2, 1, 1, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 1, 1));
   m.fixed = {1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0};

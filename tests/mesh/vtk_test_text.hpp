@@ -2,6 +2,8 @@
 // Small legacy VTK files for the reader tests, written out by hand so that the tests do not
 // depend on the writer: two unit hexes side by side (the nodes and cells of
 // mesh::structured_box(2, 1, 1, {0,0,0}, {2,1,1})), as ASCII text or as big-endian binary.
+#include "tests/mesh/mesh_test_util.hpp"
+
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -38,13 +40,6 @@ inline const std::string kTwoHexes =
     "12\n";
 
 inline constexpr int kTwoHexesCellLine = 19;
-
-// `text` with the first occurrence of `from` replaced (the test fails loudly if it is absent).
-inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::logic_error("replaced: '" + from + "' not in the text");
-  return text.replace(at, from.size(), to);
-}
 
 // Big-endian bytes, as legacy VTK binary data is stored.
 class BigEndian {
