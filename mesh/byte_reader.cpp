@@ -104,9 +104,9 @@ double ByteReader::real() {
   if (!t.empty() && t[0] == '+') ++first;
   if (first != t.data() && first != t.data() + t.size() && *first == '-') first = t.data() + t.size();
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), value);
-  if (ec == std::errc::result_out_of_range) fail("number out of range: '" + std::string(t.substr(0, 40)) + "'");
+  if (ec == std::errc::result_out_of_range) fail("number out of range: '" + printable(t) + "'");
   if (ec != std::errc() || ptr != t.data() + t.size())
-    fail("expected a number, found '" + std::string(t.substr(0, 40)) + "'");
+    fail("expected a number, found '" + printable(t) + "'");
   return value;
 }
 
@@ -117,9 +117,9 @@ long long ByteReader::integer() {
   if (!t.empty() && t[0] == '+') ++first;
   if (first != t.data() && first != t.data() + t.size() && *first == '-') first = t.data() + t.size();
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), value);
-  if (ec == std::errc::result_out_of_range) fail("integer out of range: '" + std::string(t.substr(0, 40)) + "'");
+  if (ec == std::errc::result_out_of_range) fail("integer out of range: '" + printable(t) + "'");
   if (ec != std::errc() || ptr != t.data() + t.size())
-    fail("expected an integer, found '" + std::string(t.substr(0, 40)) + "'");
+    fail("expected an integer, found '" + printable(t) + "'");
   return value;
 }
 
@@ -161,6 +161,14 @@ std::string ByteReader::where() const {
 
 void ByteReader::fail(std::string_view what) const {
   throw InputError(where() + ": " + std::string(what));
+}
+
+std::string printable(std::string_view text, std::size_t max) {
+  std::string out(text.substr(0, max));
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  if (text.size() > max) out += "...";
+  return out;
 }
 
 bool iequals(std::string_view a, std::string_view b) {

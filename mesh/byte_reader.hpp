@@ -96,6 +96,10 @@ T ByteReader::little_endian() {
 
 bool iequals(std::string_view a, std::string_view b);
 
+// Text from a file, fit to be quoted in a one-line message: at most `max` characters (then
+// "..."), control characters shown as '?'.
+std::string printable(std::string_view text, std::size_t max = 40);
+
 // Fails with "<path>: ..." unless the path names an existing regular file (after symlinks).
 void require_regular_file(const std::filesystem::path& path);
 

@@ -145,7 +145,7 @@ class Parser {
       if (skip.cells) file_.other_cells += static_cast<std::size_t>(n);
       return;
     }
-    in_.fail("unknown MEDIT section '" + keyword.substr(0, 40) + "'");
+    in_.fail("unknown MEDIT section '" + printable(keyword) + "'");
   }
 
   ByteReader in_;

@@ -45,7 +45,7 @@ class ObjParser {
         ++file_.other_cells;
       } else if (!(w[0] == "vt" || w[0] == "vn" || w[0] == "vp" || w[0] == "o" || w[0] == "g" || w[0] == "s" ||
                    w[0] == "usemtl" || w[0] == "mtllib")) {
-        fail("unknown OBJ statement '" + std::string(w[0].substr(0, 40)) + "'");
+        fail("unknown OBJ statement '" + printable(w[0]) + "'");
       }
     }
     file_.points.resize(3, static_cast<Eigen::Index>(coordinates.size() / 3));
@@ -62,7 +62,7 @@ class ObjParser {
   double real(std::string_view t) const {
     double v = 0;
     const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc() || ptr != t.data() + t.size()) fail("expected a number, found '" + std::string(t.substr(0, 40)) + "'");
+    if (ec != std::errc() || ptr != t.data() + t.size()) fail("expected a number, found '" + printable(t) + "'");
     if (!std::isfinite(v)) fail("coordinate is not a finite number");
     return v;
   }
@@ -74,7 +74,7 @@ class ObjParser {
     long long id = 0;
     const auto [ptr, ec] = std::from_chars(i.data(), i.data() + i.size(), id);
     if (ec != std::errc() || ptr != i.data() + i.size() || id == 0)
-      fail("bad vertex reference '" + std::string(t.substr(0, 40)) + "'");
+      fail("bad vertex reference '" + printable(t) + "'");
     const long long index = id > 0 ? id - 1 : vertices + id;
     if (index < 0 || index >= vertices)
       fail("vertex " + std::to_string(id) + " out of range (" + std::to_string(vertices) + " vertices so far)");
@@ -110,7 +110,7 @@ class OffParser {
     const std::string_view magic = in_.token();
     if (magic != "OFF") {
       if (magic.size() > 3 && magic.substr(magic.size() - 3) == "OFF")
-        in_.fail("only plain OFF is supported, not " + std::string(magic.substr(0, 40)));
+        in_.fail("only plain OFF is supported, not " + printable(magic));
       in_.fail("not an OFF file (no OFF header)");
     }
     if (iequals(in_.peek_token(), "BINARY")) in_.fail("binary OFF is not supported");

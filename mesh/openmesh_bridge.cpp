@@ -77,7 +77,7 @@ void check_ply_counts(const std::filesystem::path& path, const std::string& data
       ascii = words.token() == "ascii";
     } else if (keyword == "element" && !words.at_end()) {
       Element e;
-      e.name = std::string(words.token().substr(0, 40));
+      e.name = printable(words.token());
       const std::string_view count = words.at_end() ? std::string_view() : words.token();
       const auto [ptr, ec] = std::from_chars(count.data(), count.data() + count.size(), e.count);
       if (ec != std::errc() || ptr != count.data() + count.size())

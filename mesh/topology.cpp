@@ -13,14 +13,12 @@ template <>
 struct Local<8> {
   static constexpr int kFaces = 6;
   static constexpr auto& faces = kHexFaces;
-  static constexpr int kEdges = 12;
   static constexpr auto& edges = kHexEdges;
 };
 template <>
 struct Local<4> {
   static constexpr int kFaces = 4;
   static constexpr int faces[4][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
-  static constexpr int kEdges = 4;
   static constexpr auto& edges = kQuadEdges;
 };
 

@@ -34,7 +34,7 @@ Scalar parse_scalar(ByteReader& in, std::string_view name) {
       {"float", Scalar::kFloat},      {"double", Scalar::kDouble}};
   for (const auto& e : kTable)
     if (iequals(e.name, name)) return e.scalar;
-  in.fail("unknown data type '" + std::string(name) + "'");
+  in.fail("unknown data type '" + printable(name) + "'");
 }
 
 std::size_t scalar_bytes(Scalar s) {
@@ -71,13 +71,13 @@ class Parser {
     if (iequals(mode, "BINARY")) {
       binary_ = true;
     } else if (!iequals(mode, "ASCII")) {
-      in_.fail("expected ASCII or BINARY, found '" + std::string(mode.substr(0, 40)) + "'");
+      in_.fail("expected ASCII or BINARY, found '" + printable(mode) + "'");
     }
     in_.line();
     if (!iequals(in_.token(), "DATASET")) in_.fail("expected DATASET");
     const std::string_view kind = in_.token();
     if (!iequals(kind, "UNSTRUCTURED_GRID"))
-      in_.fail("dataset " + std::string(kind.substr(0, 40)) + " is not supported (only UNSTRUCTURED_GRID)");
+      in_.fail("dataset " + printable(kind) + " is not supported (only UNSTRUCTURED_GRID)");
     in_.line();
   }
 
@@ -92,7 +92,7 @@ class Parser {
   // After a keyword line in a binary file the data starts right after its newline.
   void end_keyword_line() {
     const std::string_view rest = in_.line();
-    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + std::string(rest.substr(0, 40)) + "'");
+    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + printable(rest) + "'");
   }
 
   double read_real(Scalar s) {
@@ -221,7 +221,7 @@ class Parser {
     if (iequals(keyword, "FIELD")) return field();
     if (iequals(keyword, "METADATA")) return metadata();
     if (iequals(keyword, "GLOBAL_IDS") || iequals(keyword, "PEDIGREE_IDS")) return attribute(1);
-    in_.fail("unknown section '" + keyword.substr(0, 40) + "'");
+    in_.fail("unknown section '" + printable(keyword) + "'");
   }
 
   void points() {

@@ -263,7 +263,7 @@ class Parser {
     Array a;
     a.at = at;
     a.type = attrs["type"];
-    a.name = attrs["Name"];
+    a.name = printable(attrs["Name"]);  // only for messages
     a.format = attrs.count("format") ? attrs["format"] : "ascii";
     const long long announced = attrs.count("NumberOfComponents") ? to_count(attrs["NumberOfComponents"], "NumberOfComponents") : 1;
     if (announced != components)
@@ -294,7 +294,7 @@ class Parser {
     const Type* type = nullptr;
     for (const auto& t : kTypes)
       if (a.type == t.name) type = &t;
-    if (!type) in_.fail("unknown DataArray type '" + a.type.substr(0, 40) + "'");
+    if (!type) in_.fail("unknown DataArray type '" + printable(a.type) + "'");
     const std::string what = "DataArray " + a.name;
     auto checked = [&](const ByteReader& at, double v) {
       if (check == Check::kFinite && !std::isfinite(v)) at.fail(what + ": value is not a finite number");
@@ -314,7 +314,7 @@ class Parser {
       if (!body.at_end()) body.fail("more values than expected in DataArray " + a.name);
       return;
     }
-    if (a.format != "binary") in_.fail("DataArray format '" + a.format.substr(0, 40) + "' is not supported");
+    if (a.format != "binary") in_.fail("DataArray format '" + printable(a.format) + "' is not supported");
     const auto bytes = base64_decode(std::string_view(d).substr(begin, end - begin));
     if (!bytes) in_.fail("invalid base64 data");
     const std::size_t header = header64_ ? 8 : 4;

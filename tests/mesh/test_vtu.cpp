@@ -318,5 +318,16 @@ TEST(Vtu, EveryPrefixOfASmallFile) {
   }
 }
 
+// Inputs found by fuzz/fuzz_vtu (see fuzz/README.md), reduced by hand.
+TEST(Vtu, FuzzFindings) {
+  // An attribute value running over several lines was quoted whole in the message, which then
+  // spanned several lines.
+  const std::string m = reject(replaced(kTwoHexes, "<DataArray type=\"Float32\" NumberOfComponents=\"3\"",
+                                        "<DataArray type=\"Float32\" Name=\"multi\nline\r\n" + std::string(200, 'x') +
+                                            "\" NumberOfComponents=\"2\""),
+                               "DataArray multi?line??xxx");
+  EXPECT_LT(m.size(), 200u) << m;
+}
+
 }  // namespace
 }  // namespace hexshape::testing
