@@ -1,3 +1,9 @@
+// GCC 12 sees OpenMesh's VectorT (deliberately uninitialised on default construction) copied
+// into its property vectors and warns -Wmaybe-uninitialized from inside the standard headers
+// when optimising with sanitizers; the values are always assigned before use.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include "mesh/openmesh_bridge.hpp"
 
 #include "mesh/atomic_file.hpp"

@@ -86,7 +86,9 @@ Topology<K> build_topology(const CellMesh<K>& mesh) {
   }
 
   // Boundary faces: bucket every face by its smallest node, then a face is on the boundary when
-  // no other face in its bucket has the same node set.
+  // no other face in its bucket has the same node set. Buckets are compared after sorting an
+  // index, so a node shared by very many cells costs b log b, not b^2; faces come out in
+  // bucket (then cell) order all the same.
   struct FaceRef {
     std::array<int, F> sorted;
     int cell;
@@ -106,12 +108,21 @@ Topology<K> build_topology(const CellMesh<K>& mesh) {
       },
       bucket_offsets, faces);
   t.boundary_node.assign(n, 0);
+  std::vector<int> order;
+  std::vector<std::uint8_t> single(faces.size(), 0);
   for (int v = 0; v < n; ++v) {
     const int begin = bucket_offsets[v], end = bucket_offsets[v + 1];
+    order.resize(end - begin);
+    for (int i = begin; i < end; ++i) order[i - begin] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return faces[a].sorted < faces[b].sorted; });
+    for (std::size_t r = 0; r < order.size();) {
+      std::size_t run = r + 1;
+      while (run < order.size() && faces[order[run]].sorted == faces[order[r]].sorted) ++run;
+      if (run == r + 1) single[order[r]] = 1;
+      r = run;
+    }
     for (int i = begin; i < end; ++i) {
-      int uses = 0;
-      for (int j = begin; j < end; ++j) uses += faces[j].sorted == faces[i].sorted;
-      if (uses != 1) continue;
+      if (!single[i]) continue;
       typename Topology<K>::Face face;
       for (int q = 0; q < F; ++q) face[q] = mesh.cells[faces[i].cell][L::faces[faces[i].local][q]];
       t.boundary_faces.push_back(face);

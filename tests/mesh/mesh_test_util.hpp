@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <regex>
 #include <stdexcept>
 #include <string>
 
@@ -65,6 +64,15 @@ void expect_same_mesh(const mesh::CellMesh<K>& expected, const mesh::MeshFile& a
 // for errors about the whole file). Returns the message for further checks.
 enum class Place { kLine, kByte, kLineOrByte, kFile };
 
+// `rest` is `prefix`, digits, ": " and some text.
+inline bool place_is(const std::string& rest, const std::string& prefix) {
+  if (rest.rfind(prefix, 0) != 0) return false;
+  std::size_t i = prefix.size();
+  const std::size_t digits = i;
+  while (i < rest.size() && rest[i] >= '0' && rest[i] <= '9') ++i;
+  return i > digits && rest.compare(i, 2, ": ") == 0 && rest.size() > i + 2;
+}
+
 template <class Parse>
 std::string expect_input_error(Parse&& parse, const std::string& label, Place place = Place::kLineOrByte) {
   try {
@@ -74,14 +82,12 @@ std::string expect_input_error(Parse&& parse, const std::string& label, Place pl
     EXPECT_EQ(message.find('\n'), std::string::npos) << "more than one line: " << message;
     EXPECT_EQ(message.rfind(label, 0), 0u) << "does not start with the file name: " << message;
     const std::string rest = message.substr(std::min(label.size(), message.size()));
-    const char* pattern = nullptr;
-    switch (place) {
-      case Place::kLine: pattern = "^:[0-9]+: .+"; break;
-      case Place::kByte: pattern = "^: byte [0-9]+: .+"; break;
-      case Place::kLineOrByte: pattern = "^(:[0-9]+|: byte [0-9]+): .+"; break;
-      case Place::kFile: pattern = "^: .+"; break;
-    }
-    EXPECT_TRUE(std::regex_match(rest, std::regex(pattern))) << "does not name the place: " << message;
+    const bool line = place_is(rest, ":"), byte = place_is(rest, ": byte ");
+    const bool ok = place == Place::kLine         ? line
+                    : place == Place::kByte       ? byte
+                    : place == Place::kLineOrByte ? line || byte
+                                                  : rest.size() > 2 && rest.rfind(": ", 0) == 0;
+    EXPECT_TRUE(ok) << "does not name the place: " << message;
     return message;
   } catch (const std::exception& e) {
     ADD_FAILURE() << "expected an InputError, got another exception: " << e.what();

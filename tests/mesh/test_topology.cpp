@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
 #include <set>
 
 namespace hexshape::testing {
@@ -187,6 +188,20 @@ TEST(Topology, UnusedPointsAndSharedFaces) {
   EXPECT_EQ(t.node_offsets[unused + 1] - t.node_offsets[unused], 0);
   EXPECT_EQ(mesh::free_nodes(m, t).index[unused], -1);
   EXPECT_EQ(mesh::count_used_nodes(m), m.num_points() - 1);
+}
+
+// Many cells around one node (a hostile file can do this): every face is found in time that
+// grows like n log n, not n^2 (60000 faces share the smallest node here).
+TEST(Topology, NodeSharedByManyCellsStaysFast) {
+  const int n = 20000;
+  mesh::HexMesh m;
+  m.points.setZero(3, 1 + 7 * n);
+  for (int c = 0; c < n; ++c) m.cells.push_back({0, 1 + 7 * c, 2 + 7 * c, 3 + 7 * c, 4 + 7 * c, 5 + 7 * c, 6 + 7 * c, 7 + 7 * c});
+  const auto start = std::chrono::steady_clock::now();
+  const mesh::HexTopology t = mesh::build_topology(m);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+  EXPECT_EQ(t.boundary_faces.size(), static_cast<std::size_t>(6 * n));
+  EXPECT_EQ(t.node_offsets[1] - t.node_offsets[0], n);
 }
 
 TEST(Topology, EmptyMesh) {
