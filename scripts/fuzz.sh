@@ -5,11 +5,12 @@
 # target. Usage: scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]
 # Inputs that crash land in build-fuzz/fuzzing/findings/<target>/ (turn each into a regression
 # test in tests/mesh/); the corpus grows in build-fuzz/fuzzing/corpus/<target>/ across runs.
-# One target runs at a time, on one core.
+# One target runs at a time, on one core. FUZZ_MAX_LEN (default 16384) bounds the input size.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds="${1:-60}"
+max_len="${FUZZ_MAX_LEN:-16384}"
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_vtk_legacy fuzz_vtu fuzz_medit fuzz_obj_off)
@@ -67,7 +68,7 @@ for target in "${targets[@]}"; do
   start=$(date +%s)
   result=ok
   # -max_len keeps the inputs small (seeds longer than this are cut); -timeout flags a hang.
-  if ! "$bin/$target" -max_total_time="$seconds" -max_len=16384 -timeout=10 -rss_limit_mb=2048 \
+  if ! "$bin/$target" -max_total_time="$seconds" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
       -dict="$dict" -artifact_prefix="$findings/" -print_final_stats=1 \
       "$corpus" "$work/seeds/$target" >"$log" 2>&1; then
     result="FINDING (see $log and $findings/)"
