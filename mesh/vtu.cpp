@@ -190,14 +190,23 @@ class Parser {
     return attrs;
   }
 
+  // The '>' that ends the tag opened at `at`. A '<' before it is an error: looking past it
+  // for every one of many broken tags would take quadratic time.
+  std::size_t tag_end(std::size_t at) {
+    const std::size_t close = in_.data().find_first_of("<>", at + 1);
+    if (close == std::string::npos || in_.data()[close] != '>') {
+      in_.seek(at);
+      in_.fail("unterminated tag");
+    }
+    return close;
+  }
+
   std::map<std::string, std::string> attributes_of(const char* tag) {
     const std::string& d = in_.data();
     const std::size_t at = d.find(std::string("<") + tag);
     if (at == std::string::npos) in_.fail(std::string("no <") + tag + "> element");
     in_.seek(at);
-    const std::size_t close = d.find('>', at);
-    if (close == std::string::npos) in_.fail(std::string("unterminated <") + tag + ">");
-    return parse_attributes(at + std::strlen(tag) + 1, close);
+    return parse_attributes(at + std::strlen(tag) + 1, tag_end(at));
   }
 
   // The first <tag ...> element (followed by a blank, '>' or '/', so <Points> is not <PointData>).
@@ -210,8 +219,7 @@ class Parser {
         continue;
       Element e;
       e.begin = at;
-      e.close = d.find('>', at);
-      if (e.close == std::string::npos) in_.fail("unterminated <" + tag + ">");
+      e.close = tag_end(at);
       e.empty = d[e.close - 1] == '/';
       if (e.empty) {
         e.end = e.close + 1;
@@ -241,11 +249,7 @@ class Parser {
     const std::string& d = in_.data();
     for (std::size_t at = d.find("<DataArray", sec.close); at != std::string::npos && at < sec.end;
          at = d.find("<DataArray", at + 1)) {
-      const std::size_t close = d.find('>', at);
-      if (close == std::string::npos || close > sec.end) {
-        in_.seek(at);
-        in_.fail("unterminated <DataArray>");
-      }
+      const std::size_t close = tag_end(at);
       if (name.empty() || parse_attributes(at + 10, close)["Name"] == name) return at;
     }
     return std::nullopt;
@@ -257,7 +261,7 @@ class Parser {
     if (!found) in_.fail(std::string("no DataArray ") + (name.empty() ? "" : "'" + name + "' ") + "in <" + section + ">");
     const std::string& d = in_.data();
     const std::size_t at = *found;
-    const std::size_t close = d.find('>', at);
+    const std::size_t close = tag_end(at);
     in_.seek(at);
     auto attrs = parse_attributes(at + 10, close);
     Array a;

@@ -318,6 +318,17 @@ TEST(Vtu, EveryPrefixOfASmallFile) {
   }
 }
 
+// Many broken tags: each is rejected where it is, not by searching the rest of the file for
+// its end (which made a hostile file quadratic).
+TEST(Vtu, ManyBrokenTagsAreFast) {
+  std::string many;
+  for (int i = 0; i < 20000; ++i) many += "<DataArray type=\"Int32\" ";
+  const auto start = std::chrono::steady_clock::now();
+  reject(replaced(kTwoHexes, "      <Points>\n", "      <Points>\n" + many + ">\n"), "unterminated tag");
+  reject(replaced(kTwoHexes, "<Piece NumberOfPoints", "<Piece <Piece NumberOfPoints"), "unterminated tag");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
 // Inputs found by fuzz/fuzz_vtu (see fuzz/README.md), reduced by hand.
 TEST(Vtu, FuzzFindings) {
   // An attribute value running over several lines was quoted whole in the message, which then
