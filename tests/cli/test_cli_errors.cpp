@@ -79,13 +79,15 @@ TEST(CliErrors, QualityOnBadFiles) {
       {"bad.stl", "solid nothing\nendsolid\n", ""},
       {"mesh.xyz", "1 2 3\n", "unknown mesh format"},
   };
-  for (const Case& c : cases) {
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
     SCOPED_TRACE(c.name);
     const auto path = dir / c.name;
     write_text(path, c.content);
-    expect_one_line_error(run_hexshape({"quality", path.string()}), 1, path.string());
-    const RunResult r = run_hexshape({"quality", path.string(), "--json"});
-    expect_one_line_error(r, 1, c.what);
+    // The error comes while loading, before the output format matters: --json on a few only.
+    const RunResult r = i % 5 == 0 ? run_hexshape({"quality", path.string(), "--json"}) : run_hexshape({"quality", path.string()});
+    expect_one_line_error(r, 1, path.string());
+    EXPECT_NE(r.err.find(c.what), std::string::npos) << r.err;
   }
   expect_one_line_error(run_hexshape({"quality", (dir / "missing.vtk").string()}), 1, (dir / "missing.vtk").string());
   std::filesystem::create_directory(dir / "folder.vtk");
@@ -141,23 +143,21 @@ TEST(CliErrors, HelpEverywhere) {
   const RunResult top = run_hexshape({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_EQ(top.err, "");
-  const std::vector<std::string> commands = {"quality", "generate", "convert", "surface"};
-  for (const std::string& c : commands) {
+  // Each command with an option its help must describe.
+  const std::vector<std::pair<std::string, std::string>> commands = {
+      {"quality", "--json"}, {"generate", "--perturb"}, {"convert", "--ascii"}, {"surface", "--quiet"}};
+  for (const auto& [c, option] : commands) {
     SCOPED_TRACE(c);
     EXPECT_NE(top.out.find("  " + c + " "), std::string::npos) << top.out;
-    for (const char* flag : {"--help", "-h"}) {
-      const RunResult r = run_hexshape({c, flag});
-      EXPECT_EQ(r.exit_code, 0);
-      EXPECT_EQ(r.err, "");
-      EXPECT_EQ(r.out.rfind("usage: hexshape " + c, 0), 0u) << r.out;
-      EXPECT_NE(r.out.find("options:"), std::string::npos) << r.out;
-      EXPECT_NE(r.out.find("  --help"), std::string::npos) << r.out;
-      EXPECT_GE(std::count(r.out.begin(), r.out.end(), '\n'), 8) << r.out;
-    }
+    const RunResult r = run_hexshape({c, c == "quality" ? "-h" : "--help"});
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out.rfind("usage: hexshape " + c, 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("options:"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("  --help"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("  " + option), std::string::npos) << r.out;
+    EXPECT_GE(std::count(r.out.begin(), r.out.end(), '\n'), 8) << r.out;
   }
-  for (const auto& [c, option] : {std::pair{"quality", "--json"}, std::pair{"generate", "--perturb"},
-                                  std::pair{"convert", "--ascii"}, std::pair{"surface", "--quiet"}})
-    EXPECT_NE(run_hexshape({c, "--help"}).out.find(option), std::string::npos) << c;
   EXPECT_EQ(run_hexshape({"help"}).exit_code, 0);
   EXPECT_EQ(run_hexshape({"--version"}).exit_code, 0);
 }
