@@ -3,35 +3,50 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
 namespace hexshape::mesh {
 
 ByteReader::ByteReader(std::string label, std::string data, int first_line)
-    : label_(std::move(label)), data_(std::move(data)), line_(first_line) {}
+    : label_(std::move(label)), data_(std::move(data)), line_(first_line), first_line_(first_line) {}
 
 void ByteReader::seek(std::size_t pos) {
   if (pos < pos_) {
     pos_ = 0;
-    line_ = 1;
+    line_ = first_line_;
   }
   pos = std::min(pos, data_.size());
   for (; pos_ < pos; ++pos_)
     if (data_[pos_] == '\n') ++line_;
 }
 
-ByteReader ByteReader::from_file(const std::filesystem::path& path) {
+void require_regular_file(const std::filesystem::path& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found)
+    throw InputError(path.string() + ": cannot open (no such file)");
+  if (status.type() == std::filesystem::file_type::directory)
     throw InputError(path.string() + ": is a directory, not a mesh file");
+  if (!ec && status.type() != std::filesystem::file_type::regular)
+    throw InputError(path.string() + ": not a regular file");
+}
+
+std::string ByteReader::read_file(const std::filesystem::path& path) {
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open (no such file or no permission)");
+  if (!in) throw InputError(path.string() + ": cannot open (no permission?)");
   std::ostringstream buffer;
   buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path.string() + ": read error");
   std::string data = std::move(buffer).str();
   if (data.empty()) throw InputError(path.string() + ": empty file");
-  return ByteReader(path.string(), std::move(data));
+  return data;
+}
+
+ByteReader ByteReader::from_file(const std::filesystem::path& path) {
+  return ByteReader(path.string(), read_file(path));
 }
 
 void ByteReader::skip_whitespace() {
@@ -87,10 +102,11 @@ double ByteReader::real() {
   double value = 0.0;
   const char* first = t.data();
   if (!t.empty() && t[0] == '+') ++first;
+  if (first != t.data() && first != t.data() + t.size() && *first == '-') first = t.data() + t.size();
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), value);
-  if (ec == std::errc::result_out_of_range) fail("number out of range: '" + std::string(t) + "'");
+  if (ec == std::errc::result_out_of_range) fail("number out of range: '" + printable(t) + "'");
   if (ec != std::errc() || ptr != t.data() + t.size())
-    fail("expected a number, found '" + std::string(t.substr(0, 40)) + "'");
+    fail("expected a number, found '" + printable(t) + "'");
   return value;
 }
 
@@ -99,9 +115,11 @@ long long ByteReader::integer() {
   long long value = 0;
   const char* first = t.data();
   if (!t.empty() && t[0] == '+') ++first;
+  if (first != t.data() && first != t.data() + t.size() && *first == '-') first = t.data() + t.size();
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), value);
+  if (ec == std::errc::result_out_of_range) fail("integer out of range: '" + printable(t) + "'");
   if (ec != std::errc() || ptr != t.data() + t.size())
-    fail("expected an integer, found '" + std::string(t.substr(0, 40)) + "'");
+    fail("expected an integer, found '" + printable(t) + "'");
   return value;
 }
 
@@ -111,10 +129,29 @@ void ByteReader::skip_bytes(std::size_t n) {
   binary_seen_ = true;
 }
 
+std::string ByteReader::too_short(std::string_view what, std::size_t count) {
+  return std::string(what) + ": the header announces " + std::to_string(count) +
+         " values but the file is too short to hold them";
+}
+
 void ByteReader::require_room(std::size_t count, std::size_t bytes_each, std::string_view what) {
-  if (bytes_each != 0 && count > remaining() / bytes_each)
-    fail(std::string(what) + ": the header announces " + std::to_string(count) +
-         " values but the file is too short to hold them");
+  if (!has_room(count, bytes_each)) fail(too_short(what, count));
+}
+
+void ByteReader::require_tokens(std::size_t count, std::string_view what) {
+  if (!has_tokens(count)) fail(too_short(what, count));
+}
+
+std::size_t ByteReader::product(std::size_t a, std::size_t b, std::string_view what) const {
+  if (b != 0 && a > SIZE_MAX / b) fail(std::string(what) + ": size too large");
+  return a * b;
+}
+
+void ByteReader::fail_at(std::size_t position, std::string_view what) const {
+  position = std::min(position, data_.size());
+  if (binary_seen_) throw InputError(label_ + ": byte " + std::to_string(position) + ": " + std::string(what));
+  const auto newlines = std::count(data_.begin(), data_.begin() + static_cast<std::ptrdiff_t>(position), '\n');
+  throw InputError(label_ + ":" + std::to_string(newlines + first_line_) + ": " + std::string(what));
 }
 
 std::string ByteReader::where() const {
@@ -124,6 +161,14 @@ std::string ByteReader::where() const {
 
 void ByteReader::fail(std::string_view what) const {
   throw InputError(where() + ": " + std::string(what));
+}
+
+std::string printable(std::string_view text, std::size_t max) {
+  std::string out(text.substr(0, max));
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  if (text.size() > max) out += "...";
+  return out;
 }
 
 bool iequals(std::string_view a, std::string_view b) {
