@@ -417,6 +417,28 @@ class CellProblem final : public Problem {
     return c;
   }
 
+  std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
+    const int n = static_cast<int>(active_.size());
+    std::vector<std::uint8_t> bad(n, 0);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= kParallelBlocks * kBlock)
+    for (int s = 0; s < n; ++s) {
+      alignas(64) double xc[3 * K];
+      gather_at(active_[s], x, xc);
+      const metrics::CellStats c = stats_of(xc);
+      const double condition = options_.measure == ElementMeasure::kWorstCorner ? c.worst_condition : c.rms_condition;
+      bad[s] = !(condition < threshold) || flipped(s, xc);
+    }
+    std::vector<std::uint8_t> marked(free_.size(), 0);
+    for (int s = 0; s < n; ++s)
+      if (bad[s])
+        for (int v : cells_[active_[s]])
+          if (free_.index[v] >= 0) marked[free_.index[v]] = 1;
+    std::vector<int> nodes;
+    for (int i = 0; i < free_.size(); ++i)
+      if (marked[i]) nodes.push_back(i);
+    return nodes;
+  }
+
   double max_distortion(const double* x) const override {
     double worst = 0.0;
     alignas(64) double xc[3 * K];

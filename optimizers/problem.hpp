@@ -120,6 +120,9 @@ class Problem {
   virtual double local_worst_condition(int free_node, const double* x) const = 0;
   // sum over the active cells around free node i of their contributions c_n (not normalized).
   virtual double local_value(int free_node, const double* x) const = 0;
+  // The free nodes (increasing) of the cells whose condition (by the problem's measure) is at
+  // or above `threshold` at x, tangled cells included.
+  virtual std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const = 0;
 
   // The full point set at x (fixed nodes from the mesh).
   Eigen::Matrix3Xd points_at(const double* x) const;

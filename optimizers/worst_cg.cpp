@@ -5,6 +5,12 @@
 // the stage (so the powers stay finite): an L^q norm of the corner distortions, which tends to
 // their maximum as q grows. Each stage starts where the previous one ended; the iterate with
 // the lowest worst element condition is returned. Floor and culling still apply.
+//
+// Before the first stage, a few cheap sweeps over the nodes of the worst elements (condition at
+// or above `presmooth_above`) move each such node to the centroid of its edge neighbours when
+// that does not make the worst element around it worse (smart Laplace, Gauss-Seidel order).
+// Near-degenerate elements otherwise set the step length of every global iteration; measured
+// on perturbed grids, the pass removes most CG iterations before the worst element is below 2.
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings.hpp"
@@ -24,10 +30,14 @@ class WorstCg final : public Optimizer {
     const double growth = settings.number("growth", 2.0, 1.1, 16.0);
     const int stage_iterations = settings.integer("stage_iterations", 300, 1, 1000000);
     const double stage_tolerance = settings.number("stage_tolerance", 1e-9, 0.0, 1.0);
+    const double presmooth_above = settings.number("presmooth_above", 5.0, 1.0, 1e300);
+    const int presmooth_sweeps = settings.integer("presmooth_sweeps", 2, 0, 100);
     settings.finish();
 
     const auto cg = make_optimizer("paper-cg");
     IterationMonitor monitor(problem, options, name());
+    for (int sweep = 0; sweep < presmooth_sweeps; ++sweep)
+      if (presmooth(problem, x, presmooth_above) == 0) break;
     const metrics::Power saved = problem.power();
     Eigen::VectorXd best = x;
     double best_worst = problem.quality(x.data()).max_condition;
@@ -73,6 +83,27 @@ class WorstCg final : public Optimizer {
   }
 
  private:
+  // One smart-Laplace sweep over the nodes of the cells at or above `threshold`; returns the
+  // number of nodes moved.
+  static int presmooth(Problem& problem, Eigen::VectorXd& x, double threshold) {
+    int moved = 0;
+    for (int i : problem.free_nodes_of_cells_above(x.data(), threshold)) {
+      const auto neighbors = problem.edge_neighbors(i);
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (int v : neighbors) centroid += problem.position(v, x.data());
+      centroid /= static_cast<double>(neighbors.size());
+      const double before = problem.local_worst_condition(i, x.data());
+      const Eigen::Vector3d saved = x.segment<3>(3 * i);
+      x.segment<3>(3 * i) = centroid;
+      if (problem.local_worst_condition(i, x.data()) <= before) {
+        ++moved;
+      } else {
+        x.segment<3>(3 * i) = saved;
+      }
+    }
+    return moved;
+  }
+
   // Concatenates a stage's trace, numbering iterations and timing from the start of the run.
   static void append(Summary& total, const Summary& stage, double offset) {
     for (std::size_t i = total.trace.empty() ? 0 : 1; i < stage.trace.size(); ++i) {
