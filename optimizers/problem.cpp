@@ -125,6 +125,7 @@ class CellProblem final : public Problem {
     for (int v : free_.nodes)
       for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i) in_e[topology_.node_cells[i]] = 1;
     int tangled_movable = 0;
+    active_.reserve(options.cull ? 0 : m);
     for (int c = 0; c < m; ++c) {
       if (in_e[c]) {
         active_.push_back(c);
@@ -145,6 +146,8 @@ class CellProblem final : public Problem {
     for (int s = 0; s < static_cast<int>(active_.size()); ++s) slot_of[active_[s]] = s;
     gather_offsets_.assign(free_.size() + 1, 0);
     around_offsets_.assign(free_.size() + 1, 0);
+    around_.reserve(topology_.node_cells.size());
+    gather_.reserve(topology_.node_cells.size());
     for (int i = 0; i < free_.size(); ++i) {
       const int v = free_.nodes[i];
       for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {

@@ -393,8 +393,17 @@ std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& 
 
 template <int K>
 int count_tangled(const mesh::CellMesh<K>& mesh) {
-  CellUntangleProblem<K> problem(mesh, 0);
-  return problem.check(problem.initial_point().data()).tangled_cells;
+  if constexpr (K == 8) {
+    // A hex's corner determinants need no reference: one pass over the cells, no topology.
+    const int m = mesh.num_cells();
+    int tangled = 0;
+#pragma omp parallel for schedule(static) reduction(+ : tangled)
+    for (int c = 0; c < m; ++c) tangled += mesh::cell_tangled(mesh::cell_points(mesh, c));
+    return tangled;
+  } else {
+    CellUntangleProblem<K> problem(mesh, 0);
+    return problem.check(problem.initial_point().data()).tangled_cells;
+  }
 }
 
 template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<8>&, int);
