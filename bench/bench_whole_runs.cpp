@@ -14,13 +14,20 @@ using namespace hexshape;
 struct Configuration {
   const char* name;
   const char* optimizer;
-  bool paper;  // the paper's floor p^2 and culling; otherwise floor 0, no culling
+  bool paper;      // the paper's floor p^2 and culling; otherwise floor 0, no culling
+  bool converges;  // also timed to kappa/3 < 1.0001 (Laplace's fixed-point sweeps crawl there)
 };
 
+// A run that has not reached the target by then reports reached = 0 (status time-limit).
+constexpr double kTimeLimit = 300.0;
+
 const Configuration kConfigurations[] = {
-    {"fast", "worst-cg", false},
-    {"paper-cg-analytic", "paper-cg", true},
-    {"paper-cg-plain", "paper-cg", false},
+    {"fast", "worst-cg", false, true},
+    {"paper-cg-analytic", "paper-cg", true, true},
+    {"paper-cg-plain", "paper-cg", false, true},
+    {"lbfgs", "lbfgs", false, true},
+    {"smart-laplace", "smart-laplace", false, false},
+    {"laplace", "laplace", false, false},
 };
 
 void whole_run(benchmark::State& state, Configuration config, double target) {
@@ -31,6 +38,7 @@ void whole_run(benchmark::State& state, Configuration config, double target) {
   request.optimizer = config.optimizer;
   request.problem.p = target;
   request.problem.threads = threads;
+  request.options.time_limit = kTimeLimit;
   if (!config.paper) {
     request.problem.floor = 0.0;
     request.problem.cull = false;
@@ -53,6 +61,7 @@ void whole_run(benchmark::State& state, Configuration config, double target) {
 int register_all() {
   for (const auto& config : kConfigurations)
     for (double target : {2.0, 1.0001}) {
+      if (target < 2.0 && !config.converges) continue;
       const std::string name = std::string("run/") + config.name + (target == 2.0 ? "/to_2" : "/to_1.0001");
       auto* b = benchmark::RegisterBenchmark(name.c_str(), whole_run, config, target);
       for (int n : {10, 20, 40, 60, 100}) b->Args({n, 2});

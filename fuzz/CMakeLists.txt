@@ -20,8 +20,5 @@ hexshape_fuzzer(fuzz_vtu hexshape_mesh)
 hexshape_fuzzer(fuzz_medit hexshape_mesh)
 hexshape_fuzzer(fuzz_obj_off hexshape_mesh)
 
-# Experiment specs (experiments/): the JSON spec parser gets its target here, in the same
-# form, once it exists; it links the experiments library, e.g.
-#   hexshape_fuzzer(fuzz_experiment_spec hexshape_experiments)
-# with fuzz_experiment_spec.cpp passing the bytes to the spec parser and accepting only its
-# documented error type, and a seed folder of experiments/*.json added in scripts/fuzz.sh.
+# Experiment specs (experiments/): parse_experiment on JSON inputs.
+hexshape_fuzzer(fuzz_experiment_spec hexshape_experiments)

@@ -84,9 +84,14 @@ nlopt::algorithm parse_algorithm(const std::string& text, const std::string& wha
   std::string code;
   for (char c : text) code += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (code.rfind("NLOPT_", 0) == 0) code = code.substr(6);
-  const nlopt_algorithm a = nlopt_algorithm_from_string(code.c_str());
-  if (a < 0 || a >= NLOPT_NUM_ALGORITHMS)
+  // Matched against NLopt's own names: nlopt_algorithm_from_string returns -1 as an
+  // nlopt_algorithm for an unknown name, a value outside the enum (undefined behaviour to use).
+  int found = -1;
+  for (int i = 0; i < NLOPT_NUM_ALGORITHMS && found < 0; ++i)
+    if (code == nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(i))) found = i;
+  if (found < 0)
     throw InputError(what + ": unknown NLopt algorithm '" + text + "' (for example: " + kExamples + ")");
+  const auto a = static_cast<nlopt_algorithm>(found);
   const std::string description = nlopt_algorithm_name(a);
   if (description.find("NOT COMPILED") != std::string::npos)
     throw InputError(what + ": NLopt algorithm " + code + " is not compiled into this NLopt build");

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (preset `fuzz`: clang, ASan + UBSan) and runs each for a bounded
 # time on a seed corpus made from ../shared/meshes plus small VTU, MEDIT, OBJ/OFF and binary
-# VTK seeds converted from them with `hexshape convert`. Prints executions and seconds per
+# VTK seeds converted from them with `hexshape convert`; experiments/*.json seed the spec parser. Prints executions and seconds per
 # target. Usage: scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]
 # Inputs that crash land in build-fuzz/fuzzing/findings/<target>/ (turn each into a regression
 # test in tests/mesh/); the corpus grows in build-fuzz/fuzzing/corpus/<target>/ across runs.
@@ -13,7 +13,7 @@ seconds="${1:-60}"
 max_len="${FUZZ_MAX_LEN:-16384}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_vtk_legacy fuzz_vtu fuzz_medit fuzz_obj_off)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_vtk_legacy fuzz_vtu fuzz_medit fuzz_obj_off fuzz_experiment_spec)
 shared="${HEXSHAPE_SHARED_DIR:-$(pwd)/../shared}/meshes"
 [ -d "$shared" ] || { echo "fuzz.sh: no shared meshes at $shared (set HEXSHAPE_SHARED_DIR)" >&2; exit 1; }
 
@@ -28,7 +28,9 @@ export ASAN_OPTIONS="detect_leaks=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 make_seeds() {
   local seeds="$work/seeds"
   rm -rf "$seeds"
-  mkdir -p "$seeds"/{fuzz_vtk_legacy,fuzz_vtu,fuzz_medit,fuzz_obj_off}
+  mkdir -p "$seeds"/{fuzz_vtk_legacy,fuzz_vtu,fuzz_medit,fuzz_obj_off,fuzz_experiment_spec}
+  # The experiment files of the project are the spec parser's seeds.
+  cp experiments/*.json "$seeds/fuzz_experiment_spec/"
   local i=0
   while IFS= read -r mesh; do
     i=$((i + 1))

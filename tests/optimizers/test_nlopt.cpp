@@ -28,6 +28,9 @@ TEST(Nlopt, AlgorithmNames) {
   EXPECT_NO_THROW(optimizers::make_optimizer("nlopt:NLOPT_LD_CCSAQ"));
   for (const char* name : {"LD_TNEWTON_PRECOND_RESTART", "LD_VAR2", "LN_SBPLX", "LN_NELDERMEAD", "LN_BOBYQA"})
     EXPECT_NO_THROW(optimizers::make_optimizer(std::string("nlopt:") + name)) << name;
+  // An unknown name once went through nlopt_algorithm_from_string's out-of-enum -1 (UBSan,
+  // found by fuzz_experiment_spec with "nlopt:LD_Mge").
+  EXPECT_NE(error_of([] { optimizers::make_optimizer("nlopt:LD_Mge"); }).find("unknown NLopt algorithm 'LD_Mge'"), std::string::npos);
   const std::string unknown = error_of([] { optimizers::make_optimizer("nlopt:LD_NEWTON"); });
   EXPECT_NE(unknown.find("LD_NEWTON"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("LD_LBFGS"), std::string::npos) << unknown;  // lists valid ones

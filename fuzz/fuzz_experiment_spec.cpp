@@ -1,0 +1,26 @@
+// libFuzzer target: the experiment-spec parser (experiments::parse_experiment) on arbitrary
+// bytes that are valid JSON. A rejected spec must come as one InputError line naming a JSON
+// path; any other exception, a crash or a sanitizer report is a finding. Bytes that are not
+// JSON are skipped: the JSON syntax belongs to nlohmann_json, not to us.
+#include "experiments/spec.hpp"
+#include "mesh/error.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using hexshape::experiments::Json;
+  const Json spec = Json::parse(data, data + size, nullptr, /*allow_exceptions=*/false);
+  if (spec.is_discarded()) return 0;
+  try {
+    (void)hexshape::experiments::parse_experiment(spec, "/nonexistent/fuzz", "fuzz");
+  } catch (const hexshape::InputError& e) {
+    if (std::strchr(e.what(), '\n') != nullptr || e.what()[0] == '\0') {
+      std::fprintf(stderr, "fuzz check failed: error message empty or on several lines: %s\n", e.what());
+      std::abort();
+    }
+  }
+  return 0;
+}
