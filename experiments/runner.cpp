@@ -21,27 +21,6 @@ std::string run_id(int index, int total) {
   return std::string(width - std::min<int>(width, s.size()), '0') + s;
 }
 
-// The "interior" rule: fix every node of an element outside the culled list, so only nodes whose
-// elements are all in the list move (the optimizers' Problem then culls the same list, since
-// culling depends on the geometry and p only).
-template <int K>
-int fix_culled_boundary(mesh::CellMesh<K>& m, const optimizers::OptimizeRequest& request) {
-  if (!request.problem.cull) return 0;
-  optimizers::ProblemOptions options = request.problem;
-  options.floor = 0.0;
-  const std::unique_ptr<optimizers::Problem> problem = optimizers::make_problem(m, request.metric, options);
-  std::vector<std::uint8_t> kept(m.num_cells(), 0);
-  for (int c : problem->active_cells()) kept[c] = 1;
-  if (m.fixed.empty()) m.fixed.assign(m.num_points(), 0);
-  const mesh::FreeNodes before = problem->free_nodes();
-  for (int c = 0; c < m.num_cells(); ++c)
-    if (!kept[c])
-      for (int v : m.cells[c]) m.fixed[v] = 1;
-  int newly = 0;
-  for (int v : before.nodes) newly += m.fixed[v] != 0;
-  return newly;
-}
-
 // F without the floor over the same culled list and free nodes, at the initial and final points.
 template <int K>
 void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3Xd& final_points,
@@ -67,7 +46,6 @@ void write_run_mesh(const std::filesystem::path& path, const mesh::CellMesh<K>& 
 template <int K>
 void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::OptimizeRequest& request,
                const RunSpec& run, const RunnerOptions& options, const Outputs& outputs, RunRecord& rec) {
-  if (run.free_nodes == FreeNodeRule::kInterior) rec.fixed_by_rule = fix_culled_boundary(m, request);
   const mesh::CellMesh<K> initial = m;
   rec.result = optimizers::optimize(m, request);
   unfloored_objective(initial, m.points, request, rec);
@@ -204,8 +182,6 @@ Json run_to_json(const RunRecord& rec) {
                {"cells", r.before.cells},
                {"nodes", r.before.nodes},
                {"spacing", rec.spacing > 0 ? Json(rec.spacing) : Json(nullptr)}};
-  j["free_node_rule"] = to_string(rec.run.free_nodes);
-  j["fixed_by_rule"] = rec.fixed_by_rule;
   j["objective"] = {{"initial", number_or_null(r.summary.initial_objective)},
                     {"final", number_or_null(r.summary.final_objective)}};
   j["objective_unfloored"] = {{"initial", optional_number(rec.unfloored_initial)},
@@ -236,7 +212,7 @@ Json result_to_json(const ExperimentSpec& spec, const ExperimentResult& result) 
 
 std::string summary_csv(const ExperimentResult& result) {
   std::ostringstream out;
-  out << "run,point,repetition,seed,label,mesh,cells,nodes,metric,optimizer,p,floor,measure,gradient,free_node_rule,"
+  out << "run,point,repetition,seed,label,mesh,cells,nodes,metric,optimizer,p,floor,measure,gradient,"
          "active_cells,free_nodes,status,iterations,evaluations,gradient_evaluations,wall_seconds,cpu_seconds,"
          "objective_initial,objective_final,unfloored_initial,unfloored_final,worst_before,worst_after,mean_before,"
          "mean_after,rms_max_before,rms_max_after,min_sj_before,min_sj_after,tangled_after,max_displacement,"
@@ -250,7 +226,7 @@ std::string summary_csv(const ExperimentResult& result) {
         << csv_field(rec.run.mesh.describe()) << ',' << r.before.cells << ',' << r.before.nodes << ','
         << rec.run.request.metric << ',' << csv_field(rec.run.request.optimizer) << ',' << csv_number(p.p) << ','
         << csv_number(floor) << ',' << optimizers::to_string(p.measure) << ',' << optimizers::to_string(p.gradient) << ','
-        << to_string(rec.run.free_nodes) << ',' << r.active_cells << ',' << r.free_nodes << ','
+        << r.active_cells << ',' << r.free_nodes << ','
         << optimizers::to_string(r.summary.status) << ',' << r.summary.iterations << ',' << r.summary.evaluations << ','
         << r.summary.gradient_evaluations << ',' << csv_number(r.summary.wall_seconds) << ','
         << csv_number(r.summary.cpu_seconds) << ',' << csv_number(r.summary.initial_objective) << ','

@@ -1,6 +1,6 @@
 #pragma once
 // Runs an optimization experiment: for every run of a validated spec (sweep point x repetition)
-// builds the mesh, applies the free-node rule, optimizes through optimizers::optimize, measures
+// builds the mesh, optimizes through optimizers::optimize, measures
 // what the optimizer does not (the objective without its floor over the same culled list, node
 // displacement, distance to the unperturbed grid), and writes the outputs the spec asks for:
 // summary.csv, trace-<run>.csv, meshes. Every file is written atomically and rewritten after each
@@ -32,7 +32,6 @@ struct RunRecord {
   RunSpec run;
   optimizers::OptimizeResult result;
   bool interrupted = false;
-  int fixed_by_rule = 0;                   // nodes fixed by the "interior" free-node rule
   std::optional<double> unfloored_initial, unfloored_final;  // F with floor 0 over the culled list
   double max_displacement = 0;             // max |x_final - x_initial| over nodes
   std::optional<double> grid_distance_max, grid_distance_rms;  // to the unperturbed grid

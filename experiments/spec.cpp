@@ -22,7 +22,11 @@ std::string known_list(const std::vector<std::string>& names) {
   return s;
 }
 
-void read_problem(ObjectReader& r, optimizers::ProblemOptions& o, FreeNodeRule& rule) {
+void read_problem(ObjectReader& r, optimizers::ProblemOptions& o) {
+  // A removed option is named as such, so an old experiment file does not just read "unknown key".
+  if (r.has("free_nodes"))
+    r.fail("free_nodes", "no longer an option: after culling, the free nodes are the non-boundary nodes of the "
+                         "elements whose condition is >= p, and every element touching one is in the objective");
   o.p = r.number("p", 2.0, 1.0, 1e6);
   o.floor = r.optional_number("floor", 0.0, std::numeric_limits<double>::infinity());
   o.cull = r.boolean("cull", true);
@@ -30,8 +34,6 @@ void read_problem(ObjectReader& r, optimizers::ProblemOptions& o, FreeNodeRule& 
   o.gradient = optimizers::parse_gradient_mode(r.choice("gradient", "analytic", {"analytic", "numerical"}));
   o.fd_step = r.number("fd_step", 1e-6, 1e-12, 0.1);
   o.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
-  rule = r.choice("free_nodes", "culled", {"culled", "interior"}) == "interior" ? FreeNodeRule::kInterior
-                                                                                : FreeNodeRule::kCulled;
 }
 
 void read_stop(ObjectReader& r, optimizers::OptimizerOptions& o) {
@@ -118,7 +120,7 @@ RunSpec read_run(const Json& point, const ErrorNamer& namer, const std::filesyst
   if (!metrics::has_metric(run.request.metric))
     top.fail("metric", "unknown metric '" + run.request.metric + "' (known: " + known_list(metrics::metric_names()) + ")");
   read_optimizer(top, run.request, namer);
-  top.object("problem", [&](ObjectReader& r) { read_problem(r, run.request.problem, run.free_nodes); });
+  top.object("problem", [&](ObjectReader& r) { read_problem(r, run.request.problem); });
   top.object("stop", [&](ObjectReader& r) { read_stop(r, run.request.options); });
   top.finish();
   check_optimizer_settings(run.request.optimizer, run.request.options.settings, namer, checked);
@@ -181,8 +183,6 @@ Repetitions read_repetitions(ObjectReader& top) {
 }
 
 }  // namespace
-
-std::string to_string(FreeNodeRule rule) { return rule == FreeNodeRule::kInterior ? "interior" : "culled"; }
 
 ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& base_dir, const std::string& name_fallback) {
   ErrorNamer plain;

@@ -18,13 +18,6 @@
 
 namespace hexshape::experiments {
 
-// Which nodes move when culling leaves part of the mesh out of the objective (paper, Sections
-// 3-4): "culled" = every non-boundary node of a kept element (the optimizers' Problem as it is);
-// "interior" = only nodes whose elements are all kept, i.e. the boundary of the kept list is
-// fixed too ("positions of nodes on the boundary of epsilon are assumed to be fixed").
-enum class FreeNodeRule { kCulled, kInterior };
-std::string to_string(FreeNodeRule rule);
-
 struct Outputs {
   bool summary = true;               // summary.csv
   bool trace = true;                 // trace-<run>.csv
@@ -42,7 +35,6 @@ struct RunSpec {
   Json resolved;            // the point's full JSON (what the run used)
   MeshSource mesh;
   optimizers::OptimizeRequest request;
-  FreeNodeRule free_nodes = FreeNodeRule::kCulled;
 };
 
 struct ExperimentSpec {

@@ -2,19 +2,21 @@
 # compiled in (embedded_files.cpp is regenerated whenever one of them changes).
 set(embedded
   reproductions/paper/laplace.json
+  reproductions/paper/peers.json
   reproductions/paper/section5.json
   reproductions/paper/table3.json
   reproductions/paper/table4.json
   reproductions/known_failures.json
   experiments/section5-perturbed.json
   experiments/section5-uniform.json
+  experiments/table3-converged.json
   experiments/table3-laplace.json
   experiments/table3-meshes.json
   experiments/table3-optimizers.json
   experiments/table3-readings.json
+  experiments/table3-worst.json
   experiments/table4-amplitudes.json
   experiments/table4-fast.json
-  experiments/table4-large.json
   experiments/table4-paper.json)
 set(embedded_paths)
 foreach(file ${embedded})
@@ -37,6 +39,7 @@ add_library(hexshape_reproductions
   section5.cpp
   shared_meshes.cpp
   table3.cpp
+  table3_checks.cpp
   table4.cpp
   "${generated}")
 target_link_libraries(hexshape_reproductions PUBLIC hexshape_experiments)

@@ -100,8 +100,11 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
     nlohmann::json interpretations = nlohmann::json::array();
     for (const auto& i : r.interpretations)
       interpretations.push_back({{"id", i.id}, {"question", i.question}, {"reading", i.reading}});
+    nlohmann::json findings = nlohmann::json::array();
+    for (const auto& f : r.findings)
+      findings.push_back({{"id", f.id}, {"title", f.title}, {"text", f.text}, {"data", f.data}});
     j["reproductions"][r.id] = {{"title", r.title}, {"seconds", r.seconds}, {"checks", checks},
-                                {"interpretations", interpretations}, {"data", r.data}};
+                                {"findings", findings}, {"interpretations", interpretations}, {"data", r.data}};
   }
   report.json = j;
 
@@ -138,6 +141,16 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
            << (known.count(c.id) ? " (known failure: " + known.at(c.id) + ")" : "") << "\n";
       }
   if (any_failure) md << "\n";
+
+  md << "## Findings\n\nWhere the paper's method as written falls short on these meshes, and what hexshape offers "
+        "instead. Findings are measured like checks but are not claims of the paper, so they neither pass nor fail.\n\n";
+  bool any_finding = false;
+  for (const auto& r : report.results)
+    for (const auto& f : r.findings) {
+      any_finding = true;
+      md << "### " << f.title << " (`" << f.id << "`)\n\n" << f.text << "\n\n";
+    }
+  if (!any_finding) md << "None in this run.\n\n";
 
   md << "## Interpretations\n\nEvery ambiguity of `REPRODUCTION-NOTES.md` (and a few more found on the way), with the "
         "reading used and why.\n\n";

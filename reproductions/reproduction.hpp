@@ -29,12 +29,23 @@ struct Interpretation {
   std::string reading;     // the interpretation chosen, with the reason
 };
 
+// What the reproduction found beyond the paper's claims: where the paper's method as written falls
+// short on our meshes and what does better. A finding is reported with its figures; it is never
+// a check, so it cannot fail.
+struct Finding {
+  std::string id;     // "table3.paper-method-cutoff"
+  std::string title;  // one line
+  std::string text;   // Markdown: the figures and the explanation
+  nlohmann::json data = nlohmann::json::object();
+};
+
 struct ReproductionResult {
   std::string id;
   std::string title;
   std::string markdown;    // this reproduction's section of report.md
   std::vector<Check> checks;
   std::vector<Interpretation> interpretations;
+  std::vector<Finding> findings;
   nlohmann::json data = nlohmann::json::object();
   double seconds = 0;
   bool interrupted = false;

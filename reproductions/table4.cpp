@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace hexshape::reproductions {
@@ -73,6 +74,28 @@ bool reached(const RunRecord& r, double target) {
 
 void set_amplitude(json& spec, double amplitude) { spec["mesh"]["perturb"]["amplitude"] = amplitude; }
 
+// The fast configuration: the one patch of table4-fast.json's first sweep axis.
+const json& fast_configuration(const json& spec) { return spec["sweep"]["product"][0]["patches"][0]; }
+
+// Keeps the size values of table4-fast.json's second axis whose cell count is in `cells`.
+void keep_fast_sizes(json& spec, const std::set<int>& cells) {
+  json& values = spec["sweep"]["product"][1]["values"];
+  json kept = json::array();
+  for (const auto& v : values)
+    if (cells.count(v[1].get<int>())) kept.push_back(v);
+  values = kept;
+}
+
+std::string configuration_text(const json& patch) {
+  const json& p = patch["problem"];
+  std::string floor = p.contains("floor") && !p["floor"].is_null() ? fmt(p["floor"].get<double>()) : "p²";
+  const json& o = patch["optimizer"];
+  const std::string name = o.is_string() ? o.get<std::string>() : o.is_object() ? o.value("name", std::string("?")) : o.dump();
+  return "`" + name + "`, floor " + floor + ", " +
+         (p.value("cull", true) ? "culling" : "no culling") + ", " + p.value("gradient", std::string("analytic")) +
+         " gradient, " + (p.value("threads", 0) == 0 ? std::string("all threads") : std::to_string(p["threads"].get<int>()) + " thread(s)");
+}
+
 }  // namespace
 
 ReproductionResult reproduce_table4(const ReproduceOptions& options) {
@@ -84,12 +107,14 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   const std::vector<PaperRow> rows = paper_rows(paper);
   const double target = paper["target"].get<double>();
   const std::size_t quick_sizes = 3;
+  std::set<int> paper_hexes;
+  for (const auto& r : rows) paper_hexes.insert(r.hexes);
   std::ostringstream md;
   md << "Source: " << paper["source"]["document"].get<std::string>() << ", Table " << paper["source"]["table"].get<std::string>()
      << " (lines " << paper["source"]["lines"][0] << "–" << paper["source"]["lines"][1] << ") and the text after it (line "
      << paper["fit"]["line"] << ").\n\n";
 
-  // 1. Which perturbation amplitude makes culling keep as many hexes as the paper's brick did.
+  // 1. Which perturbation amplitude makes culling keep and free as many as the paper's brick did.
   json study = experiment_file("table4-amplitudes");
   if (options.quick) {
     json& sizes = study["sweep"]["product"][1]["values"];
@@ -97,18 +122,13 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   }
   const experiments::ExperimentResult amplitudes = run_spec(study, options);
   struct StudyCell {
-    int kept = 0, free_interior = 0, free_culled = 0;
+    int kept = 0, free = 0;
   };
   std::map<double, std::map<int, StudyCell>> cells;  // amplitude -> hexes -> counts
-  for (const RunRecord& r : amplitudes.runs) {
-    const double a = r.run.mesh.amplitude;
-    StudyCell& c = cells[a][r.result.before.cells];
-    c.kept = r.result.active_cells;
-    if (r.run.free_nodes == experiments::FreeNodeRule::kInterior) c.free_interior = r.result.free_nodes;
-    else c.free_culled = r.result.free_nodes;
-  }
-  double chosen = std::nan(""), best_nodes_amplitude = std::nan("");
-  long best_error = -1, best_node_error = -1;
+  for (const RunRecord& r : amplitudes.runs)
+    cells[r.run.mesh.amplitude][r.result.before.cells] = {r.result.active_cells, r.result.free_nodes};
+  double chosen = std::nan(""), best_kept_amplitude = std::nan(""), best_free_amplitude = std::nan("");
+  long best_error = -1, best_kept_error = -1, best_free_error = -1, chosen_kept_error = 0, chosen_free_error = 0;
   std::vector<int> study_hexes;
   if (!cells.empty())
     for (const auto& [h, _] : cells.begin()->second) study_hexes.push_back(h);
@@ -118,56 +138,62 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
     header.push_back(std::to_string(h) + " hexes: kept / free (paper " + (pr ? std::to_string(pr->kept) + " / " + std::to_string(pr->nodes) : "–") + ")");
   }
   header.push_back("Σ|kept − paper|");
-  header.push_back("Σ|free − paper| (interior rule)");
-  header.push_back("Σ|free − paper| (culled rule)");
+  header.push_back("Σ|free − paper|");
+  header.push_back("sum");
   MarkdownTable st(header);
   for (const auto& [a, by_hexes] : cells) {
-    long error = 0, node_error = 0, node_error_culled = 0;
+    long kept_error = 0, free_error = 0;
     std::vector<std::string> row = {fmt(a)};
     for (const auto& [h, c] : by_hexes) {
-      const PaperRow* pr = paper_row_for(rows, h);
-      if (pr) {
-        error += std::abs(c.kept - pr->kept);
-        node_error += std::abs(c.free_interior - pr->nodes);
-        node_error_culled += std::abs(c.free_culled - pr->nodes);
+      if (const PaperRow* pr = paper_row_for(rows, h)) {
+        kept_error += std::abs(c.kept - pr->kept);
+        free_error += std::abs(c.free - pr->nodes);
       }
-      row.push_back(std::to_string(c.kept) + " / " + std::to_string(c.free_interior));
+      row.push_back(std::to_string(c.kept) + " / " + std::to_string(c.free));
     }
-    row.push_back(std::to_string(error));
-    row.push_back(std::to_string(node_error));
-    row.push_back(std::to_string(node_error_culled));
+    row.push_back(std::to_string(kept_error));
+    row.push_back(std::to_string(free_error));
+    row.push_back(std::to_string(kept_error + free_error));
     st.row(row);
-    if (best_error < 0 || error < best_error) {
-      best_error = error;
+    if (best_error < 0 || kept_error + free_error < best_error) {
+      best_error = kept_error + free_error;
       chosen = a;
+      chosen_kept_error = kept_error;
+      chosen_free_error = free_error;
     }
-    if (best_node_error < 0 || node_error < best_node_error) {
-      best_node_error = node_error;
-      best_nodes_amplitude = a;
+    if (best_kept_error < 0 || kept_error < best_kept_error) {
+      best_kept_error = kept_error;
+      best_kept_amplitude = a;
     }
-    out.data["amplitude_study"].push_back({{"amplitude", a}, {"kept_error", error}, {"node_error_interior", node_error},
-                                           {"node_error_culled", node_error_culled}});
+    if (best_free_error < 0 || free_error < best_free_error) {
+      best_free_error = free_error;
+      best_free_amplitude = a;
+    }
+    out.data["amplitude_study"].push_back({{"amplitude", a}, {"kept_error", kept_error}, {"free_error", free_error}});
   }
   out.data["amplitude"] = chosen;
   md << "**Perturbation amplitude** (`experiments/table4-amplitudes.json`: hexes kept by culling at p = " << fmt(target)
-     << " and free nodes after culling, seed 1" << (options.quick ? "; quick: the three smallest sizes" : "")
-     << "). The amplitude with the smallest Σ|kept − paper| is used below: **" << fmt(chosen) << "**.\n\n"
+     << " and free nodes, seed 1" << (options.quick ? "; quick: the three smallest sizes" : "")
+     << "). The amplitude with the smallest Σ|kept − paper| + Σ|free − paper| is used below: **" << fmt(chosen) << "**.\n\n"
      << st.str() << "\n";
 
   // 2. The paper-faithful and the fast configuration on the same meshes.
   json faithful = experiment_file("table4-paper");
   json fast = experiment_file("table4-fast");
-  json large = experiment_file("table4-large");
-  for (json* s : {&faithful, &fast, &large}) set_amplitude(*s, chosen);
-  large["optimizer"] = fast["optimizer"];  // the fast configuration's optimizer is one field
+  const json configuration = fast_configuration(fast);
+  for (json* s : {&faithful, &fast}) set_amplitude(*s, chosen);
   if (options.quick) {
     truncate_sweep(faithful, quick_sizes);
-    truncate_sweep(fast, quick_sizes);
+    std::set<int> keep;
+    for (std::size_t i = 0; i < quick_sizes && i < rows.size(); ++i)
+      keep.insert(static_cast<int>(std::lround(std::cbrt(rows[i].hexes))));
+    keep.insert(40);  // 100^3 belongs to the full run
+    keep_fast_sizes(fast, keep);
   }
   const experiments::ExperimentResult paper_runs = run_spec(faithful, options);
-  const experiments::ExperimentResult fast_runs = run_spec(fast, options);
-  if (options.quick) truncate_sweep(large, 1);  // 40^3 only; 100^3 belongs to the full run
-  const experiments::ExperimentResult large_runs = run_spec(large, options);
+  const experiments::ExperimentResult fast_all = run_spec(fast, options);
+  std::vector<const RunRecord*> fast_paper, fast_large;
+  for (const RunRecord& r : fast_all.runs) (paper_hexes.count(r.result.before.cells) ? fast_paper : fast_large).push_back(&r);
 
   Check setup = make_check("table4.setup", "A brick of side 10 meshed at sizes 1.0 to 0.5: 1000 to 8000 hexes (Table IV).",
                            "every run's hex count equals the paper's for that size",
@@ -177,23 +203,29 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
                             "the paper's perturbation is unknown; ours is random, and changing only the seed moves the "
                             "kept count by several hexes at these sizes, so an exact match would be luck; 1% of the hexes "
                             "is a few times that spread and still far below what a wrong amplitude gives (see the study)");
+  Check free = make_check("table4.free-nodes", "Number of nodes after culling (Table IV, fourth column).",
+                          "|free nodes - paper| <= 3% of the paper's count at every size",
+                          "the free nodes are the non-boundary nodes of the elements above p, so their count follows the "
+                          "number of bad elements, which the random perturbation sets only up to a few percent (the "
+                          "study's rows move by about that between neighbouring amplitudes); 3% still separates the "
+                          "reading of culling that fits the paper from one that frees every interior node of a kept hex");
   Check target_paper = make_check("table4.target.paper", "Every mesh improved until the worst condition number is below 2.",
                                   "paper-faithful configuration: stops at the target, worst corner kappa/3 < 2, untangled, at every size",
                                   "the stopping rule itself: no tolerance");
   Check target_fast = make_check("table4.target.fast", "Every mesh improved until the worst condition number is below 2.",
-                                 "fast configuration: stops at the target, worst corner kappa/3 < 2, untangled, at every size",
+                                 "fast configuration: stops at the target, worst corner kappa/3 < 2, untangled, at every size of the paper",
                                  "the stopping rule itself: no tolerance");
 
   MarkdownTable tt({"size", "hexes (paper / ours)", "not culled (paper / ours)", "nodes (paper / ours)", "CPU s (paper)",
-                    "CPU s", "wall s", "iterations", "evaluations", "fast: wall s", "fast: CPU s", "fast: iterations",
-                    "fast: evaluations"});
-  bool setup_ok = !paper_runs.runs.empty(), culled_ok = !paper_runs.runs.empty();
-  std::string setup_measured, culled_measured;
-  std::vector<std::pair<double, double>> faithful_points, fast_points, paper_points;
+                    "CPU s", "wall s", "iterations", "evaluations", "fast: free nodes", "fast: CPU s", "fast: wall s",
+                    "fast: iterations", "fast: evaluations"});
+  bool setup_ok = !paper_runs.runs.empty(), culled_ok = !paper_runs.runs.empty(), free_ok = !paper_runs.runs.empty();
+  std::string setup_measured, culled_measured, free_measured;
+  std::vector<std::pair<double, double>> faithful_points, fast_cpu_points, fast_wall_points, paper_points;
   for (const auto& r : rows) paper_points.emplace_back(r.nodes, r.cpu);
   for (std::size_t i = 0; i < paper_runs.runs.size(); ++i) {
     const RunRecord& r = paper_runs.runs[i];
-    const RunRecord* f = i < fast_runs.runs.size() ? &fast_runs.runs[i] : nullptr;
+    const RunRecord* f = i < fast_paper.size() ? fast_paper[i] : nullptr;
     const PaperRow* pr = paper_row_for(rows, r.result.before.cells);
     setup_ok = setup_ok && pr != nullptr;
     setup_measured += (setup_measured.empty() ? "" : ", ") + std::to_string(r.result.before.cells);
@@ -201,23 +233,31 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
       culled_ok = culled_ok && std::abs(r.result.active_cells - pr->kept) <= 0.01 * pr->hexes;
       culled_measured += (culled_measured.empty() ? "" : ", ") + std::to_string(r.result.active_cells) + " (paper " +
                          std::to_string(pr->kept) + ")";
+      free_ok = free_ok && std::abs(r.result.free_nodes - pr->nodes) <= 0.03 * pr->nodes;
+      free_measured += (free_measured.empty() ? "" : ", ") + std::to_string(r.result.free_nodes) + " (paper " +
+                       std::to_string(pr->nodes) + ")";
     }
     const auto& s = r.result.summary;
     faithful_points.emplace_back(r.result.free_nodes, s.cpu_seconds);
-    if (f) fast_points.emplace_back(f->result.free_nodes, f->result.summary.wall_seconds);
+    if (f) {
+      fast_cpu_points.emplace_back(f->result.free_nodes, f->result.summary.cpu_seconds);
+      fast_wall_points.emplace_back(f->result.free_nodes, f->result.summary.wall_seconds);
+    }
     tt.row({pr ? fmt(pr->size, 2) : r.run.label, (pr ? std::to_string(pr->hexes) : "–") + " / " + std::to_string(r.result.before.cells),
             (pr ? std::to_string(pr->kept) : "–") + " / " + std::to_string(r.result.active_cells),
             (pr ? std::to_string(pr->nodes) : "–") + " / " + std::to_string(r.result.free_nodes), pr ? fmt(pr->cpu, 3) : "–",
             fmt(s.cpu_seconds, 3), fmt(s.wall_seconds, 3), std::to_string(s.iterations), std::to_string(s.evaluations),
-            f ? fmt(f->result.summary.wall_seconds, 3) : "–", f ? fmt(f->result.summary.cpu_seconds, 3) : "–",
-            f ? std::to_string(f->result.summary.iterations) : "–", f ? std::to_string(f->result.summary.evaluations) : "–"});
+            f ? std::to_string(f->result.free_nodes) : "–", f ? fmt(f->result.summary.cpu_seconds, 3) : "–",
+            f ? fmt(f->result.summary.wall_seconds, 3) : "–", f ? std::to_string(f->result.summary.iterations) : "–",
+            f ? std::to_string(f->result.summary.evaluations) : "–"});
     out.data["rows"].push_back({{"hexes", r.result.before.cells},
                                 {"kept", r.result.active_cells},
                                 {"free_nodes", r.result.free_nodes},
                                 {"paper", {{"cpu_seconds", s.cpu_seconds}, {"wall_seconds", s.wall_seconds},
                                            {"iterations", s.iterations}, {"evaluations", s.evaluations},
                                            {"status", optimizers::to_string(s.status)}, {"worst_after", worst_after(r)}}},
-                                {"fast", f ? json{{"cpu_seconds", f->result.summary.cpu_seconds},
+                                {"fast", f ? json{{"free_nodes", f->result.free_nodes},
+                                                  {"cpu_seconds", f->result.summary.cpu_seconds},
                                                   {"wall_seconds", f->result.summary.wall_seconds},
                                                   {"iterations", f->result.summary.iterations},
                                                   {"evaluations", f->result.summary.evaluations},
@@ -227,65 +267,100 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   }
   decide(setup, setup_ok, "hexes " + setup_measured);
   decide(culled, culled_ok, "kept " + culled_measured + " at amplitude " + fmt(chosen));
-  auto target_check = [&](Check& c, const experiments::ExperimentResult& runs) {
-    bool ok = !runs.runs.empty();
+  decide(free, free_ok, "free nodes " + free_measured + " at amplitude " + fmt(chosen));
+  auto target_check = [&](Check& c, const std::vector<const RunRecord*>& runs) {
+    bool ok = !runs.empty();
     std::string m;
-    for (const RunRecord& r : runs.runs) {
-      ok = ok && reached(r, target);
-      m += (m.empty() ? "" : "; ") + std::to_string(r.result.before.cells) + " hexes: " +
-           optimizers::to_string(r.result.summary.status) + ", worst " + fmt(worst_before(r)) + " → " + fmt(worst_after(r)) +
-           ", tangled " + std::to_string(r.result.after.tangled);
+    for (const RunRecord* r : runs) {
+      ok = ok && reached(*r, target);
+      m += (m.empty() ? "" : "; ") + std::to_string(r->result.before.cells) + " hexes: " +
+           optimizers::to_string(r->result.summary.status) + ", worst " + fmt(worst_before(*r)) + " → " + fmt(worst_after(*r)) +
+           ", tangled " + std::to_string(r->result.after.tangled);
     }
     decide(c, ok, m);
   };
-  target_check(target_paper, paper_runs);
-  target_check(target_fast, fast_runs);
-  for (Check* c : {&setup, &culled, &target_paper, &target_fast}) out.checks.push_back(*c);
+  std::vector<const RunRecord*> faithful_list;
+  for (const RunRecord& r : paper_runs.runs) faithful_list.push_back(&r);
+  target_check(target_paper, faithful_list);
+  target_check(target_fast, fast_paper);
+  for (Check* c : {&setup, &culled, &free, &target_paper, &target_fast}) out.checks.push_back(*c);
 
-  md << "**Our Table IV** beside the paper's (`experiments/table4-paper.json`: numerical gradient, `"
-     << faithful["optimizer"].get<std::string>() << "`, one thread; fast: `experiments/table4-fast.json`: analytic gradient, `"
-     << fast["optimizer"].get<std::string>() << "`, all threads" << (options.quick ? "; quick: the three smallest sizes" : "")
-     << "). Nodes = free nodes after culling. CPU s = process CPU time of the optimization.\n\n"
+  md << "**Our Table IV** beside the paper's. Paper-faithful (`experiments/table4-paper.json`): `"
+     << faithful["optimizer"].get<std::string>() << "`, " << faithful["problem"]["gradient"].get<std::string>()
+     << " gradient, floor p² = " << fmt(target * target) << ", culling, one thread. Fast (`experiments/table4-fast.json`, "
+        "the configuration is one field there): " << configuration_text(configuration)
+     << (options.quick ? "; quick: the three smallest sizes" : "")
+     << ". Nodes = free nodes (after culling for the paper-faithful runs; every interior node for the fast ones, which do "
+        "not cull). CPU s = process CPU time of the optimization, wall s = its elapsed time.\n\n"
      << tt.str() << "\n";
 
-  // 3. The timing fit and its extrapolation.
-  const Fit ours = fit_power_law(faithful_points), ours_fast = fit_power_law(fast_points), theirs = fit_power_law(paper_points);
+  // 3. The timing fits and their extrapolation.
+  std::vector<std::pair<double, double>> fast_wall_all = fast_wall_points, fast_cpu_all = fast_cpu_points, large_wall;
+  for (const RunRecord* r : fast_large) {
+    fast_wall_all.emplace_back(r->result.free_nodes, r->result.summary.wall_seconds);
+    fast_cpu_all.emplace_back(r->result.free_nodes, r->result.summary.cpu_seconds);
+    large_wall.emplace_back(r->result.free_nodes, r->result.summary.wall_seconds);
+  }
+  const Fit ours = fit_power_law(faithful_points), theirs = fit_power_law(paper_points);
+  const Fit fast_cpu = fit_power_law(fast_cpu_points), fast_wall = fit_power_law(fast_wall_points);
+  const Fit fast_cpu_ext = fit_power_law(fast_cpu_all), fast_wall_ext = fit_power_law(fast_wall_all);
+  const Fit fast_wall_large = fit_power_law(large_wall);
   Fit stated;
   stated.c = paper["fit"]["c"].get<double>();
   stated.a = paper["fit"]["a"].get<double>();
   const double n_big = paper["extrapolation"]["nodes"].get<double>();
-  MarkdownTable ft({"fit of", "c", "a", "time for " + fmt(n_big) + " nodes", "points"});
-  ft.row({"paper, as stated", fmt(stated.c), fmt(stated.a), hours(stated.at(n_big)) + " (paper: " +
-                                                                 fmt(paper["extrapolation"]["hours"].get<double>()) + " h)", "–"});
-  ft.row({"paper's rows, least squares", fmt(theirs.c, 3), fmt(theirs.a, 3), hours(theirs.at(n_big)), std::to_string(theirs.points)});
-  ft.row({"ours, paper-faithful (CPU s)", fmt(ours.c, 3), fmt(ours.a, 3), hours(ours.at(n_big)), std::to_string(ours.points)});
-  ft.row({"ours, fast (wall s)", fmt(ours_fast.c, 3), fmt(ours_fast.a, 3), hours(ours_fast.at(n_big)),
-          std::to_string(ours_fast.points)});
-  std::vector<std::pair<double, double>> fast_all = fast_points;
-  for (const RunRecord& r : large_runs.runs) fast_all.emplace_back(r.result.free_nodes, r.result.summary.wall_seconds);
-  const Fit ours_fast_all = fit_power_law(fast_all);
-  ft.row({"ours, fast with the larger bricks (wall s)", fmt(ours_fast_all.c, 3), fmt(ours_fast_all.a, 3),
-          hours(ours_fast_all.at(n_big)), std::to_string(ours_fast_all.points)});
-  md << "**Timing fit** CPU = c·N^a, least squares on log–log, N = free nodes after culling. Runs of a fraction of a "
-        "second carry fixed costs (thread start-up, quality measurement at every iteration) that a power law does not "
-        "model, so the fits on the paper's sizes extrapolate poorly; the row with the larger bricks includes measured "
-        "times near a million nodes:\n\n"
-     << ft.str() << "\n";
+  MarkdownTable ft({"fit of", "sizes", "c", "a", "time for " + fmt(n_big) + " nodes", "points"});
+  auto fit_row = [&](const std::string& what, const std::string& sizes, const Fit& f) {
+    ft.row({what, sizes, fmt(f.c, 3), fmt(f.a, 3), hours(f.at(n_big)), std::to_string(f.points)});
+  };
+  ft.row({"paper, as stated", "the paper's", fmt(stated.c), fmt(stated.a),
+          hours(stated.at(n_big)) + " (paper: " + fmt(paper["extrapolation"]["hours"].get<double>()) + " h)", "–"});
+  fit_row("paper's rows, least squares", "the paper's", theirs);
+  fit_row("ours, paper-faithful (CPU s)", "the paper's", ours);
+  fit_row("ours, fast (CPU s)", "the paper's", fast_cpu);
+  fit_row("ours, fast (wall s)", "the paper's", fast_wall);
+  fit_row("ours, fast (CPU s)", "the paper's and 40³" + std::string(options.quick ? "" : ", 100³"), fast_cpu_ext);
+  fit_row("ours, fast (wall s)", "the paper's and 40³" + std::string(options.quick ? "" : ", 100³"), fast_wall_ext);
+  if (fast_wall_large.points >= 2) fit_row("ours, fast (wall s)", "40³ and 100³ only", fast_wall_large);
 
-  out.data["fit"] = {{"paper_stated", {{"c", stated.c}, {"a", stated.a}, {"seconds_at", stated.at(n_big)}}},
-                     {"paper_rows", {{"c", theirs.c}, {"a", theirs.a}, {"seconds_at", theirs.at(n_big)}}},
-                     {"faithful", {{"c", ours.c}, {"a", ours.a}, {"seconds_at", ours.at(n_big)}, {"points", ours.points}}},
-                     {"fast", {{"c", ours_fast.c}, {"a", ours_fast.a}, {"seconds_at", ours_fast.at(n_big)}, {"points", ours_fast.points}}},
-                     {"nodes", n_big}};
-  out.data["fit"]["fast_with_large"] = {{"c", ours_fast_all.c}, {"a", ours_fast_all.a}, {"seconds_at", ours_fast_all.at(n_big)},
-                                        {"points", ours_fast_all.points}};
+  // What a node-iteration costs at each size shows the fixed costs of the small runs.
+  MarkdownTable ct({"hexes", "fast: free nodes", "iterations", "wall s", "µs per node and iteration"});
+  std::vector<double> per_node_iteration;
+  for (const RunRecord& r : fast_all.runs) {
+    const auto& s = r.result.summary;
+    const double us = s.iterations > 0 && r.result.free_nodes > 0 ? 1e6 * s.wall_seconds / (static_cast<double>(s.iterations) * r.result.free_nodes)
+                                                                  : std::nan("");
+    per_node_iteration.push_back(us);
+    ct.row({std::to_string(r.result.before.cells), std::to_string(r.result.free_nodes), std::to_string(s.iterations),
+            fmt(s.wall_seconds, 3), fmt(us, 3)});
+  }
+  double small_cost = std::nan(""), large_cost = std::nan("");
+  if (!per_node_iteration.empty()) {
+    small_cost = per_node_iteration.front();
+    large_cost = per_node_iteration.back();
+  }
+  md << "**Timing fits** time = c·N^a, least squares on log–log, N = free nodes. The fast runs on the paper's sizes last "
+        "fractions of a second, and a fraction of that is fixed cost per iteration that does not grow with N (starting "
+        "the threads of each parallel loop, measuring the whole mesh's quality for the trace, the continuation stages' "
+        "set-up): per node and iteration the smallest fast run costs "
+     << fmt(small_cost, 3) << " µs, the largest " << fmt(large_cost, 3)
+     << " µs. A power law fitted where fixed costs weigh most has too small an exponent and extrapolates poorly; the "
+        "rows with the larger bricks include measured times "
+     << (options.quick ? "up to 40³ (100³ in the full run)" : "near a million nodes") << ":\n\n"
+     << ft.str() << "\n" << ct.str() << "\n";
+
+  auto fit_json = [&](const Fit& f) { return json{{"c", f.c}, {"a", f.a}, {"seconds_at", f.at(n_big)}, {"points", f.points}}; };
+  out.data["fit"] = {{"paper_stated", fit_json(stated)}, {"paper_rows", fit_json(theirs)}, {"faithful", fit_json(ours)},
+                     {"fast_cpu", fit_json(fast_cpu)}, {"fast_wall", fit_json(fast_wall)},
+                     {"fast_cpu_extended", fit_json(fast_cpu_ext)}, {"fast_wall_extended", fit_json(fast_wall_ext)},
+                     {"fast_wall_large_only", fit_json(fast_wall_large)}, {"nodes", n_big}};
 
   Check exponent = make_check("table4.exponent", "CPU = 0.01 N^1.2 gives a very good fit to the data (Table IV).",
                               "our paper-faithful fit's exponent a within 0.3 of the paper's",
                               "the exponent is set by how the iteration count grows with N, which does not depend on the "
-                              "machine (the constant c does, and is only reported); our runs take fractions of a second on a "
-                              "shared machine, whose timing noise moves a fitted exponent over this range of N by about 0.1, "
-                              "and our line search need not take the paper's number of evaluations per iteration, so we allow 0.3");
+                              "machine (the constant c does, and is only reported); our runs take seconds on a shared "
+                              "machine, whose timing noise moves a fitted exponent over this range of N by about 0.1, and "
+                              "our line search need not take the paper's number of evaluations per iteration, so we allow 0.3");
   if (options.quick) skip(exponent, "quick run: three sizes on a shared CI machine are too few and too short to fit an exponent");
   else decide(exponent, std::abs(ours.a - stated.a) <= 0.3, "a = " + fmt(ours.a, 3) + ", c = " + fmt(ours.c, 3) + " (paper a = " + fmt(stated.a) + ")");
   out.checks.push_back(exponent);
@@ -295,27 +370,52 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
                                  std::string("stops at the target, worst corner kappa/3 < 2, untangled") +
                                      (options.quick ? " (quick run: 40^3 only)" : ""),
                                  "the stopping rule itself: no tolerance");
-  {
-    target_check(large_check, large_runs);
-    MarkdownTable lt({"hexes", "not culled", "free nodes", "status", "iterations", "evaluations", "wall s", "CPU s",
-                      "worst κ/3 before → after", "fit extrapolation (fast) for these nodes"});
-    for (const RunRecord& r : large_runs.runs) {
-      const auto& s = r.result.summary;
-      lt.row({std::to_string(r.result.before.cells), std::to_string(r.result.active_cells), std::to_string(r.result.free_nodes),
-              optimizers::to_string(s.status), std::to_string(s.iterations), std::to_string(s.evaluations), fmt(s.wall_seconds, 3),
-              fmt(s.cpu_seconds, 3), fmt(worst_before(r)) + " → " + fmt(worst_after(r)), fmt(ours_fast.at(r.result.free_nodes), 3) + " s"});
-      out.data["large"].push_back({{"hexes", r.result.before.cells}, {"free_nodes", r.result.free_nodes},
-                                   {"wall_seconds", s.wall_seconds}, {"cpu_seconds", s.cpu_seconds},
-                                   {"iterations", s.iterations}, {"status", optimizers::to_string(s.status)}});
-    }
-    md << "**Past the paper** (`experiments/table4-large.json`, fast configuration, optimizer `"
-       << large["optimizer"].get<std::string>() << "`" << (options.quick ? "; quick: 40^3 only" : "") << "):\n\n"
-       << lt.str() << "\n";
+  target_check(large_check, fast_large);
+  MarkdownTable lt({"hexes", "free nodes", "status", "iterations", "evaluations", "wall s", "CPU s",
+                    "worst κ/3 before → after", "fit on the paper's sizes (fast, wall) for these nodes"});
+  for (const RunRecord* r : fast_large) {
+    const auto& s = r->result.summary;
+    lt.row({std::to_string(r->result.before.cells), std::to_string(r->result.free_nodes), optimizers::to_string(s.status),
+            std::to_string(s.iterations), std::to_string(s.evaluations), fmt(s.wall_seconds, 3), fmt(s.cpu_seconds, 3),
+            fmt(worst_before(*r)) + " → " + fmt(worst_after(*r)), fmt(fast_wall.at(r->result.free_nodes), 3) + " s"});
+    out.data["large"].push_back({{"hexes", r->result.before.cells}, {"free_nodes", r->result.free_nodes},
+                                 {"wall_seconds", s.wall_seconds}, {"cpu_seconds", s.cpu_seconds},
+                                 {"iterations", s.iterations}, {"status", optimizers::to_string(s.status)},
+                                 {"worst_after", worst_after(*r)}});
   }
+  md << "**Past the paper** (the fast configuration of `experiments/table4-fast.json` on its larger bricks"
+     << (options.quick ? "; quick: 40³ only" : "") << "):\n\n" << lt.str() << "\n";
   out.checks.push_back(large_check);
 
+  // Finding: a million nodes.
+  {
+    const RunRecord* biggest = fast_large.empty() ? nullptr : fast_large.back();
+    Finding f;
+    f.id = "table4.million-nodes";
+    f.title = "A million nodes: the paper's 44 h and hexshape's fast configuration";
+    std::ostringstream t;
+    t << "The paper extrapolates its fit " << fmt(stated.c) << "·N^" << fmt(stated.a) << " to " << hours(stated.at(n_big))
+      << " for " << fmt(n_big) << " nodes (its text: " << fmt(paper["extrapolation"]["hours"].get<double>())
+      << " h on a Sun Ultra 2). Our paper-faithful configuration's fit (CPU, one thread, numerical gradient) extrapolates to "
+      << hours(ours.at(n_big)) << " on this machine. ";
+    if (biggest)
+      t << "The fast configuration (" << configuration_text(configuration) << ") was measured on " << biggest->result.before.cells
+        << " hexes (" << biggest->result.free_nodes << " free nodes): " << fmt(biggest->result.summary.wall_seconds, 3)
+        << " s wall, " << fmt(biggest->result.summary.cpu_seconds, 3) << " s CPU, "
+        << optimizers::to_string(biggest->result.summary.status) << " after " << biggest->result.summary.iterations
+        << " iterations; its fit over all sizes gives " << fmt(fast_wall_ext.at(n_big), 3) << " s for " << fmt(n_big) << " nodes.";
+    f.text = t.str();
+    f.data = {{"paper_hours", stated.at(n_big) / 3600}, {"faithful_hours", ours.at(n_big) / 3600},
+              {"fast_wall_seconds_fit", fast_wall_ext.at(n_big)}};
+    if (biggest)
+      f.data["fast_measured"] = {{"hexes", biggest->result.before.cells}, {"free_nodes", biggest->result.free_nodes},
+                                 {"wall_seconds", biggest->result.summary.wall_seconds},
+                                 {"cpu_seconds", biggest->result.summary.cpu_seconds}};
+    out.findings.push_back(f);
+  }
+
   for (const experiments::ExperimentResult* r :
-       std::initializer_list<const experiments::ExperimentResult*>{&amplitudes, &paper_runs, &fast_runs, &large_runs})
+       std::initializer_list<const experiments::ExperimentResult*>{&amplitudes, &paper_runs, &fast_all})
     for (const auto& run : r->runs) out.interrupted = out.interrupted || run.interrupted;
 
   std::string cube_roots;
@@ -330,15 +430,17 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
        "[0, " + fmt(paper["brick_side"].get<double>()) + "]^3 with n^3 hexes, n = the cube root of the paper's hex count (" + cube_roots + "); almost nothing "
        "is culled in the paper, so the interior nodes must have been perturbed: we perturb them by a uniform offset in "
        "[-a h, a h] per coordinate (seed 1) with a = " + fmt(chosen) + ", the amplitude among those studied whose kept "
-       "counts are closest to the paper's (Σ|kept − paper| = " + std::to_string(best_error) + "). The node column is "
-       "matched best by a = " + fmt(best_nodes_amplitude) + " (Σ|free − paper| = " + std::to_string(best_node_error) +
-       " under the interior rule): no single amplitude matches both columns, so the paper's culling or node count "
-       "differed a little from ours."});
+       "and free counts are together closest to the paper's (Σ|kept − paper| = " + std::to_string(chosen_kept_error) +
+       ", Σ|free − paper| = " + std::to_string(chosen_free_error) + "). Taken alone, the kept column is matched best by a = " +
+       fmt(best_kept_amplitude) + " (Σ = " + std::to_string(best_kept_error) + ") and the free column by a = " +
+       fmt(best_free_amplitude) + " (Σ = " + std::to_string(best_free_error) + "). The free nodes are those of the elements "
+       "above p (the Problem's culling, see \"Which nodes are free after culling\"), so both columns now follow from the "
+       "same count of bad elements."});
   out.interpretations.push_back(
       {"table4-columns", "Table IV: \"number of nodes\" and \"CPU (s)\".",
        "Nodes = free nodes after culling (the nodes that can move; the fit's N). CPU = the process CPU time of the "
        "optimization (mesh generation and file output excluded), on one thread for the paper-faithful configuration; "
-       "wall time is reported beside it. The fit is least squares on log CPU against log N."});
+       "wall time is reported beside it. The fit is least squares on log time against log N."});
   out.markdown = md.str();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

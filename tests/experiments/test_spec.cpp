@@ -16,8 +16,7 @@ Json base_spec() {
     "mesh": {"generator": "box", "cells": [3, 3, 3], "perturb": {"amplitude": 0.2, "seed": 4}},
     "metric": "condition",
     "optimizer": {"name": "paper-cg", "settings": {"armijo": 0.001}},
-    "problem": {"p": 1.5, "floor": 0, "cull": false, "measure": "rms", "gradient": "numerical", "threads": 1,
-                "free_nodes": "interior"},
+    "problem": {"p": 1.5, "floor": 0, "cull": false, "measure": "rms", "gradient": "numerical", "threads": 1},
     "stop": {"time_limit": 10, "max_iterations": 50, "at_target": false, "gradient_tolerance": 1e-9},
     "outputs": {"trace": false, "meshes": "final", "format": "vtk"}
   })");
@@ -60,7 +59,6 @@ TEST(Spec, ReadsEveryField) {
   EXPECT_EQ(run.request.problem.measure, optimizers::ElementMeasure::kRmsCorner);
   EXPECT_EQ(run.request.problem.gradient, optimizers::GradientMode::kNumerical);
   EXPECT_EQ(run.request.problem.threads, 1);
-  EXPECT_EQ(run.free_nodes, experiments::FreeNodeRule::kInterior);
   EXPECT_DOUBLE_EQ(run.request.options.time_limit, 10.0);
   EXPECT_EQ(run.request.options.max_iterations, 50);
   EXPECT_FALSE(run.request.options.stop_at_target);
@@ -82,7 +80,6 @@ TEST(Spec, DefaultsForWhatIsLeftOut) {
   EXPECT_FALSE(run.request.problem.floor.has_value());
   EXPECT_TRUE(run.request.problem.cull);
   EXPECT_EQ(run.request.problem.measure, optimizers::ElementMeasure::kWorstCorner);
-  EXPECT_EQ(run.free_nodes, experiments::FreeNodeRule::kCulled);
   EXPECT_TRUE(run.request.options.stop_at_target);
   EXPECT_TRUE(spec.outputs.summary);
   EXPECT_TRUE(spec.outputs.trace);
@@ -101,6 +98,13 @@ TEST(Spec, UnknownKeysAreErrorsWithAHint) {
   expect_error({{"stop", {{"max_iteration", 2}}}}, "stop.max_iteration: unknown key (did you mean 'max_iterations'?)");
   expect_error({{"outputs", {{"mesh", "final"}}}}, "outputs.mesh: unknown key (did you mean 'meshes'?)");
   expect_error({{"optimizer", {{"setings", Json::object()}}}}, "optimizer.setings: unknown key (did you mean 'settings'?)");
+}
+
+// The free-node rule is the Problem's alone now; an old file that still picks one is told so
+// rather than run with a rule it did not ask for.
+TEST(Spec, TheRemovedFreeNodeRuleIsNamed) {
+  expect_error({{"problem", {{"free_nodes", "interior"}}}}, "problem.free_nodes: no longer an option: after culling, the free nodes are");
+  expect_error({{"problem", {{"free_nodes", "culled"}}}}, "problem.free_nodes: no longer an option");
 }
 
 TEST(Spec, WrongTypes) {
@@ -122,7 +126,6 @@ TEST(Spec, OutOfRangeValues) {
   expect_error({{"mesh", {{"perturb", {{"amplitude", 0.7}}}}}}, "mesh.perturb.amplitude: expected a number in [0, 0.5], got 0.7");
   expect_error({{"stop", {{"max_iterations", -1}}}}, "stop.max_iterations: expected an integer in [0, 1000000000], got -1");
   expect_error({{"problem", {{"measure", "worse"}}}}, "problem.measure: expected one of worst, rms, got \"worse\"");
-  expect_error({{"problem", {{"free_nodes", "all"}}}}, "problem.free_nodes: expected one of culled, interior, got \"all\"");
   expect_error({{"outputs", {{"meshes", "all"}}}}, "outputs.meshes: expected one of none, final, initial-and-final, got \"all\"");
   expect_error({{"mesh", {{"hi", {1, 0, 1}}}}}, "mesh.hi: must exceed 'lo' in every coordinate");
 }

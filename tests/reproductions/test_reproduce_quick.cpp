@@ -13,14 +13,15 @@
 namespace hexshape::testing {
 namespace {
 
-void run_quick(const std::string& id) {
+reproductions::Report run_quick(const std::string& id) {
   ScratchDir dir;
   reproductions::ReproduceOptions options;
   options.out_dir = dir.path();
   options.quick = true;
   options.quiet = true;
   const reproductions::Report report = reproductions::run_reproductions(options, {id});
-  ASSERT_EQ(report.results.size(), 1u);
+  EXPECT_EQ(report.results.size(), 1u);
+  if (report.results.size() != 1u) return report;
   const auto known = reproductions::known_failures();
   EXPECT_FALSE(report.results[0].checks.empty());
   // The Laplace comparison is a known failure only while the laplace optimizer is missing (it
@@ -42,18 +43,60 @@ void run_quick(const std::string& id) {
   const std::string md = read_text(dir / "report.md");
   EXPECT_NE(md.find("## Checks"), std::string::npos);
   EXPECT_NE(md.find("## Interpretations"), std::string::npos);
+  EXPECT_NE(md.find("## Findings"), std::string::npos);
+  for (const auto& f : report.results[0].findings) EXPECT_NE(md.find("`" + f.id + "`"), std::string::npos) << f.id;
   EXPECT_NE(md.find("## Shared meshes"), std::string::npos);
   const auto json = nlohmann::json::parse(read_text(dir / "report.json"));
   EXPECT_EQ(json["mode"], "quick");
   EXPECT_EQ(json["reproductions"][id]["checks"].size(), report.results[0].checks.size());
+  EXPECT_EQ(json["reproductions"][id]["findings"].size(), report.results[0].findings.size());
+  return report;
+}
+
+const reproductions::Check* find_check(const reproductions::ReproductionResult& r, const std::string& id) {
+  for (const auto& c : r.checks)
+    if (c.id == id) return &c;
+  return nullptr;
 }
 
 TEST(ReproductionQuick, Section5) { run_quick("section5"); }
-TEST(ReproductionQuick, Table4) { run_quick("table4"); }
-TEST(ReproductionQuick, Table3) { run_quick("table3"); }
+
+TEST(ReproductionQuick, Table4) {
+  const auto report = run_quick("table4");
+  ASSERT_EQ(report.results.size(), 1u);
+  const auto& r = report.results[0];
+  ASSERT_TRUE(r.data.contains("amplitude"));
+  // The fast runs of the paper's sizes and 40^3 are split: fits over both kinds of sizes.
+  EXPECT_EQ(r.data["fit"]["fast_wall"]["points"], 3);
+  EXPECT_EQ(r.data["fit"]["fast_wall_extended"]["points"], 4);
+  ASSERT_TRUE(r.data.contains("large"));
+  EXPECT_EQ(r.data["large"].size(), 1u);
+}
+
+// The cutoff claim is checked on the worst-element method with the paper's method beside it; that
+// the paper's method as written stops above the cutoff is a finding, not a failed check.
+TEST(ReproductionQuick, Table3) {
+  const auto report = run_quick("table3");
+  ASSERT_EQ(report.results.size(), 1u);
+  const auto& r = report.results[0];
+  const reproductions::Check* cutoff = find_check(r, "table3.cube_subdiv.cutoff");
+  ASSERT_NE(cutoff, nullptr);
+  EXPECT_EQ(cutoff->data["worst_cg"]["optimizer"], "worst-cg");
+  EXPECT_EQ(cutoff->data["paper_cg"]["optimizer"], "paper-cg");
+  EXPECT_EQ(find_check(r, "table3.readings.cutoff"), nullptr);
+  ASSERT_NE(find_check(r, "table3.cube_subdiv.numerical-gradient"), nullptr);
+  bool finding = false;
+  for (const auto& f : r.findings)
+    if (f.id == "table3.paper-method-cutoff") {
+      finding = true;
+      ASSERT_EQ(f.data["meshes"].size(), 1u);
+      EXPECT_DOUBLE_EQ(f.data["meshes"][0]["paper_cg_worst"].get<double>(), cutoff->data["paper_cg"]["worst_after"].get<double>());
+    }
+  EXPECT_TRUE(finding);
+}
 
 TEST(ReproductionData, PaperNumbersCarryTheirSource) {
-  for (const std::string name : {"section5", "table3", "table4", "laplace"}) {
+  for (const std::string name : {"section5", "table3", "table4", "laplace", "peers"}) {
     const nlohmann::json j = reproductions::paper_data(name);
     ASSERT_TRUE(j.contains("source")) << name;
     EXPECT_TRUE(j["source"].contains("section")) << name;
@@ -69,7 +112,8 @@ TEST(ReproductionData, PaperNumbersCarryTheirSource) {
 TEST(ReproductionData, KnownFailuresAreRealCheckIds) {
   // Every id in known_failures.json must be one a reproduction can produce (a typo would
   // silently allow nothing).
-  const std::set<std::string> suffixes = {"cutoff", "laplace"};
+  const std::set<std::string> suffixes = {"cutoff", "laplace", "untangled", "objective", "mean", "scaled-jacobian",
+                                          "numerical-gradient"};
   for (const auto& [id, reason] : reproductions::known_failures()) {
     EXPECT_EQ(id.rfind("table3.", 0), 0u) << id;
     EXPECT_TRUE(suffixes.count(id.substr(id.rfind('.') + 1))) << id;
