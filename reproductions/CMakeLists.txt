@@ -40,6 +40,7 @@ add_library(hexshape_reproductions
   shared_meshes.cpp
   table3.cpp
   table3_checks.cpp
+  table4_fit.cpp
   table4.cpp
   "${generated}")
 target_link_libraries(hexshape_reproductions PUBLIC hexshape_experiments)

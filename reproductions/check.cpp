@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace hexshape::reproductions {
@@ -46,6 +47,13 @@ std::string fmt(double v, int digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
   return buffer;
+}
+
+std::string fmt_vs(double v, double reference, int digits) {
+  std::string s = fmt(v, digits);
+  if (!std::isfinite(v) || !std::isfinite(reference)) return s;
+  while (digits < 17 && (std::strtod(s.c_str(), nullptr) < reference) != (v < reference)) s = fmt(v, ++digits);
+  return s;
 }
 
 std::string fmt_fixed(double v, int decimals) {

@@ -32,6 +32,9 @@ nlohmann::json to_json(const Check& check);
 
 // Number formatting for reports: "%.*g" with `digits` significant digits; "–" for NaN/null.
 std::string fmt(double v, int digits = 4);
+// As fmt, with as many more digits as it takes for the text to fall on the same side of
+// `reference` as v (2.3996 against a cutoff of 2.4 is "2.3996", not "2.4").
+std::string fmt_vs(double v, double reference, int digits = 4);
 std::string fmt_fixed(double v, int decimals);
 
 // A Markdown table.

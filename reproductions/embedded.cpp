@@ -15,4 +15,11 @@ nlohmann::json paper_data(const std::string& name) { return embedded_json("repro
 
 nlohmann::json experiment_file(const std::string& name) { return embedded_json("experiments/" + name + ".json"); }
 
+nlohmann::json peer_run(const std::string& id) {
+  const nlohmann::json peers = paper_data("peers");
+  for (const auto& run : peers["runs"])
+    if (run.value("id", std::string()) == id) return run;
+  throw std::logic_error("reproductions/paper/peers.json: runs: no run with id '" + id + "'");
+}
+
 }  // namespace hexshape::reproductions

@@ -19,5 +19,7 @@ nlohmann::json embedded_json(const std::string& path);
 nlohmann::json paper_data(const std::string& name);
 // experiments/<name>.json
 nlohmann::json experiment_file(const std::string& name);
+// The run of reproductions/paper/peers.json with this id; throws std::logic_error if there is none.
+nlohmann::json peer_run(const std::string& id);
 
 }  // namespace hexshape::reproductions

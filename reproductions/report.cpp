@@ -161,7 +161,7 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
         "tested.\n";
   md << "- **Figures 2–3 (quad level sets, convexity) and Table II / Figure 1 (hex gallery).** Not reproduced by this "
         "report: they are studies of their own (experiment types \"level-set\" and \"convexity\", the hex gallery), "
-        "run with `hexshape run`; their plots are linked below when they are under the output folder.\n";
+        "run with `hexshape run`; their plots are in the Figures section below.\n";
   md << "- **The quad objective** (F with kappa/2 and 1/(4N)) is what the metrics compute for quad meshes; no "
         "reproduction here uses it.\n";
   md << "- **The time limit q.** Wall seconds of the optimization; every limit in these experiments is far above what "
@@ -175,8 +175,10 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
      << shared.markdown << "\n";
 
   const std::vector<std::string> plots = plots_under(options.out_dir);
-  md << "## Plots\n\n";
-  if (plots.empty()) md << "None under the output folder (the `plots/` scripts write them there).\n";
+  md << "## Figures\n\nFigures: see [figures.md](figures.md) (written by plots/make_all.sh, run by scripts/reproduce.sh, "
+        "into this folder; it reads report.json and the experiment folders beside it).\n\n";
+  if (plots.empty()) md << "No image under the output folder yet.\n";
+  else md << "Images under the output folder when this report was written:\n\n";
   for (const auto& p : plots) md << "- [" << p << "](" << p << ")\n";
   md << "\n## Checks in detail\n\n";
   for (const auto& r : report.results)

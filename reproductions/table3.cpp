@@ -117,7 +117,6 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
   out.title = "Table III: an unstructured mesh with a few bad elements";
   const json paper = paper_data("table3");
   const json laplace_paper = paper_data("laplace");
-  const json peers = paper_data("peers");
   const double cutoff = paper["cutoff"].get<double>();
   std::ostringstream md;
   md << "Source: " << paper["source"]["document"].get<std::string>() << ", Table " << paper["source"]["table"].get<std::string>()
@@ -177,13 +176,13 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
     return std::to_string(r.result.summary.iterations) + " (" + optimizers::to_string(r.result.summary.status) + ")";
   });
   fact_row("worst corner κ/3 after", fmt(paper["rows"].back()[4].get<double>()),
-           [](const RunRecord& r, const MeshFacts&) { return fmt(worst_after(r)); });
+           [&](const RunRecord& r, const MeshFacts&) { return fmt_vs(worst_after(r), cutoff); });
   fact_row("CPU s", fmt(paper["cpu_seconds"].get<double>()) + " (" + paper["machine"].get<std::string>() + ")",
            [](const RunRecord& r, const MeshFacts&) { return fmt(r.result.summary.cpu_seconds, 3); });
   fact_row("worst-element method (" + worst_spec["optimizer"].get<std::string>() + "): worst corner κ/3 after", "–",
            [&](const RunRecord& r, const MeshFacts&) {
              const RunRecord* w = by_label(worst, r.run.label);
-             return w ? fmt(worst_after(*w)) + " (" + optimizers::to_string(w->result.summary.status) + ", " +
+             return w ? fmt_vs(worst_after(*w), cutoff) + " (" + optimizers::to_string(w->result.summary.status) + ", " +
                             std::to_string(w->result.summary.iterations) + " iterations, " +
                             fmt(w->result.summary.wall_seconds, 3) + " s)"
                       : std::string("–");
@@ -233,8 +232,13 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
   for (const RunRecord& r : primary.runs) {
     const std::string id = "table3." + mesh_id(r.run.label);
     const auto& s = r.result.summary;
-    if (const RunRecord* w = by_label(worst, r.run.label))
+    if (const RunRecord* w = by_label(worst, r.run.label)) {
       out.checks.push_back(table3_cutoff_check(id + ".cutoff", claim_text(paper, "cutoff"), cutoff, *w, &r));
+    } else {
+      Check c = make_check(id + ".cutoff", claim_text(paper, "cutoff"), "worst-cg reaches the cutoff", "");
+      decide(c, false, "–", "no worst-cg run on " + r.run.label + " (experiments/table3-worst.json must list the meshes of table3-meshes.json)");
+      out.checks.push_back(c);
+    }
 
     Check t = make_check(id + ".untangled", claim_text(paper, "untangled"),
                          "the paper's method: no tangled element and min scaled Jacobian > 0 at the end",
@@ -317,7 +321,7 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
       best_reading = name;
     }
     rt.row({measure, floor_name(floor_json, p.p, measure), optimizers::to_string(s.status), std::to_string(s.iterations),
-            std::to_string(r.result.active_cells) + " / " + std::to_string(r.result.free_nodes), fmt(worst_after(r)),
+            std::to_string(r.result.active_cells) + " / " + std::to_string(r.result.free_nodes), fmt_vs(worst_after(r), cutoff),
             fmt(rms_after), own_after < cutoff ? "yes" : "no", fmt(s.initial_objective) + " → " + fmt(s.final_objective),
             (r.unfloored_initial ? fmt(*r.unfloored_initial) : "–") + " → " + (r.unfloored_final ? fmt(*r.unfloored_final) : "–"),
             fmt(driving_mean(r, true)) + " → " + fmt(driving_mean(r, false)), fmt(r.result.after.scaled_jacobian.min),
@@ -389,7 +393,7 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
       for (const RunRecord& run : r.runs) {
         const auto& s = run.result.summary;
         ot.row({name, optimizers::to_string(s.status), std::to_string(s.iterations), std::to_string(s.evaluations),
-                fmt(worst_after(run)), fmt(run.result.after.condition.mean), fmt(run.result.after.scaled_jacobian.min),
+                fmt_vs(worst_after(run), cutoff), fmt(run.result.after.condition.mean), fmt(run.result.after.scaled_jacobian.min),
                 std::to_string(run.result.after.tangled), fmt(s.wall_seconds, 3)});
         out.data["optimizers"].push_back({{"optimizer", name}, {"status", optimizers::to_string(s.status)},
                                           {"worst_after", worst_after(run)}, {"tangled", run.result.after.tangled}});
@@ -418,8 +422,10 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
                                  fmt(laplace_paper["condition_number_optimization_worst_condition"].get<double>());
   const double paper_factor = laplace_paper["laplace_worst_condition"].get<double>() /
                               laplace_paper["condition_number_optimization_worst_condition"].get<double>();
+  const json mesquite_laplace = peer_run("mesquite-laplace-cube_subdiv");
   MarkdownTable lt({"mesh", "Laplace: status", "iterations", "worst corner κ/3 after", "tangled",
-                    "paper-cg as written", "worst-cg", "paper: Laplace vs condition-number optimization"});
+                    "paper-cg as written", "worst-cg", "Mesquite's Laplace (" + mesquite_laplace["source"].get<std::string>() + ")",
+                    "paper: Laplace vs condition-number optimization"});
   for (const RunRecord& cg : primary.runs) {
     const std::string id = "table3." + mesh_id(cg.run.label) + ".laplace";
     const RunRecord* l = by_label(laplace, cg.run.label);
@@ -430,12 +436,18 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
       out.checks.push_back(c);
       continue;
     }
-    if (!l || !w) continue;
+    if (!l || !w) {
+      Check c = make_check(id, laplace_paper["text"].get<std::string>(), "converged Laplace is clearly worse", "");
+      decide(c, false, "–", std::string("no ") + (l ? "worst-cg" : "Laplace") + " run on " + cg.run.label +
+                                " (experiments/table3-laplace.json and table3-worst.json must list the meshes of table3-meshes.json)");
+      out.checks.push_back(c);
+      continue;
+    }
     out.checks.push_back(table3_laplace_check(id, laplace_paper["text"].get<std::string>(), paper_pair, paper_factor, 1.1,
                                               *l, cg, *w));
     lt.row({cg.run.label, optimizers::to_string(l->result.summary.status), std::to_string(l->result.summary.iterations),
-            fmt(worst_after(*l)), std::to_string(l->result.after.tangled), fmt(worst_after(cg)), fmt(worst_after(*w)),
-            paper_pair});
+            fmt_vs(worst_after(*l), cutoff), std::to_string(l->result.after.tangled), fmt_vs(worst_after(cg), cutoff), fmt_vs(worst_after(*w), cutoff),
+            mesquite_laplace["mesh"] == cg.run.label ? fmt(mesquite_laplace["worst_condition"].get<double>()) : "–", paper_pair});
   }
   md << "**Laplacian smoothing, converged** (`experiments/table3-laplace.json`"
      << (options.quick ? "; quick: cube_subdiv only" : "") << "):\n\n" << (available ? lt.str() : "Not in this build.\n") << "\n";
@@ -459,8 +471,8 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
       const double f_worst = w ? final_floored_objective(*w, cutoff) : std::nan("");
       reached += worst_after(r) < cutoff;
       local_minima += r.result.summary.status == optimizers::Status::kLocalMinimum;
-      ft.row({r.run.label, fmt(worst_after(r)), optimizers::to_string(r.result.summary.status),
-              std::to_string(r.result.summary.iterations), fmt(f_paper, 6), w ? fmt(worst_after(*w)) : "–",
+      ft.row({r.run.label, fmt_vs(worst_after(r), cutoff), optimizers::to_string(r.result.summary.status),
+              std::to_string(r.result.summary.iterations), fmt(f_paper, 6), w ? fmt_vs(worst_after(*w), cutoff) : "–",
               w ? optimizers::to_string(w->result.summary.status) : "–", fmt(f_worst, 6)});
       f.data["meshes"].push_back({{"mesh", r.run.label}, {"paper_cg_worst", worst_after(r)},
                                   {"paper_cg_status", optimizers::to_string(r.result.summary.status)},
@@ -511,21 +523,26 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
         return;
       }
       const auto& s = r->result.summary;
-      at.row({method, objective, stops, fmt(worst_after(*r)), fmt(r->result.after.scaled_jacobian.min),
+      at.row({method, objective, stops, fmt_vs(worst_after(*r), cutoff), fmt(r->result.after.scaled_jacobian.min),
               optimizers::to_string(s.status), std::to_string(s.iterations), fmt(s.wall_seconds, 3)});
     };
     row("paper-cg as written", "average of floored (κ/3)², floor p², culled list", "at p = " + fmt(cutoff) + " or a local minimum", &cg);
     row("paper-cg, plain average", "average of (κ/3)², floor 0, all elements", "convergence", average);
-    double mesquite = std::nan("");
-    for (const auto& p : peers["runs"])
-      if (p["mesh"] == cg.run.label) {
-        mesquite = p["worst_condition"].get<double>();
-        at.row({p["method"].get<std::string>() + " (reference: " + peers["source"]["document"].get<std::string>() + ")",
-                "average of the corner condition numbers", "convergence", fmt(mesquite), "", "", "", ""});
-      }
+    // Mesquite's figures on this mesh (reproductions/paper/peers.json), each beside our run of the same kind.
+    auto peer_row = [&](const json& p, const std::string& objective) {
+      at.row({p["method"].get<std::string>() + " (reference, " + p["source"].get<std::string>() + ")", objective,
+              "convergence", fmt(p["worst_condition"].get<double>()),
+              p.contains("min_scaled_jacobian") ? fmt(p["min_scaled_jacobian"].get<double>()) : "", "", "",
+              p.contains("seconds") ? fmt(p["seconds"].get<double>(), 3) : ""});
+    };
+    const json mesquite_cg = peer_run("mesquite-condition-cg-cube_subdiv");
+    const bool peers_here = mesquite_cg["mesh"] == cg.run.label;
+    const double mesquite = peers_here ? mesquite_cg["worst_condition"].get<double>() : std::nan("");
+    if (peers_here) peer_row(mesquite_cg, "average of the corner condition numbers");
     row("worst-cg", "L^q continuation of the corner distortions, floor 0, all elements", "at p = " + fmt(cutoff), w);
     row("worst-cg to completion", "the same", "all stages done", completion);
     row("Laplace, converged", "none (node averaging)", "convergence", l);
+    if (mesquite_laplace["mesh"] == cg.run.label) peer_row(mesquite_laplace, "none (node averaging)");
     at.row({"paper (Table III, last row / text)", "", "", fmt(paper["rows"].back()[4].get<double>()) + " / " +
                 fmt(laplace_paper["condition_number_optimization_worst_condition"].get<double>()) + " (Laplace " +
                 fmt(laplace_paper["laplace_worst_condition"].get<double>()) + ")", fmt(paper["rows"].back()[5].get<double>()), "", "", ""});
@@ -537,23 +554,36 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
          "The methods below differ only in what they minimize and when they stop (same mesh, same metric"
       << (options.quick ? "; the converged runs are in the full run only" : "") << "):\n\n" << at.str() << "\n";
     if (average && std::isfinite(mesquite))
-      t << "Cross-check: our plain average run to convergence ends at " << fmt(worst_after(*average)) << ", Mesquite's "
+      t << "Cross-check: our plain average run to convergence ends at " << fmt_vs(worst_after(*average), cutoff) << ", Mesquite's "
         << "condition-number CG (an independent implementation of the same average) at " << fmt(mesquite) << ": "
         << fmt(100 * std::abs(worst_after(*average) - mesquite) / mesquite, 2) << "% apart. ";
-    t << "The floor and culling of the paper's method lower the worst element from the average's value towards the cutoff "
-         "but stop short of it; minimizing the worst element itself (worst-cg) meets the cutoff"
-      << (completion ? " and, run to completion, ends at " + fmt(worst_after(*completion)) + " (the paper's text: " +
-                           fmt(laplace_paper["condition_number_optimization_worst_condition"].get<double>()) + ")"
-                     : "")
-      << ". Converged Laplace ends worse than all of them"
-      << (l ? " (" + fmt(worst_after(*l)) + ", the paper's " + fmt(laplace_paper["laplace_worst_condition"].get<double>()) + ")" : "")
-      << ".";
+    if (average)
+      t << "The plain average ends at " << fmt_vs(worst_after(*average), cutoff) << ", the paper's method as written (floor and "
+        << "culling) at " << fmt_vs(worst_after(cg), cutoff) << (worst_after(cg) < cutoff ? ", below" : ", above") << " the cutoff "
+        << fmt(cutoff) << ". ";
+    if (w)
+      t << "Minimizing the worst element itself (worst-cg) ends at " << fmt_vs(worst_after(*w), cutoff)
+        << (completion ? " when stopped at the target and at " + fmt_vs(worst_after(*completion), cutoff) + " run to completion (the paper's text: " +
+                             fmt(laplace_paper["condition_number_optimization_worst_condition"].get<double>()) + ")"
+                       : "")
+        << ". ";
+    if (l) {
+      double best = worst_after(cg);
+      for (const RunRecord* r : {w, average, completion})
+        if (r) best = std::min(best, worst_after(*r));
+      t << (peers_here ? "Our converged Laplace (" : "Converged Laplace (") << l->result.after.tangled << " tangled) ends at "
+        << fmt(worst_after(*l)) << (peers_here ? ", Mesquite's at " + fmt(mesquite_laplace["worst_condition"].get<double>()) : "")
+        << ", " << fmt(worst_after(*l) / best, 3) << " times the best condition-number run's worst element (the paper: "
+        << fmt(laplace_paper["laplace_worst_condition"].get<double>()) << " against "
+        << fmt(laplace_paper["condition_number_optimization_worst_condition"].get<double>()) << ").";
+    }
     f.text = t.str();
     f.data = {{"paper_cg", worst_after(cg)}, {"worst_cg", w ? json(worst_after(*w)) : json(nullptr)},
               {"average_converged", average ? json(worst_after(*average)) : json(nullptr)},
               {"worst_cg_completion", completion ? json(worst_after(*completion)) : json(nullptr)},
               {"laplace", l ? json(worst_after(*l)) : json(nullptr)},
-              {"mesquite", std::isfinite(mesquite) ? json(mesquite) : json(nullptr)}};
+              {"mesquite", std::isfinite(mesquite) ? json(mesquite) : json(nullptr)},
+              {"mesquite_laplace", peers_here ? mesquite_laplace["worst_condition"] : json(nullptr)}};
     out.findings.push_back(f);
   }
 

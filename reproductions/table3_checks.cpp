@@ -12,9 +12,9 @@ using experiments::RunRecord;
 
 double worst(const RunRecord& r) { return r.result.after.condition.max; }
 
-std::string run_text(const RunRecord& r) {
+std::string run_text(const RunRecord& r, double cutoff) {
   const auto& s = r.result.summary;
-  return fmt(r.result.before.condition.max) + " → " + fmt(worst(r)) + " after " + std::to_string(s.iterations) +
+  return fmt(r.result.before.condition.max) + " → " + fmt_vs(worst(r), cutoff) + " after " + std::to_string(s.iterations) +
          " iterations (" + optimizers::to_string(s.status) + ")";
 }
 
@@ -36,10 +36,10 @@ Check table3_cutoff_check(const std::string& id, const std::string& claim, doubl
                        "floored objective above the cutoff on these meshes, which the findings report");
   const bool pass = worst_cg.result.summary.status == optimizers::Status::kTargetReached && worst(worst_cg) < cutoff &&
                     worst_cg.result.after.tangled == 0;
-  std::string measured = worst_cg.run.request.optimizer + ": worst corner " + run_text(worst_cg);
+  std::string measured = worst_cg.run.request.optimizer + ": worst corner " + run_text(worst_cg, cutoff);
   std::string note;
   if (paper_cg) {
-    measured += "; beside it, " + paper_cg->run.request.optimizer + " as written: " + run_text(*paper_cg);
+    measured += "; beside it, " + paper_cg->run.request.optimizer + " as written: " + run_text(*paper_cg, cutoff);
     if (worst(*paper_cg) >= cutoff) note = "the paper's method as written ends above the cutoff (see the findings)";
   }
   c.data = {{"worst_cg", {{"optimizer", worst_cg.run.request.optimizer},

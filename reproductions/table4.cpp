@@ -2,6 +2,7 @@
 // extrapolation to a million nodes; continued past the paper with the fast configuration.
 #include "reproductions/embedded.hpp"
 #include "reproductions/reproduction.hpp"
+#include "reproductions/table4_fit.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -32,38 +33,6 @@ const PaperRow* paper_row_for(const std::vector<PaperRow>& rows, int hexes) {
   for (const auto& r : rows)
     if (r.hexes == hexes) return &r;
   return nullptr;
-}
-
-struct Fit {
-  double c = std::nan(""), a = std::nan("");
-  int points = 0;
-  double at(double n) const { return c * std::pow(n, a); }
-};
-
-// Least squares on log T = log c + a log N.
-Fit fit_power_law(const std::vector<std::pair<double, double>>& nt) {
-  Fit f;
-  std::vector<std::pair<double, double>> logs;
-  for (const auto& [n, t] : nt)
-    if (n > 0 && t > 0) logs.emplace_back(std::log(n), std::log(t));
-  f.points = static_cast<int>(logs.size());
-  if (logs.size() < 2) return f;
-  double mx = 0, my = 0;
-  for (const auto& [x, y] : logs) {
-    mx += x;
-    my += y;
-  }
-  mx /= logs.size();
-  my /= logs.size();
-  double sxx = 0, sxy = 0;
-  for (const auto& [x, y] : logs) {
-    sxx += (x - mx) * (x - mx);
-    sxy += (x - mx) * (y - my);
-  }
-  if (sxx <= 0) return f;
-  f.a = sxy / sxx;
-  f.c = std::exp(my - f.a * mx);
-  return f;
 }
 
 std::string hours(double seconds) { return fmt(seconds / 3600.0, 3) + " h"; }
@@ -121,17 +90,24 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
     sizes.erase(sizes.begin() + quick_sizes, sizes.end());
   }
   const experiments::ExperimentResult amplitudes = run_spec(study, options);
-  struct StudyCell {
-    int kept = 0, free = 0;
-  };
-  std::map<double, std::map<int, StudyCell>> cells;  // amplitude -> hexes -> counts
+  std::map<double, std::map<int, CullCounts>> cells;  // amplitude -> hexes -> counts
   for (const RunRecord& r : amplitudes.runs)
     cells[r.run.mesh.amplitude][r.result.before.cells] = {r.result.active_cells, r.result.free_nodes};
-  double chosen = std::nan(""), best_kept_amplitude = std::nan(""), best_free_amplitude = std::nan("");
-  long best_error = -1, best_kept_error = -1, best_free_error = -1, chosen_kept_error = 0, chosen_free_error = 0;
+  std::map<int, CullCounts> paper_counts;
+  for (const auto& r : rows) paper_counts[r.hexes] = {r.kept, r.nodes};
+  const std::vector<AmplitudeScore> scores = score_amplitudes(cells, paper_counts);
+  const int best = best_amplitude(scores);
+  if (best < 0) throw std::logic_error("experiments/table4-amplitudes.json: sweep: no amplitude was run");
+  const AmplitudeScore& chosen_score = scores[best];
+  const double chosen = chosen_score.amplitude;
+  const AmplitudeScore* best_kept = &scores[0];
+  const AmplitudeScore* best_free = &scores[0];
+  for (const auto& sc : scores) {
+    if (sc.kept_error < best_kept->kept_error) best_kept = &sc;
+    if (sc.free_error < best_free->free_error) best_free = &sc;
+  }
   std::vector<int> study_hexes;
-  if (!cells.empty())
-    for (const auto& [h, _] : cells.begin()->second) study_hexes.push_back(h);
+  for (const auto& [h, _] : cells.begin()->second) study_hexes.push_back(h);
   std::vector<std::string> header = {"amplitude"};
   for (int h : study_hexes) {
     const PaperRow* pr = paper_row_for(rows, h);
@@ -141,35 +117,15 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   header.push_back("Σ|free − paper|");
   header.push_back("sum");
   MarkdownTable st(header);
-  for (const auto& [a, by_hexes] : cells) {
-    long kept_error = 0, free_error = 0;
-    std::vector<std::string> row = {fmt(a)};
-    for (const auto& [h, c] : by_hexes) {
-      if (const PaperRow* pr = paper_row_for(rows, h)) {
-        kept_error += std::abs(c.kept - pr->kept);
-        free_error += std::abs(c.free - pr->nodes);
-      }
-      row.push_back(std::to_string(c.kept) + " / " + std::to_string(c.free));
-    }
-    row.push_back(std::to_string(kept_error));
-    row.push_back(std::to_string(free_error));
-    row.push_back(std::to_string(kept_error + free_error));
+  for (const auto& sc : scores) {
+    std::vector<std::string> row = {sc.amplitude == chosen ? "**" + fmt(sc.amplitude) + "**" : fmt(sc.amplitude)};
+    for (const auto& [h, c] : cells.at(sc.amplitude)) row.push_back(std::to_string(c.kept) + " / " + std::to_string(c.free));
+    row.push_back(std::to_string(sc.kept_error));
+    row.push_back(std::to_string(sc.free_error));
+    row.push_back(std::to_string(sc.total()));
     st.row(row);
-    if (best_error < 0 || kept_error + free_error < best_error) {
-      best_error = kept_error + free_error;
-      chosen = a;
-      chosen_kept_error = kept_error;
-      chosen_free_error = free_error;
-    }
-    if (best_kept_error < 0 || kept_error < best_kept_error) {
-      best_kept_error = kept_error;
-      best_kept_amplitude = a;
-    }
-    if (best_free_error < 0 || free_error < best_free_error) {
-      best_free_error = free_error;
-      best_free_amplitude = a;
-    }
-    out.data["amplitude_study"].push_back({{"amplitude", a}, {"kept_error", kept_error}, {"free_error", free_error}});
+    out.data["amplitude_study"].push_back(
+        {{"amplitude", sc.amplitude}, {"kept_error", sc.kept_error}, {"free_error", sc.free_error}});
   }
   out.data["amplitude"] = chosen;
   md << "**Perturbation amplitude** (`experiments/table4-amplitudes.json`: hexes kept by culling at p = " << fmt(target)
@@ -308,10 +264,12 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   Fit stated;
   stated.c = paper["fit"]["c"].get<double>();
   stated.a = paper["fit"]["a"].get<double>();
+  stated.valid = true;
   const double n_big = paper["extrapolation"]["nodes"].get<double>();
   MarkdownTable ft({"fit of", "sizes", "c", "a", "time for " + fmt(n_big) + " nodes", "points"});
   auto fit_row = [&](const std::string& what, const std::string& sizes, const Fit& f) {
-    ft.row({what, sizes, fmt(f.c, 3), fmt(f.a, 3), hours(f.at(n_big)), std::to_string(f.points)});
+    if (!f.valid) ft.row({what, sizes, "–", "–", "–", std::to_string(f.points)});
+    else ft.row({what, sizes, fmt(f.c, 3), fmt(f.a, 3), hours(f.at(n_big)), std::to_string(f.points)});
   };
   ft.row({"paper, as stated", "the paper's", fmt(stated.c), fmt(stated.a),
           hours(stated.at(n_big)) + " (paper: " + fmt(paper["extrapolation"]["hours"].get<double>()) + " h)", "–"});
@@ -340,16 +298,20 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
     large_cost = per_node_iteration.back();
   }
   md << "**Timing fits** time = c·N^a, least squares on log–log, N = free nodes. The fast runs on the paper's sizes last "
-        "fractions of a second, and a fraction of that is fixed cost per iteration that does not grow with N (starting "
-        "the threads of each parallel loop, measuring the whole mesh's quality for the trace, the continuation stages' "
-        "set-up): per node and iteration the smallest fast run costs "
+        "fractions of a second and take a handful of iterations whose number varies from size to size, and part of each "
+        "iteration is a fixed cost that does not grow with N (starting the threads of each parallel loop, measuring the "
+        "whole mesh's quality for the trace, the continuation stages' set-up): per node and iteration the smallest fast "
+        "run costs "
      << fmt(small_cost, 3) << " µs, the largest " << fmt(large_cost, 3)
-     << " µs. A power law fitted where fixed costs weigh most has too small an exponent and extrapolates poorly; the "
-        "rows with the larger bricks include measured times "
-     << (options.quick ? "up to 40³ (100³ in the full run)" : "near a million nodes") << ":\n\n"
+     << " µs. A power law fitted on those sizes alone measures that noise, not the growth with N; the rows with the larger "
+        "bricks include measured times "
+     << (options.quick ? "up to 40³ (100³ in the full run)" : "up to 100³") << ":\n\n"
      << ft.str() << "\n" << ct.str() << "\n";
 
-  auto fit_json = [&](const Fit& f) { return json{{"c", f.c}, {"a", f.a}, {"seconds_at", f.at(n_big)}, {"points", f.points}}; };
+  auto fit_json = [&](const Fit& f) {
+    if (!f.valid) return json{{"c", nullptr}, {"a", nullptr}, {"seconds_at", nullptr}, {"points", f.points}};
+    return json{{"c", f.c}, {"a", f.a}, {"seconds_at", f.at(n_big)}, {"points", f.points}};
+  };
   out.data["fit"] = {{"paper_stated", fit_json(stated)}, {"paper_rows", fit_json(theirs)}, {"faithful", fit_json(ours)},
                      {"fast_cpu", fit_json(fast_cpu)}, {"fast_wall", fit_json(fast_wall)},
                      {"fast_cpu_extended", fit_json(fast_cpu_ext)}, {"fast_wall_extended", fit_json(fast_wall_ext)},
@@ -371,13 +333,21 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
                                      (options.quick ? " (quick run: 40^3 only)" : ""),
                                  "the stopping rule itself: no tolerance");
   target_check(large_check, fast_large);
+  {
+    std::set<int> missing = {40 * 40 * 40};
+    if (!options.quick) missing.insert(100 * 100 * 100);
+    for (const RunRecord* r : fast_large) missing.erase(r->result.before.cells);
+    if (!missing.empty())
+      decide(large_check, false, large_check.measured,
+             "experiments/table4-fast.json: sweep: no run with " + std::to_string(*missing.begin()) + " hexes");
+  }
   MarkdownTable lt({"hexes", "free nodes", "status", "iterations", "evaluations", "wall s", "CPU s",
-                    "worst κ/3 before → after", "fit on the paper's sizes (fast, wall) for these nodes"});
+                    "worst κ/3 before → after"});
   for (const RunRecord* r : fast_large) {
     const auto& s = r->result.summary;
     lt.row({std::to_string(r->result.before.cells), std::to_string(r->result.free_nodes), optimizers::to_string(s.status),
             std::to_string(s.iterations), std::to_string(s.evaluations), fmt(s.wall_seconds, 3), fmt(s.cpu_seconds, 3),
-            fmt(worst_before(*r)) + " → " + fmt(worst_after(*r)), fmt(fast_wall.at(r->result.free_nodes), 3) + " s"});
+            fmt(worst_before(*r)) + " → " + fmt(worst_after(*r))});
     out.data["large"].push_back({{"hexes", r->result.before.cells}, {"free_nodes", r->result.free_nodes},
                                  {"wall_seconds", s.wall_seconds}, {"cpu_seconds", s.cpu_seconds},
                                  {"iterations", s.iterations}, {"status", optimizers::to_string(s.status)},
@@ -386,6 +356,39 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   md << "**Past the paper** (the fast configuration of `experiments/table4-fast.json` on its larger bricks"
      << (options.quick ? "; quick: 40³ only" : "") << "):\n\n" << lt.str() << "\n";
   out.checks.push_back(large_check);
+
+  // Beside Mesquite's timings (reproductions/paper/peers.json). Mesquite runs to convergence on
+  // 0.35-perturbed unit-cube grids; ours stop at the target on the bricks above, so the columns
+  // compare the time to a usable mesh, not the same stopping point.
+  {
+    const json cg = peer_run("mesquite-condition-cg-grids"), shape = peer_run("mesquite-shape-improver-grids"),
+               lap = peer_run("mesquite-laplace-wrapper-grids");
+    const std::string cg_id = cg["id"].get<std::string>();
+    std::map<int, std::map<std::string, double>> by_n;  // cells per direction -> column -> seconds
+    for (const json* p : {&cg, &shape, &lap})
+      for (const auto& v : (*p)["seconds_by_cells"]) by_n[v[0].get<int>()][(*p)["id"].get<std::string>()] = v[1].get<double>();
+    MarkdownTable pt({"hexes", "ours, fast: wall s (to worst κ/3 < 2)", "CPU s", "Mesquite condition-number CG (s)",
+                      "Mesquite ShapeImprover (s)", "Mesquite Laplace wrapper (s)"});
+    for (const auto& [n, cols] : by_n) {
+      const RunRecord* ours_n = nullptr;
+      for (const RunRecord& r : fast_all.runs)
+        if (r.result.before.cells == n * n * n) ours_n = &r;
+      auto col = [&](const json& p) {
+        const auto it = cols.find(p["id"].get<std::string>());
+        return it == cols.end() ? std::string("–") : fmt(it->second, 3);
+      };
+      pt.row({std::to_string(n) + "³", ours_n ? fmt(ours_n->result.summary.wall_seconds, 3) : (options.quick ? "full run only" : "not run"),
+              ours_n ? fmt(ours_n->result.summary.cpu_seconds, 3) : "", col(cg), col(shape), col(lap)});
+      out.data["peers"].push_back({{"cells_per_direction", n},
+                                   {"ours_wall_seconds", ours_n ? json(ours_n->result.summary.wall_seconds) : json(nullptr)},
+                                   {"mesquite_condition_cg", cols.count(cg_id) ? json(cols.at(cg_id)) : json(nullptr)}});
+    }
+    md << "**Beside Mesquite** (reference figures, " << cg["source"].get<std::string>() << "; " << cg["method"].get<std::string>()
+       << ", on " << cg["mesh"].get<std::string>() << "). Mesquite's runs go to convergence on their grids, ours stop at the "
+          "target on the bricks above (the same grids up to scale, with our amplitude), so this compares the time to a mesh "
+          "with every element below 2, not the same end point:\n\n"
+       << pt.str() << "\n";
+  }
 
   // Finding: a million nodes.
   {
@@ -430,10 +433,12 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
        "[0, " + fmt(paper["brick_side"].get<double>()) + "]^3 with n^3 hexes, n = the cube root of the paper's hex count (" + cube_roots + "); almost nothing "
        "is culled in the paper, so the interior nodes must have been perturbed: we perturb them by a uniform offset in "
        "[-a h, a h] per coordinate (seed 1) with a = " + fmt(chosen) + ", the amplitude among those studied whose kept "
-       "and free counts are together closest to the paper's (Σ|kept − paper| = " + std::to_string(chosen_kept_error) +
-       ", Σ|free − paper| = " + std::to_string(chosen_free_error) + "). Taken alone, the kept column is matched best by a = " +
-       fmt(best_kept_amplitude) + " (Σ = " + std::to_string(best_kept_error) + ") and the free column by a = " +
-       fmt(best_free_amplitude) + " (Σ = " + std::to_string(best_free_error) + "). The free nodes are those of the elements "
+       "and free counts are together closest to the paper's (Σ|kept − paper| = " + std::to_string(chosen_score.kept_error) +
+       ", Σ|free − paper| = " + std::to_string(chosen_score.free_error) + (options.quick ? ", quick: over the three smallest sizes" : "") +
+       "). Taken alone, the kept column is matched best by a = " + fmt(best_kept->amplitude) + " (Σ = " +
+       std::to_string(best_kept->kept_error) + ") and the free column by a = " + fmt(best_free->amplitude) + " (Σ = " +
+       std::to_string(best_free->free_error) + "). The study is rerun by every reproduction, so the amplitude follows the "
+       "library's culling rather than being fixed here. The free nodes are those of the elements "
        "above p (the Problem's culling, see \"Which nodes are free after culling\"), so both columns now follow from the "
        "same count of bad elements."});
   out.interpretations.push_back(

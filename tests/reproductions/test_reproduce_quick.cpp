@@ -1,14 +1,15 @@
 // The quick reproduction in CI (ctest -L reproduction): every reproduction at reduced size; each
 // check must pass unless reproductions/known_failures.json lists it with a reason. A change that
 // breaks a reproduction fails here.
-#include "optimizers/registry.hpp"
 #include "reproductions/embedded.hpp"
 #include "reproductions/report.hpp"
+#include "reproductions/reproduction.hpp"
 #include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <set>
 
 namespace hexshape::testing {
 namespace {
@@ -24,20 +25,16 @@ reproductions::Report run_quick(const std::string& id) {
   if (report.results.size() != 1u) return report;
   const auto known = reproductions::known_failures();
   EXPECT_FALSE(report.results[0].checks.empty());
-  // The Laplace comparison is a known failure only while the laplace optimizer is missing (it
-  // comes with branch opt); once it is registered, the comparison must pass.
-  const bool laplace_built = optimizers::has_optimizer("laplace");
   for (const auto& c : report.results[0].checks) {
-    const bool laplace_check = c.id.size() > 8 && c.id.compare(c.id.size() - 8, 8, ".laplace") == 0;
-    if (laplace_check && laplace_built && c.outcome == reproductions::Outcome::kFail) {
-      ADD_FAILURE() << c.id << " FAILS with the laplace optimizer built in: " << c.measured << " (" << c.note << ")";
-      continue;
-    }
     if (c.outcome == reproductions::Outcome::kFail && !known.count(c.id))
       ADD_FAILURE() << c.id << " FAILS: " << c.measured << (c.note.empty() ? "" : " (" + c.note + ")")
                     << "\n  criterion: " << c.criterion;
     if (c.outcome == reproductions::Outcome::kPass && known.count(c.id))
       std::printf("note: %s passes although reproductions/known_failures.json lists it; remove it there\n", c.id.c_str());
+    // A check carries its criterion, the reason for its tolerance and what was measured.
+    EXPECT_FALSE(c.criterion.empty()) << c.id;
+    EXPECT_FALSE(c.why.empty()) << c.id;
+    EXPECT_FALSE(c.measured.empty() && c.note.empty()) << c.id;
   }
   reproductions::write_report(report, options);
   const std::string md = read_text(dir / "report.md");
@@ -46,6 +43,7 @@ reproductions::Report run_quick(const std::string& id) {
   EXPECT_NE(md.find("## Findings"), std::string::npos);
   for (const auto& f : report.results[0].findings) EXPECT_NE(md.find("`" + f.id + "`"), std::string::npos) << f.id;
   EXPECT_NE(md.find("## Shared meshes"), std::string::npos);
+  EXPECT_NE(md.find("[figures.md](figures.md)"), std::string::npos);
   const auto json = nlohmann::json::parse(read_text(dir / "report.json"));
   EXPECT_EQ(json["mode"], "quick");
   EXPECT_EQ(json["reproductions"][id]["checks"].size(), report.results[0].checks.size());
@@ -65,12 +63,42 @@ TEST(ReproductionQuick, Table4) {
   const auto report = run_quick("table4");
   ASSERT_EQ(report.results.size(), 1u);
   const auto& r = report.results[0];
-  ASSERT_TRUE(r.data.contains("amplitude"));
-  // The fast runs of the paper's sizes and 40^3 are split: fits over both kinds of sizes.
+  // The amplitude used is the study's best (smallest summed error, the smallest amplitude on a tie).
+  ASSERT_TRUE(r.data.contains("amplitude_study"));
+  double best = -1;
+  long best_error = -1;
+  for (const auto& a : r.data["amplitude_study"]) {
+    const long e = a["kept_error"].get<long>() + a["free_error"].get<long>();
+    if (best_error < 0 || e < best_error) {
+      best_error = e;
+      best = a["amplitude"].get<double>();
+    }
+  }
+  EXPECT_DOUBLE_EQ(r.data["amplitude"].get<double>(), best);
+  // Three paper sizes in both configurations, each run to the target; culling keeps at most the mesh.
+  ASSERT_EQ(r.data["rows"].size(), 3u);
+  for (const auto& row : r.data["rows"]) {
+    EXPECT_LE(row["kept"].get<int>(), row["hexes"].get<int>());
+    EXPECT_LT(row["paper"]["worst_after"].get<double>(), 2.0);
+    EXPECT_LT(row["fast"]["worst_after"].get<double>(), 2.0);
+    EXPECT_GT(row["paper"]["evaluations"].get<int>(), 0);
+  }
+  // The fits use the paper's sizes, then those and 40^3 (the quick run's only larger brick).
   EXPECT_EQ(r.data["fit"]["fast_wall"]["points"], 3);
   EXPECT_EQ(r.data["fit"]["fast_wall_extended"]["points"], 4);
-  ASSERT_TRUE(r.data.contains("large"));
-  EXPECT_EQ(r.data["large"].size(), 1u);
+  EXPECT_DOUBLE_EQ(r.data["fit"]["paper_stated"]["a"].get<double>(), 1.2);
+  ASSERT_EQ(r.data["large"].size(), 1u);
+  EXPECT_EQ(r.data["large"][0]["hexes"], 64000);
+  EXPECT_LT(r.data["large"][0]["worst_after"].get<double>(), 2.0);
+  // Mesquite's timings are shown beside ours at 40^3 (20^3 is not among the quick run's sizes, 60^3
+  // is not run, 100^3 only in the full run).
+  ASSERT_TRUE(r.data.contains("peers"));
+  int beside = 0;
+  for (const auto& p : r.data["peers"]) beside += !p["ours_wall_seconds"].is_null() && !p["mesquite_condition_cg"].is_null();
+  EXPECT_EQ(beside, 1);
+  const reproductions::Check* exponent = find_check(r, "table4.exponent");
+  ASSERT_NE(exponent, nullptr);
+  EXPECT_EQ(exponent->outcome, reproductions::Outcome::kSkip);
 }
 
 // The cutoff claim is checked on the worst-element method with the paper's method beside it; that
@@ -83,16 +111,29 @@ TEST(ReproductionQuick, Table3) {
   ASSERT_NE(cutoff, nullptr);
   EXPECT_EQ(cutoff->data["worst_cg"]["optimizer"], "worst-cg");
   EXPECT_EQ(cutoff->data["paper_cg"]["optimizer"], "paper-cg");
+  EXPECT_LT(cutoff->data["worst_cg"]["worst_after"].get<double>(), 2.4);
+  for (const std::string suffix : {"untangled", "objective", "mean", "scaled-jacobian", "numerical-gradient", "laplace"})
+    EXPECT_NE(find_check(r, "table3.cube_subdiv." + suffix), nullptr) << suffix;
   EXPECT_EQ(find_check(r, "table3.readings.cutoff"), nullptr);
-  ASSERT_NE(find_check(r, "table3.cube_subdiv.numerical-gradient"), nullptr);
-  bool finding = false;
-  for (const auto& f : r.findings)
+  // The paper's method as written is a finding with its figures, the same as the check's.
+  bool paper_method = false, average = false;
+  for (const auto& f : r.findings) {
     if (f.id == "table3.paper-method-cutoff") {
-      finding = true;
+      paper_method = true;
       ASSERT_EQ(f.data["meshes"].size(), 1u);
       EXPECT_DOUBLE_EQ(f.data["meshes"][0]["paper_cg_worst"].get<double>(), cutoff->data["paper_cg"]["worst_after"].get<double>());
+      // The floored objective is >= p^2 - 1 everywhere, = exactly when every corner is below p.
+      EXPECT_GE(f.data["meshes"][0]["paper_cg_floored_objective"].get<double>(), 2.4 * 2.4 - 1 - 1e-12);
+      EXPECT_NEAR(f.data["meshes"][0]["worst_cg_floored_objective"].get<double>(), 2.4 * 2.4 - 1, 1e-12);
     }
-  EXPECT_TRUE(finding);
+    if (f.id == "table3.average-and-worst") {
+      average = true;
+      EXPECT_DOUBLE_EQ(f.data["mesquite"].get<double>(), reproductions::peer_run("mesquite-condition-cg-cube_subdiv")["worst_condition"].get<double>());
+      EXPECT_GT(f.data["laplace"].get<double>(), f.data["worst_cg"].get<double>());
+    }
+  }
+  EXPECT_TRUE(paper_method);
+  EXPECT_TRUE(average);
 }
 
 TEST(ReproductionData, PaperNumbersCarryTheirSource) {
@@ -110,15 +151,32 @@ TEST(ReproductionData, PaperNumbersCarryTheirSource) {
 }
 
 TEST(ReproductionData, KnownFailuresAreRealCheckIds) {
-  // Every id in known_failures.json must be one a reproduction can produce (a typo would
-  // silently allow nothing).
+  // Every id in known_failures.json must name a reproduction and a kind of check it makes (a typo
+  // would silently allow nothing), with a reason.
+  std::set<std::string> reproduction_ids;
+  for (const auto& r : reproductions::reproductions()) reproduction_ids.insert(r.id);
   const std::set<std::string> suffixes = {"cutoff", "laplace", "untangled", "objective", "mean", "scaled-jacobian",
-                                          "numerical-gradient"};
+                                          "numerical-gradient", "setup", "culled", "free-nodes", "paper", "fast",
+                                          "exponent", "large", "uniform-halts", "uniform-still", "perturbed-converges"};
   for (const auto& [id, reason] : reproductions::known_failures()) {
-    EXPECT_EQ(id.rfind("table3.", 0), 0u) << id;
+    EXPECT_TRUE(reproduction_ids.count(id.substr(0, id.find('.')))) << id;
     EXPECT_TRUE(suffixes.count(id.substr(id.rfind('.') + 1))) << id;
     EXPECT_FALSE(reason.empty()) << id;
   }
+}
+
+TEST(ReproductionData, PeersCarryTheirSourceAndFigures) {
+  const nlohmann::json peers = reproductions::paper_data("peers");
+  ASSERT_TRUE(peers["runs"].is_array());
+  for (const auto& run : peers["runs"]) {
+    EXPECT_TRUE(run.contains("id") && run.contains("source") && run.contains("method") && run.contains("mesh")) << run.dump();
+    EXPECT_NE(run["source"].get<std::string>().find("issue"), std::string::npos) << run.dump();
+  }
+  // The figures quoted in the issues (6: cube_subdiv, 7: grids).
+  EXPECT_DOUBLE_EQ(reproductions::peer_run("mesquite-condition-cg-cube_subdiv")["worst_condition"].get<double>(), 3.27);
+  EXPECT_DOUBLE_EQ(reproductions::peer_run("mesquite-laplace-cube_subdiv")["worst_condition"].get<double>(), 5.71);
+  EXPECT_EQ(reproductions::peer_run("mesquite-condition-cg-grids")["seconds_by_cells"].size(), 4u);
+  EXPECT_THROW(reproductions::peer_run("no-such-run"), std::logic_error);
 }
 
 TEST(ReproduceCommand, WritesTheReportAndExitsByTheChecks) {

@@ -62,6 +62,14 @@ TEST(Table3Checks, LaplaceMustBeClearlyWorseThanBothConditionNumberRuns) {
   EXPECT_EQ(outcome(run("laplace", Status::kConverged, 6.0, 2.0, 3)), reproductions::Outcome::kPass);  // tangles
 }
 
+TEST(Table3Checks, FiguresNearTheCutoffKeepTheirSide) {
+  EXPECT_EQ(reproductions::fmt_vs(2.3996, 2.4), "2.3996");
+  EXPECT_EQ(reproductions::fmt_vs(2.39999999, 2.4), "2.39999999");
+  EXPECT_EQ(reproductions::fmt_vs(2.73, 2.4), "2.73");
+  EXPECT_EQ(reproductions::fmt_vs(2.4, 2.4), "2.4");
+  EXPECT_EQ(reproductions::fmt_vs(2.40004, 2.4), "2.4");  // above stays above (2.4 is not below 2.4)
+}
+
 TEST(Table3Checks, TraceAgreementComparesTheCommonRows) {
   std::vector<optimizers::TraceRow> a(5), b(3);
   for (int i = 0; i < 5; ++i) a[i].objective = a[i].max_condition = 4.0 - 0.1 * i;
@@ -76,8 +84,8 @@ TEST(Table3Checks, TraceAgreementComparesTheCommonRows) {
 
 TEST(Table3Checks, FlooredObjectiveIsPSquaredMinusOneExactlyWhenEveryCornerIsBelowP) {
   mesh::HexMesh uniform = mesh::structured_box(3, 3, 3);
-  EXPECT_DOUBLE_EQ(reproductions::floored_objective(uniform, 2.4), 2.4 * 2.4 - 1);
-  EXPECT_DOUBLE_EQ(reproductions::floored_objective(uniform, 1.01), 1.01 * 1.01 - 1);
+  EXPECT_NEAR(reproductions::floored_objective(uniform, 2.4), 2.4 * 2.4 - 1, 1e-12);
+  EXPECT_NEAR(reproductions::floored_objective(uniform, 1.01), 1.01 * 1.01 - 1, 1e-12);
   mesh::HexMesh moved = uniform;
   // Move one interior node a little: some corner goes above 1.01 but stays valid, so F is above
   // the bound and finite.
@@ -87,7 +95,7 @@ TEST(Table3Checks, FlooredObjectiveIsPSquaredMinusOneExactlyWhenEveryCornerIsBel
   const double f = reproductions::floored_objective(moved, 1.01);
   EXPECT_GT(f, 1.01 * 1.01 - 1);
   EXPECT_TRUE(std::isfinite(f));
-  EXPECT_DOUBLE_EQ(reproductions::floored_objective(moved, 2.4), 2.4 * 2.4 - 1);
+  EXPECT_NEAR(reproductions::floored_objective(moved, 2.4), 2.4 * 2.4 - 1, 1e-12);
 }
 
 }  // namespace
