@@ -44,6 +44,9 @@ struct MeshFacts {
   int hexes = 0, free_nodes = 0, above_worst = 0, above_rms = 0;
   // Non-boundary nodes of the culled list: what "every node of a kept element moves" would free.
   int nodes_of_kept = 0;
+  // Every interior node in exactly 8 hexes and 6 edge neighbours: a structured grid, on which
+  // Laplacian smoothing with the boundary fixed is itself a good smoother.
+  bool structured = false;
   double mean_worst = 0, mean_rms = 0, max_worst = 0, max_rms = 0;
 };
 
@@ -52,8 +55,14 @@ MeshFacts facts_of(const RunRecord& r, double cutoff) {
   if (!r.initial_mesh) return f;
   const auto& m = std::get<mesh::HexMesh>(r.initial_mesh->mesh);
   f.hexes = m.num_cells();
-  const mesh::FreeNodes all = mesh::free_nodes(m, mesh::build_topology(m));
+  const mesh::HexTopology topology = mesh::build_topology(m);
+  const mesh::FreeNodes all = mesh::free_nodes(m, topology);
   f.free_nodes = all.size();
+  f.structured = true;
+  for (int v = 0; v < m.num_points(); ++v)
+    if (!topology.boundary_node[v] && topology.node_offsets[v + 1] > topology.node_offsets[v])
+      f.structured = f.structured && topology.node_offsets[v + 1] - topology.node_offsets[v] == 8 &&
+                     topology.edge_offsets[v + 1] - topology.edge_offsets[v] == 6;
   for (const auto& q : metrics::cell_qualities(m)) {
     f.above_worst += q.worst_condition >= cutoff;
     f.above_rms += q.rms_condition >= cutoff;
@@ -443,8 +452,12 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
       out.checks.push_back(c);
       continue;
     }
-    out.checks.push_back(table3_laplace_check(id, laplace_paper["text"].get<std::string>(), paper_pair, paper_factor, 1.1,
-                                              *l, cg, *w));
+    Check c = table3_laplace_check(id, laplace_paper["text"].get<std::string>(), paper_pair, paper_factor, 1.1, *l, cg, *w);
+    if (facts[&cg - primary.runs.data()].structured)
+      skip(c, "not applicable: " + cg.run.label + " is a structured grid (every interior node in 8 hexes), on which "
+              "Laplacian smoothing with the boundary fixed returns the nodes to the grid's own even spacing; the paper's "
+              "comparison is on an unstructured mesh");
+    out.checks.push_back(c);
     lt.row({cg.run.label, optimizers::to_string(l->result.summary.status), std::to_string(l->result.summary.iterations),
             fmt_vs(worst_after(*l), cutoff), std::to_string(l->result.after.tangled), fmt_vs(worst_after(cg), cutoff), fmt_vs(worst_after(*w), cutoff),
             mesquite_laplace["mesh"] == cg.run.label ? fmt(mesquite_laplace["worst_condition"].get<double>()) : "–", paper_pair});

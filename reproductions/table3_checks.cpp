@@ -68,8 +68,8 @@ Check table3_laplace_check(const std::string& id, const std::string& claim, cons
             {"paper_cg", worst(paper_cg)}, {"worst_cg", worst(worst_cg)}};
   decide(c, pass,
          laplace.run.request.optimizer + " " + fmt(worst(laplace)) + " (" + std::to_string(laplace.result.after.tangled) +
-             " tangled) vs " + paper_cg.run.request.optimizer + " as written " + fmt(worst(paper_cg)) + " and " +
-             worst_cg.run.request.optimizer + " " + fmt(worst(worst_cg)) + " (paper: " + paper_pair + ")");
+             " tangled) vs " + paper_cg.run.request.optimizer + " as written " + fmt(worst(paper_cg), 5) + " and " +
+             worst_cg.run.request.optimizer + " " + fmt(worst(worst_cg), 5) + " (paper: " + paper_pair + ")");
   return c;
 }
 

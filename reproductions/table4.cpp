@@ -102,9 +102,11 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   const double chosen = chosen_score.amplitude;
   const AmplitudeScore* best_kept = &scores[0];
   const AmplitudeScore* best_free = &scores[0];
+  const AmplitudeScore* best_sum = &scores[0];
   for (const auto& sc : scores) {
     if (sc.kept_error < best_kept->kept_error) best_kept = &sc;
     if (sc.free_error < best_free->free_error) best_free = &sc;
+    if (sc.total() < best_sum->total()) best_sum = &sc;
   }
   std::vector<int> study_hexes;
   for (const auto& [h, _] : cells.begin()->second) study_hexes.push_back(h);
@@ -116,6 +118,7 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
   header.push_back("Σ|kept − paper|");
   header.push_back("Σ|free − paper|");
   header.push_back("sum");
+  header.push_back("worst relative deviation");
   MarkdownTable st(header);
   for (const auto& sc : scores) {
     std::vector<std::string> row = {sc.amplitude == chosen ? "**" + fmt(sc.amplitude) + "**" : fmt(sc.amplitude)};
@@ -123,14 +126,20 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
     row.push_back(std::to_string(sc.kept_error));
     row.push_back(std::to_string(sc.free_error));
     row.push_back(std::to_string(sc.total()));
+    row.push_back(fmt(100 * sc.worst_relative, 3) + "%");
     st.row(row);
-    out.data["amplitude_study"].push_back(
-        {{"amplitude", sc.amplitude}, {"kept_error", sc.kept_error}, {"free_error", sc.free_error}});
+    out.data["amplitude_study"].push_back({{"amplitude", sc.amplitude}, {"kept_error", sc.kept_error},
+                                           {"free_error", sc.free_error}, {"worst_relative", sc.worst_relative}});
   }
   out.data["amplitude"] = chosen;
   md << "**Perturbation amplitude** (`experiments/table4-amplitudes.json`: hexes kept by culling at p = " << fmt(target)
      << " and free nodes, seed 1" << (options.quick ? "; quick: the three smallest sizes" : "")
-     << "). The amplitude with the smallest Σ|kept − paper| + Σ|free − paper| is used below: **" << fmt(chosen) << "**.\n\n"
+     << "). The amplitude whose worst relative deviation |ours − paper| / paper, over every size and both columns, is "
+        "smallest is used below: **" << fmt(chosen) << "** (" << fmt(100 * chosen_score.worst_relative, 3) << "%)"
+     << (best_sum != &chosen_score ? "; the smallest sum of counts would pick " + fmt(best_sum->amplitude) + " (worst " +
+                                         fmt(100 * best_sum->worst_relative, 3) + "%), decided by the largest bricks"
+                                   : "")
+     << ".\n\n"
      << st.str() << "\n";
 
   // 2. The paper-faithful and the fast configuration on the same meshes.
@@ -433,8 +442,9 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
        "[0, " + fmt(paper["brick_side"].get<double>()) + "]^3 with n^3 hexes, n = the cube root of the paper's hex count (" + cube_roots + "); almost nothing "
        "is culled in the paper, so the interior nodes must have been perturbed: we perturb them by a uniform offset in "
        "[-a h, a h] per coordinate (seed 1) with a = " + fmt(chosen) + ", the amplitude among those studied whose kept "
-       "and free counts are together closest to the paper's (Σ|kept − paper| = " + std::to_string(chosen_score.kept_error) +
-       ", Σ|free − paper| = " + std::to_string(chosen_score.free_error) + (options.quick ? ", quick: over the three smallest sizes" : "") +
+       "and free counts are closest to the paper's at every size (worst relative deviation " +
+       fmt(100 * chosen_score.worst_relative, 3) + "%; Σ|kept − paper| = " + std::to_string(chosen_score.kept_error) +
+       ", Σ|free − paper| = " + std::to_string(chosen_score.free_error) + (options.quick ? "; quick: over the three smallest sizes" : "") +
        "). Taken alone, the kept column is matched best by a = " + fmt(best_kept->amplitude) + " (Σ = " +
        std::to_string(best_kept->kept_error) + ") and the free column by a = " + fmt(best_free->amplitude) + " (Σ = " +
        std::to_string(best_free->free_error) + "). The study is rerun by every reproduction, so the amplitude follows the "

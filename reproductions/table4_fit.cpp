@@ -1,5 +1,6 @@
 #include "reproductions/table4_fit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -42,8 +43,11 @@ std::vector<AmplitudeScore> score_amplitudes(const std::map<double, std::map<int
     for (const auto& [hexes, c] : by_hexes) {
       const auto it = paper.find(hexes);
       if (it == paper.end()) continue;
-      s.kept_error += std::abs(c.kept - it->second.kept);
-      s.free_error += std::abs(c.free - it->second.free);
+      const long dk = std::abs(c.kept - it->second.kept), df = std::abs(c.free - it->second.free);
+      s.kept_error += dk;
+      s.free_error += df;
+      s.worst_relative = std::max({s.worst_relative, static_cast<double>(dk) / std::max(it->second.kept, 1),
+                                   static_cast<double>(df) / std::max(it->second.free, 1)});
     }
     scores.push_back(s);
   }
@@ -53,7 +57,9 @@ std::vector<AmplitudeScore> score_amplitudes(const std::map<double, std::map<int
 int best_amplitude(const std::vector<AmplitudeScore>& scores) {
   int best = -1;
   for (int i = 0; i < static_cast<int>(scores.size()); ++i)
-    if (best < 0 || scores[i].total() < scores[best].total()) best = i;
+    if (best < 0 || scores[i].worst_relative < scores[best].worst_relative ||
+        (scores[i].worst_relative == scores[best].worst_relative && scores[i].total() < scores[best].total()))
+      best = i;
   return best;
 }
 

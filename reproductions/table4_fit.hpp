@@ -24,6 +24,8 @@ struct CullCounts {
 struct AmplitudeScore {
   double amplitude = 0;
   long kept_error = 0, free_error = 0;  // sums over the sizes of |ours - paper|
+  // max over the sizes and both columns of |ours - paper| / paper
+  double worst_relative = 0;
   long total() const { return kept_error + free_error; }
 };
 
@@ -31,7 +33,9 @@ struct AmplitudeScore {
 // (hexes -> counts; sizes the paper does not have are ignored), in increasing amplitude.
 std::vector<AmplitudeScore> score_amplitudes(const std::map<double, std::map<int, CullCounts>>& counts,
                                              const std::map<int, CullCounts>& paper);
-// The index of the smallest total (the smallest amplitude on a tie); -1 for an empty list.
+// The index of the smallest worst relative deviation, so that every size and both columns are
+// matched about as well (a sum of counts would be decided by the largest brick); ties go to the
+// smaller total, then to the smaller amplitude. -1 for an empty list.
 int best_amplitude(const std::vector<AmplitudeScore>& scores);
 
 }  // namespace hexshape::reproductions

@@ -63,14 +63,17 @@ TEST(ReproductionQuick, Table4) {
   const auto report = run_quick("table4");
   ASSERT_EQ(report.results.size(), 1u);
   const auto& r = report.results[0];
-  // The amplitude used is the study's best (smallest summed error, the smallest amplitude on a tie).
+  // The amplitude used is the study's best: the smallest worst relative deviation (then the
+  // smallest sum of count errors, then the smallest amplitude).
   ASSERT_TRUE(r.data.contains("amplitude_study"));
-  double best = -1;
+  double best = -1, best_relative = 0;
   long best_error = -1;
   for (const auto& a : r.data["amplitude_study"]) {
     const long e = a["kept_error"].get<long>() + a["free_error"].get<long>();
-    if (best_error < 0 || e < best_error) {
+    const double rel = a["worst_relative"].get<double>();
+    if (best_error < 0 || rel < best_relative || (rel == best_relative && e < best_error)) {
       best_error = e;
+      best_relative = rel;
       best = a["amplitude"].get<double>();
     }
   }
@@ -112,6 +115,8 @@ TEST(ReproductionQuick, Table3) {
   EXPECT_EQ(cutoff->data["worst_cg"]["optimizer"], "worst-cg");
   EXPECT_EQ(cutoff->data["paper_cg"]["optimizer"], "paper-cg");
   EXPECT_LT(cutoff->data["worst_cg"]["worst_after"].get<double>(), 2.4);
+  // cube_subdiv is unstructured with few bad elements: every check applies to it, none is skipped.
+  for (const auto& c : r.checks) EXPECT_NE(c.outcome, reproductions::Outcome::kSkip) << c.id;
   for (const std::string suffix : {"untangled", "objective", "mean", "scaled-jacobian", "numerical-gradient", "laplace"})
     EXPECT_NE(find_check(r, "table3.cube_subdiv." + suffix), nullptr) << suffix;
   EXPECT_EQ(find_check(r, "table3.readings.cutoff"), nullptr);
