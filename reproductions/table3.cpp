@@ -508,7 +508,20 @@ ReproductionResult reproduce_table3(const ReproduceOptions& options) {
                               : "under: " + reached_any)
       << ". hexshape's worst-element method (worst-cg, floor 0, no culling) reaches it on "
       << std::count_if(worst.runs.begin(), worst.runs.end(), [&](const RunRecord& w) { return worst_after(w) < cutoff; })
-      << " of " << worst.runs.size() << ", and that run decides the cutoff check.\n\n"
+      << " of " << worst.runs.size() << ", and that run decides the cutoff check.";
+    // The same method with the other gradient: where it ends shows how flat the valley it stops in is.
+    if (!primary.runs.empty() && primary.runs[0].run.request.problem.gradient == optimizers::GradientMode::kNumerical)
+      for (const RunRecord& r : readings.runs)
+        if (is_worst_floor_p2(r)) {
+          const RunRecord& n = primary.runs[0];
+          t << " On " << n.run.label << " the numerical-gradient run ends at " << fmt(worst_after(n)) << " after "
+            << n.result.summary.iterations << " iterations, the analytic-gradient one (readings matrix) at "
+            << fmt(worst_after(r)) << " after " << r.result.summary.iterations
+            << ": they agree over the first iterations (check numerical-gradient) and then part, each stopping where no "
+               "step lowers F, so which local minimum is reached depends on the rounding of the gradient.";
+          f.data["gradient_spread"] = {{"numerical", worst_after(n)}, {"analytic", worst_after(r)}};
+        }
+    t << "\n\n"
       << ft.str() << "\n"
       << "Why: the floored objective is an average, F = (1/N) Σ_n (1/8) Σ_k max((κ_k/3)², p²) − 1 >= p² − 1 = "
       << fmt(floor_bound) << " (Ambiguity 2), with equality exactly when every corner is below p. Its global minimum is "

@@ -239,7 +239,7 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
     for (const RunRecord* r : runs) {
       ok = ok && reached(*r, target);
       m += (m.empty() ? "" : "; ") + std::to_string(r->result.before.cells) + " hexes: " +
-           optimizers::to_string(r->result.summary.status) + ", worst " + fmt(worst_before(*r)) + " → " + fmt(worst_after(*r)) +
+           optimizers::to_string(r->result.summary.status) + ", worst " + fmt(worst_before(*r)) + " → " + fmt_vs(worst_after(*r), target) +
            ", tangled " + std::to_string(r->result.after.tangled);
     }
     decide(c, ok, m);
@@ -356,7 +356,7 @@ ReproductionResult reproduce_table4(const ReproduceOptions& options) {
     const auto& s = r->result.summary;
     lt.row({std::to_string(r->result.before.cells), std::to_string(r->result.free_nodes), optimizers::to_string(s.status),
             std::to_string(s.iterations), std::to_string(s.evaluations), fmt(s.wall_seconds, 3), fmt(s.cpu_seconds, 3),
-            fmt(worst_before(*r)) + " → " + fmt(worst_after(*r))});
+            fmt(worst_before(*r)) + " → " + fmt_vs(worst_after(*r), target)});
     out.data["large"].push_back({{"hexes", r->result.before.cells}, {"free_nodes", r->result.free_nodes},
                                  {"wall_seconds", s.wall_seconds}, {"cpu_seconds", s.cpu_seconds},
                                  {"iterations", s.iterations}, {"status", optimizers::to_string(s.status)},
