@@ -152,6 +152,23 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
     }
   if (!any_finding) md << "None in this run.\n\n";
 
+  {
+    const nlohmann::json peers = paper_data("peers");
+    md << "## Peers\n\nOther implementations' figures, as data in `reproductions/paper/peers.json` with their source (never "
+          "used by a check), and where this report sets ours beside them:\n\n";
+    MarkdownTable pt({"peer run", "method", "mesh", "figures", "source", "beside ours in"});
+    for (const auto& run : peers["runs"]) {
+      std::string figures;
+      for (const auto& [key, value] : run.items())
+        if (value.is_number() || (value.is_array() && !value.empty() && value[0].is_number()) ||
+            (value.is_array() && !value.empty() && value[0].is_array()))
+          figures += (figures.empty() ? "" : "; ") + key + " " + value.dump();
+      pt.row({"`" + run["id"].get<std::string>() + "`", run["method"].get<std::string>(), run["mesh"].get<std::string>(), figures,
+              run["source"].get<std::string>(), run["shown_in"].get<std::string>()});
+    }
+    md << pt.str() << "\n";
+  }
+
   md << "## Interpretations\n\nEvery ambiguity of `REPRODUCTION-NOTES.md` (and a few more found on the way), with the "
         "reading used and why.\n\n";
   for (const auto& r : report.results)

@@ -44,6 +44,10 @@ reproductions::Report run_quick(const std::string& id) {
   for (const auto& f : report.results[0].findings) EXPECT_NE(md.find("`" + f.id + "`"), std::string::npos) << f.id;
   EXPECT_NE(md.find("## Shared meshes"), std::string::npos);
   EXPECT_NE(md.find("[figures.md](figures.md)"), std::string::npos);
+  EXPECT_NE(md.find("## Peers"), std::string::npos);
+  const nlohmann::json peers = reproductions::paper_data("peers");
+  for (const auto& peer : peers["runs"])
+    EXPECT_NE(md.find("`" + peer["id"].get<std::string>() + "`"), std::string::npos) << peer["id"];
   const auto json = nlohmann::json::parse(read_text(dir / "report.json"));
   EXPECT_EQ(json["mode"], "quick");
   EXPECT_EQ(json["reproductions"][id]["checks"].size(), report.results[0].checks.size());
@@ -174,7 +178,9 @@ TEST(ReproductionData, PeersCarryTheirSourceAndFigures) {
   const nlohmann::json peers = reproductions::paper_data("peers");
   ASSERT_TRUE(peers["runs"].is_array());
   for (const auto& run : peers["runs"]) {
-    EXPECT_TRUE(run.contains("id") && run.contains("source") && run.contains("method") && run.contains("mesh")) << run.dump();
+    EXPECT_TRUE(run.contains("id") && run.contains("source") && run.contains("method") && run.contains("mesh") &&
+                run.contains("shown_in"))
+        << run.dump();
     EXPECT_NE(run["source"].get<std::string>().find("issue"), std::string::npos) << run.dump();
   }
   // The figures quoted in the issues (6: cube_subdiv, 7: grids).
