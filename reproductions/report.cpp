@@ -100,8 +100,11 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
     nlohmann::json interpretations = nlohmann::json::array();
     for (const auto& i : r.interpretations)
       interpretations.push_back({{"id", i.id}, {"question", i.question}, {"reading", i.reading}});
+    nlohmann::json findings = nlohmann::json::array();
+    for (const auto& f : r.findings)
+      findings.push_back({{"id", f.id}, {"title", f.title}, {"text", f.text}, {"data", f.data}});
     j["reproductions"][r.id] = {{"title", r.title}, {"seconds", r.seconds}, {"checks", checks},
-                                {"interpretations", interpretations}, {"data", r.data}};
+                                {"findings", findings}, {"interpretations", interpretations}, {"data", r.data}};
   }
   report.json = j;
 
@@ -139,6 +142,33 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
       }
   if (any_failure) md << "\n";
 
+  md << "## Findings\n\nWhere the paper's method as written falls short on these meshes, and what hexshape offers "
+        "instead. Findings are measured like checks but are not claims of the paper, so they neither pass nor fail.\n\n";
+  bool any_finding = false;
+  for (const auto& r : report.results)
+    for (const auto& f : r.findings) {
+      any_finding = true;
+      md << "### " << f.title << " (`" << f.id << "`)\n\n" << f.text << "\n\n";
+    }
+  if (!any_finding) md << "None in this run.\n\n";
+
+  {
+    const nlohmann::json peers = paper_data("peers");
+    md << "## Peers\n\nOther implementations' figures, as data in `reproductions/paper/peers.json` with their source (never "
+          "used by a check), and where this report sets ours beside them:\n\n";
+    MarkdownTable pt({"peer run", "method", "mesh", "figures", "source", "beside ours in"});
+    for (const auto& run : peers["runs"]) {
+      std::string figures;
+      for (const auto& [key, value] : run.items())
+        if (value.is_number() || (value.is_array() && !value.empty() && value[0].is_number()) ||
+            (value.is_array() && !value.empty() && value[0].is_array()))
+          figures += (figures.empty() ? "" : "; ") + key + " " + value.dump();
+      pt.row({"`" + run["id"].get<std::string>() + "`", run["method"].get<std::string>(), run["mesh"].get<std::string>(), figures,
+              run["source"].get<std::string>(), run["shown_in"].get<std::string>()});
+    }
+    md << pt.str() << "\n";
+  }
+
   md << "## Interpretations\n\nEvery ambiguity of `REPRODUCTION-NOTES.md` (and a few more found on the way), with the "
         "reading used and why.\n\n";
   for (const auto& r : report.results)
@@ -148,7 +178,7 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
         "tested.\n";
   md << "- **Figures 2–3 (quad level sets, convexity) and Table II / Figure 1 (hex gallery).** Not reproduced by this "
         "report: they are studies of their own (experiment types \"level-set\" and \"convexity\", the hex gallery), "
-        "run with `hexshape run`; their plots are linked below when they are under the output folder.\n";
+        "run with `hexshape run`; their plots are in the Figures section below.\n";
   md << "- **The quad objective** (F with kappa/2 and 1/(4N)) is what the metrics compute for quad meshes; no "
         "reproduction here uses it.\n";
   md << "- **The time limit q.** Wall seconds of the optimization; every limit in these experiments is far above what "
@@ -162,8 +192,10 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
      << shared.markdown << "\n";
 
   const std::vector<std::string> plots = plots_under(options.out_dir);
-  md << "## Plots\n\n";
-  if (plots.empty()) md << "None under the output folder (the `plots/` scripts write them there).\n";
+  md << "## Figures\n\nFigures: see [figures.md](figures.md) (written by plots/make_all.sh, run by scripts/reproduce.sh, "
+        "into this folder; it reads report.json and the experiment folders beside it).\n\n";
+  if (plots.empty()) md << "No image under the output folder yet.\n";
+  else md << "Images under the output folder when this report was written:\n\n";
   for (const auto& p : plots) md << "- [" << p << "](" << p << ")\n";
   md << "\n## Checks in detail\n\n";
   for (const auto& r : report.results)
