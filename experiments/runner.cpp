@@ -45,7 +45,7 @@ void write_run_mesh(const std::filesystem::path& path, const mesh::CellMesh<K>& 
 
 template <int K>
 void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::OptimizeRequest& request,
-               const RunSpec& run, const RunnerOptions& options, const Outputs& outputs, RunRecord& rec) {
+               const RunnerOptions& options, const Outputs& outputs, RunRecord& rec) {
   const mesh::CellMesh<K> initial = m;
   rec.result = optimizers::optimize(m, request);
   unfloored_objective(initial, m.points, request, rec);
@@ -132,8 +132,8 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions&
     try {
       BuiltMesh built = build_mesh(run.mesh);
       rec.spacing = built.spacing;
-      if (auto* hex = std::get_if<mesh::HexMesh>(&built.mesh)) run_cells(*hex, built, request, run, options, spec.outputs, rec);
-      else run_cells(std::get<mesh::QuadMesh>(built.mesh), built, request, run, options, spec.outputs, rec);
+      if (auto* hex = std::get_if<mesh::HexMesh>(&built.mesh)) run_cells(*hex, built, request, options, spec.outputs, rec);
+      else run_cells(std::get<mesh::QuadMesh>(built.mesh), built, request, options, spec.outputs, rec);
       rec.interrupted = rec.result.summary.status == optimizers::Status::kInterrupted;
       rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
       if (!options.out_dir.empty() && spec.outputs.trace) {
