@@ -1,12 +1,14 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
 #include "cli/mesh_input.hpp"
+#include "mesh/atomic_file.hpp"
 #include "mesh/mesh_file.hpp"
 #include "metrics/quality.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 
 namespace hexshape::cli {
 namespace {
@@ -50,10 +52,26 @@ void print_report(const std::string& source, const metrics::QualitySummary& s, b
   std::cout << std::flush;
 }
 
+// One row per cell, in the mesh's cell order, for plots (histograms before and after). Tangled
+// cells have no condition or shape: those fields are empty and `tangled` is 1.
+void write_cells_csv(const std::string& file, const std::vector<metrics::ElementQuality>& q) {
+  mesh::AtomicFile out(file);
+  auto& s = out.stream();
+  s.precision(std::numeric_limits<double>::max_digits10);
+  s << "cell,condition,rms_condition,shape,scaled_jacobian,tangled\n";
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    s << i << ',';
+    if (q[i].tangled) s << ",,";
+    else s << q[i].worst_condition << ',' << q[i].rms_condition << ',' << q[i].shape;
+    s << ',' << q[i].scaled_jacobian << ',' << (q[i].tangled ? 1 : 0) << '\n';
+  }
+  out.commit();
+}
+
 }  // namespace
 
 int command_quality(const Args& argv) {
-  std::string input, kind = "auto", vtu;
+  std::string input, kind = "auto", vtu, cells;
   bool json = false;
   Arguments args("quality", "MESH [options]",
                  "Reports the shape quality of the hexahedra (or quadrilaterals) of a mesh: cell, node and\n"
@@ -64,6 +82,8 @@ int command_quality(const Args& argv) {
   args.flag("--json", "print one JSON object instead of the table", &json);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
   args.option("--vtu", "FILE", "also write the mesh with per-cell quality arrays (ParaView)", &vtu);
+  args.option("--cells", "FILE", "also write one CSV row per cell (worst and RMS corner condition, shape, SJ)",
+              &cells);
   if (!args.parse(argv)) return kExitOk;
 
   const InputMesh mesh = load_mesh(input, kind, json);
@@ -77,6 +97,7 @@ int command_quality(const Args& argv) {
     if (mesh.hex) mesh::write_mesh(vtu, *mesh.hex, options);
     else mesh::write_mesh(vtu, *mesh.quad, options);
   }
+  if (!cells.empty()) write_cells_csv(cells, q);
   if (json) {
     nlohmann::json j = metrics::to_json(summary);
     j["mesh"] = mesh.source;

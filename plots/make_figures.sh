@@ -3,12 +3,12 @@
 # folder (default results/figures): level sets of the quad objective (paper Figs. 2-3), the
 # convexity study (hundreds of random configurations; a few minutes on 2 cores), the re-run
 # counterexample segments, and the hex gallery (paper Fig. 1 / Table II).
-# Needs a built build/bin/hexshape (scripts/build.sh) and Debian's python3-matplotlib.
+# Needs a built build/bin/hexshape (scripts/build.sh; HEXSHAPE=path overrides) and Debian's python3-matplotlib.
 # Set QUICK=1 to run the convexity study with 12 trials (the paper's "dozen") instead of 200.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-results/figures}"
-hexshape=build/bin/hexshape
+hexshape="${HEXSHAPE:-build/bin/hexshape}"
 python=/usr/bin/python3
 mkdir -p "$out/data" "$out/segments"
 
