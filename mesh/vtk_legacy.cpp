@@ -6,8 +6,10 @@
 #include "mesh/text_format.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <cstdint>
+#include <span>
 #include <string>
 
 namespace hexshape::mesh {
@@ -32,7 +34,7 @@ Scalar parse_scalar(ByteReader& in, std::string_view name) {
       {"float", Scalar::kFloat},      {"double", Scalar::kDouble}};
   for (const auto& e : kTable)
     if (iequals(e.name, name)) return e.scalar;
-  in.fail("unknown data type '" + std::string(name) + "'");
+  in.fail("unknown data type '" + printable(name) + "'");
 }
 
 std::size_t scalar_bytes(Scalar s) {
@@ -64,19 +66,18 @@ class Parser {
   void header() {
     const std::string_view first = in_.line();
     if (first.rfind("# vtk DataFile", 0) != 0) in_.fail("not a legacy VTK file (no '# vtk DataFile' header)");
-    version5_ = first.find("5.") != std::string_view::npos;
     in_.line();  // title
     const std::string_view mode = in_.token();
     if (iequals(mode, "BINARY")) {
       binary_ = true;
     } else if (!iequals(mode, "ASCII")) {
-      in_.fail("expected ASCII or BINARY, found '" + std::string(mode) + "'");
+      in_.fail("expected ASCII or BINARY, found '" + printable(mode) + "'");
     }
     in_.line();
     if (!iequals(in_.token(), "DATASET")) in_.fail("expected DATASET");
     const std::string_view kind = in_.token();
     if (!iequals(kind, "UNSTRUCTURED_GRID"))
-      in_.fail("dataset " + std::string(kind) + " is not supported (only UNSTRUCTURED_GRID)");
+      in_.fail("dataset " + printable(kind) + " is not supported (only UNSTRUCTURED_GRID)");
     in_.line();
   }
 
@@ -86,10 +87,12 @@ class Parser {
     return static_cast<std::size_t>(n);
   }
 
+  std::size_t num_cells() const { return cell_offsets_.empty() ? 0 : cell_offsets_.size() - 1; }
+
   // After a keyword line in a binary file the data starts right after its newline.
   void end_keyword_line() {
     const std::string_view rest = in_.line();
-    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + std::string(rest) + "'");
+    if (!rest.empty() && binary_) in_.fail("unexpected text after keyword: '" + printable(rest) + "'");
   }
 
   double read_real(Scalar s) {
@@ -103,11 +106,7 @@ class Parser {
 
   long long read_integer(Scalar s) {
     if (!binary_) {
-      if (s == Scalar::kFloat || s == Scalar::kDouble) {
-        const double v = in_.real();
-        if (v != static_cast<double>(static_cast<long long>(v))) in_.fail("expected an integer value");
-        return static_cast<long long>(v);
-      }
+      if (s == Scalar::kFloat || s == Scalar::kDouble) return checked_integral(in_, in_.real(), "integer data");
       return in_.integer();
     }
     switch (s) {
@@ -123,24 +122,32 @@ class Parser {
         if (v > static_cast<std::uint64_t>(INT64_MAX)) in_.fail("integer out of range");
         return static_cast<long long>(v);
       }
-      case Scalar::kFloat: case Scalar::kDouble: {
-        const double v = read_real(s);
-        return static_cast<long long>(v);
-      }
+      case Scalar::kFloat: case Scalar::kDouble: return checked_integral(in_, read_real(s), "integer data");
       case Scalar::kBit: break;
     }
     in_.fail("bit arrays are only supported as point flags");
   }
 
-  void require(std::size_t values, Scalar s, std::string_view what) {
-    in_.require_room(values, binary_ ? std::max<std::size_t>(scalar_bytes(s), 1) : 2, what);
+  // Errors about what a keyword line announces name that line.
+  [[noreturn]] void fail_header(const std::string& what) const { in_.fail_at(header_at_, what); }
+
+  std::size_t product(std::size_t a, std::size_t b, std::string_view what) const {
+    if (b != 0 && a > SIZE_MAX / b) fail_header(std::string(what) + ": size too large");
+    return a * b;
   }
 
-  // Reads `n` values of a point or cell array, keeping them only when `keep` is given.
+  // Fails unless `values` values of type `s` can still follow.
+  void require(std::size_t values, Scalar s, std::string_view what) {
+    const bool room = binary_ ? in_.has_room(values, std::max<std::size_t>(scalar_bytes(s), 1)) : in_.has_tokens(values);
+    if (!room) fail_header(ByteReader::too_short(what, values));
+  }
+
+  // Reads `n` values of a point or cell array, keeping them only when `keep` is given (and then
+  // checking that each is finite).
   void values(std::size_t n, Scalar s, std::vector<double>* keep, std::string_view what) {
     if (binary_ && s == Scalar::kBit) {
-      const std::size_t bytes = (n + 7) / 8;
-      in_.require_room(bytes, 1, what);
+      const std::size_t bytes = n / 8 + (n % 8 != 0);
+      if (!in_.has_room(bytes, 1)) fail_header(ByteReader::too_short(what, n));
       const std::size_t start = in_.position();
       if (keep) {
         keep->resize(n);
@@ -153,22 +160,24 @@ class Parser {
       return;
     }
     require(n, s, what);
-    if (binary_ && !keep) {
-      in_.skip_bytes(n * scalar_bytes(s));
+    if (!keep) {
+      if (binary_) {
+        in_.skip_bytes(n * scalar_bytes(s));  // require() bounds the product by the bytes left
+      } else {
+        for (std::size_t i = 0; i < n; ++i) in_.token();
+      }
       return;
     }
-    if (keep) keep->resize(n);
+    keep->resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!binary_ && !keep) {
-        in_.token();
-        continue;
-      }
-      const double v = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
-      (*keep)[i] = v;
+      (*keep)[i] = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
+      if (!std::isfinite((*keep)[i])) in_.fail(std::string(what) + ": value " + std::to_string(i) + " is not a finite number");
     }
   }
 
   void section() {
+    in_.skip_whitespace();
+    header_at_ = in_.position();
     const std::string keyword(in_.token());
     if (iequals(keyword, "POINTS")) return points();
     if (iequals(keyword, "CELLS")) return cells();
@@ -176,13 +185,16 @@ class Parser {
     if (iequals(keyword, "POINT_DATA")) {
       attribute_size_ = count("POINT_DATA");
       if (have_points_ && attribute_size_ != static_cast<std::size_t>(file_.points.cols()))
-        in_.fail("POINT_DATA " + std::to_string(attribute_size_) + " does not match POINTS " +
+        fail_header("POINT_DATA " + std::to_string(attribute_size_) + " does not match POINTS " +
                  std::to_string(file_.points.cols()));
       point_mode_ = true;
       return end_keyword_line();
     }
     if (iequals(keyword, "CELL_DATA")) {
       attribute_size_ = count("CELL_DATA");
+      if (have_cells_ && attribute_size_ != num_cells())
+        fail_header("CELL_DATA " + std::to_string(attribute_size_) + " does not match CELLS " +
+                 std::to_string(num_cells()));
       point_mode_ = false;
       return end_keyword_line();
     }
@@ -192,30 +204,32 @@ class Parser {
     if (iequals(keyword, "TEXTURE_COORDINATES")) {
       in_.token();
       const std::size_t dim = count("TEXTURE_COORDINATES");
-      return attribute_data(dim, parse_scalar(in_, in_.token()), nullptr);
+      return attribute_data(dim, parse_scalar(in_, in_.token()));
     }
     if (iequals(keyword, "COLOR_SCALARS")) {
       in_.token();
       const std::size_t dim = count("COLOR_SCALARS");
-      return attribute_data(dim, binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr);
+      return attribute_data(dim, binary_ ? Scalar::kUInt8 : Scalar::kFloat);
     }
     if (iequals(keyword, "LOOKUP_TABLE")) {
       in_.token();
       const std::size_t size = count("LOOKUP_TABLE");
       end_keyword_line();
-      return values(4 * size, binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr, "LOOKUP_TABLE");
+      return values(product(4, size, "LOOKUP_TABLE"), binary_ ? Scalar::kUInt8 : Scalar::kFloat, nullptr,
+                    "LOOKUP_TABLE");
     }
     if (iequals(keyword, "FIELD")) return field();
     if (iequals(keyword, "METADATA")) return metadata();
     if (iequals(keyword, "GLOBAL_IDS") || iequals(keyword, "PEDIGREE_IDS")) return attribute(1);
-    in_.fail("unknown section '" + keyword.substr(0, 40) + "'");
+    in_.fail("unknown section '" + printable(keyword) + "'");
   }
 
   void points() {
+    if (have_points_) in_.fail("a second POINTS section");
     const std::size_t n = count("POINTS");
     const Scalar s = parse_scalar(in_, in_.token());
     end_keyword_line();
-    if (n > static_cast<std::size_t>(INT32_MAX)) in_.fail("too many points");
+    if (n > static_cast<std::size_t>(INT32_MAX)) fail_header("too many points");
     require(3 * n, s, "POINTS");
     file_.points.resize(3, static_cast<Eigen::Index>(n));
     for (std::size_t i = 0; i < n; ++i)
@@ -223,19 +237,27 @@ class Parser {
     have_points_ = true;
   }
 
+  // Where the next value starts, for errors found later about the cell that begins there.
+  std::size_t value_position() {
+    if (!binary_) in_.skip_whitespace();
+    return in_.position();
+  }
+
   void cells() {
     if (!have_points_) in_.fail("CELLS before POINTS");
+    if (have_cells_) in_.fail("a second CELLS section");
     const std::size_t n = count("CELLS");
     const std::size_t size = count("CELLS");
     end_keyword_line();
     if (iequals(in_.peek_token(), "OFFSETS")) return cells_v5(n, size);
-    if (size < n) in_.fail("CELLS size is smaller than the number of cells");
+    if (size < n) fail_header("CELLS size is smaller than the number of cells");
     require(size, Scalar::kInt32, "CELLS");
     cell_offsets_.resize(n + 1);
     cell_offsets_[0] = 0;
-    connectivity_.clear();
+    cell_starts_.resize(n);
     connectivity_.reserve(size - n);
     for (std::size_t c = 0; c < n; ++c) {
+      cell_starts_[c] = value_position();
       const long long npts = read_integer(Scalar::kInt32);
       if (npts < 0 || static_cast<std::size_t>(npts) > size) in_.fail("cell " + std::to_string(c) + ": bad node count");
       if (connectivity_.size() + n + static_cast<std::size_t>(npts) > size)
@@ -244,12 +266,15 @@ class Parser {
         connectivity_.push_back(checked_index(in_, read_integer(Scalar::kInt32), file_.points.cols()));
       cell_offsets_[c + 1] = connectivity_.size();
     }
-    if (connectivity_.size() + n != size) in_.fail("CELLS size does not match the cell list");
+    if (connectivity_.size() + n != size) fail_header("CELLS size does not match the cell list");
     have_cells_ = true;
   }
 
+  // VTK 5.1: CELLS <number of offsets> <connectivity size>, then the two arrays.
   void cells_v5(std::size_t num_offsets, std::size_t num_connectivity) {
-    if (num_offsets == 0) in_.fail("CELLS: no offsets");
+    if (num_offsets == 0) fail_header("CELLS: no offsets");
+    in_.skip_whitespace();
+    header_at_ = in_.position();
     in_.token();  // OFFSETS
     Scalar s = parse_scalar(in_, in_.token());
     end_keyword_line();
@@ -263,31 +288,46 @@ class Parser {
       cell_offsets_[i] = static_cast<std::size_t>(v);
     }
     if (cell_offsets_.front() != 0 || cell_offsets_.back() != num_connectivity)
-      in_.fail("OFFSETS do not span the connectivity");
+      fail_header("OFFSETS do not span the connectivity");
+    in_.skip_whitespace();
+    header_at_ = in_.position();
     if (!iequals(in_.token(), "CONNECTIVITY")) in_.fail("expected CONNECTIVITY");
     s = parse_scalar(in_, in_.token());
     end_keyword_line();
     require(num_connectivity, s, "CONNECTIVITY");
     connectivity_.resize(num_connectivity);
-    for (std::size_t i = 0; i < num_connectivity; ++i)
+    cell_starts_.assign(num_offsets - 1, in_.position());
+    std::size_t next_cell = 0;
+    for (std::size_t i = 0; i < num_connectivity; ++i) {
+      const std::size_t at = value_position();
+      for (; next_cell < cell_starts_.size() && cell_offsets_[next_cell] == i; ++next_cell) cell_starts_[next_cell] = at;
       connectivity_[i] = checked_index(in_, read_integer(s), file_.points.cols());
+    }
     have_cells_ = true;
   }
 
   void cell_types() {
     if (!have_cells_) in_.fail("CELL_TYPES before CELLS");
+    if (have_types_) in_.fail("a second CELL_TYPES section");
     const std::size_t n = count("CELL_TYPES");
     end_keyword_line();
-    if (n + 1 != cell_offsets_.size())
-      in_.fail("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(cell_offsets_.size() - 1));
+    if (n != num_cells())
+      fail_header("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(num_cells()));
     require(n, Scalar::kInt32, "CELL_TYPES");
     types_.resize(n);
     for (std::size_t c = 0; c < n; ++c) {
-      types_[c] = static_cast<int>(read_integer(Scalar::kInt32));
+      const long long type = read_integer(Scalar::kInt32);
+      types_[c] = type == kVtkHex || type == kVtkQuad ? static_cast<int>(type) : 0;
       const std::size_t npts = cell_offsets_[c + 1] - cell_offsets_[c];
-      if ((types_[c] == kVtkHex && npts != 8) || (types_[c] == kVtkQuad && npts != 4))
-        in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(types_[c]) + " has " +
+      if ((type == kVtkHex && npts != 8) || (type == kVtkQuad && npts != 4))
+        in_.fail("cell " + std::to_string(c) + " of type " + std::to_string(type) + " has " +
                  std::to_string(npts) + " nodes");
+      if (type == kVtkHex || type == kVtkQuad) {
+        const int* ids = connectivity_.data() + cell_offsets_[c];
+        const int node = type == kVtkHex ? repeated_node(std::span<const int, 8>(ids, 8))
+                                         : repeated_node(std::span<const int, 4>(ids, 4));
+        if (node >= 0) in_.fail_at(cell_starts_[c], repeated_node_message(static_cast<long long>(c), node));
+      }
     }
     have_types_ = true;
   }
@@ -298,9 +338,10 @@ class Parser {
     std::size_t components = 1;
     const std::string rest(in_.line());
     if (!rest.empty()) {
-      ByteReader sub(in_.label(), rest);
-      components = static_cast<std::size_t>(sub.integer());
-      if (components < 1 || components > 4) in_.fail("SCALARS: bad number of components");
+      ByteReader sub(in_.label(), rest, in_.line_number() - 1);
+      const long long c = sub.integer();
+      if (c < 1 || c > 4 || !sub.at_end()) sub.fail("SCALARS: bad number of components");
+      components = static_cast<std::size_t>(c);
     }
     if (iequals(in_.peek_token(), "LOOKUP_TABLE")) {
       in_.token();
@@ -318,15 +359,20 @@ class Parser {
     attribute_values(components, s, false);
   }
 
-  void attribute_data(std::size_t components, Scalar s, std::vector<double>* keep) {
+  void attribute_data(std::size_t components, Scalar s) {
     end_keyword_line();
-    values(components * attribute_size_, s, keep, "attribute data");
+    values(product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
   }
 
   void attribute_values(std::size_t components, Scalar s, bool is_fixed) {
-    if (!is_fixed) return values(components * attribute_size_, s, nullptr, "attribute data");
+    if (!is_fixed) return values(product(components, attribute_size_, "attribute data"), s, nullptr, "attribute data");
+    read_fixed(attribute_size_, s);
+  }
+
+  void read_fixed(std::size_t n, Scalar s) {
+    fixed_at_ = header_at_;
     std::vector<double> flags;
-    values(attribute_size_, s, &flags, "fixed");
+    values(n, s, &flags, "fixed");
     file_.fixed.resize(flags.size());
     for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
   }
@@ -340,19 +386,20 @@ class Parser {
         in_.token();
         metadata();
       }
+      in_.skip_whitespace();
+      header_at_ = in_.position();
       const std::string name(in_.token());
       const std::size_t components = count("FIELD array");
       const std::size_t tuples = count("FIELD array");
       const Scalar s = parse_scalar(in_, in_.token());
       end_keyword_line();
-      if (point_mode_ && name == "fixed" && components == 1 && tuples == attribute_size_) {
-        std::vector<double> flags;
-        values(tuples, s, &flags, "fixed");
-        file_.fixed.resize(flags.size());
-        for (std::size_t i = 0; i < flags.size(); ++i) file_.fixed[i] = flags[i] != 0.0;
+      if (point_mode_ && name == "fixed" && components == 1) {
+        if (tuples != attribute_size_)
+          fail_header("fixed: " + std::to_string(tuples) + " tuples, but POINT_DATA announces " +
+                      std::to_string(attribute_size_));
+        read_fixed(tuples, s);
       } else {
-        if (tuples != 0 && components > SIZE_MAX / tuples) in_.fail("FIELD array too large");
-        values(components * tuples, s, nullptr, "FIELD array");
+        values(product(components, tuples, "FIELD array"), s, nullptr, "FIELD array");
       }
     }
   }
@@ -367,37 +414,36 @@ class Parser {
   }
 
   void assemble() {
-    const std::size_t n = types_.size();
-    for (std::size_t c = 0; c < n; ++c) {
+    for (std::size_t c = 0; c < types_.size(); ++c) {
       const int* ids = connectivity_.data() + cell_offsets_[c];
       if (types_[c] == kVtkHex) {
         std::array<int, 8> cell;
         std::copy(ids, ids + 8, cell.begin());
-        check_distinct_nodes(in_, cell, static_cast<long long>(c));
         file_.hexes.push_back(cell);
       } else if (types_[c] == kVtkQuad) {
         std::array<int, 4> cell;
         std::copy(ids, ids + 4, cell.begin());
-        check_distinct_nodes(in_, cell, static_cast<long long>(c));
         file_.quads.push_back(cell);
       } else {
         ++file_.other_cells;
       }
     }
     if (!file_.fixed.empty() && file_.fixed.size() != static_cast<std::size_t>(file_.points.cols()))
-      in_.fail("the fixed array does not have one value per point");
+      in_.fail_at(fixed_at_, "the fixed array does not have one value per point");
   }
 
   ByteReader in_;
   MeshFile file_;
   bool binary_ = false;
-  bool version5_ = false;
   bool have_points_ = false, have_cells_ = false, have_types_ = false;
   bool point_mode_ = true;
   std::size_t attribute_size_ = 0;
+  std::size_t header_at_ = 0;  // where the keyword line being read starts
+  std::size_t fixed_at_ = 0;   // where the fixed array's keyword line starts
   std::vector<std::size_t> cell_offsets_;
+  std::vector<std::size_t> cell_starts_;  // where each cell's entry begins in the file
   std::vector<int> connectivity_;
-  std::vector<int> types_;
+  std::vector<int> types_;  // kVtkHex, kVtkQuad, or 0 for any other kind
 };
 
 template <class T>
@@ -416,8 +462,7 @@ MeshFile parse_vtk_legacy(std::string label, std::string content) {
 }
 
 MeshFile read_vtk_legacy(const std::filesystem::path& path) {
-  ByteReader file = ByteReader::from_file(path);
-  return parse_vtk_legacy(path.string(), file.data());
+  return parse_vtk_legacy(path.string(), ByteReader::read_file(path));
 }
 
 template <int K>
@@ -440,7 +485,7 @@ void write_vtk_legacy(const std::filesystem::path& path, const CellMesh<K>& mesh
       out << text;
     }
   }
-  out << (bin ? "\n" : "") << "CELLS " << m << ' ' << m * (K + 1) << '\n';
+  out << (bin ? "\n" : "") << "CELLS " << m << ' ' << static_cast<long long>(m) * (K + 1) << '\n';
   for (const auto& cell : mesh.cells) {
     if (bin) {
       put_big_endian<std::int32_t>(out, K);
