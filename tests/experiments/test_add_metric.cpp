@@ -164,12 +164,24 @@ std::vector<std::map<std::string, std::string>> read_csv(const std::filesystem::
   std::string line;
   std::vector<std::string> header;
   std::vector<std::map<std::string, std::string>> rows;
-  // The runner quotes only fields with commas; none of the fields read here has one.
+  // The runner quotes fields that hold a comma or a quote (the mesh description does: "box
+  // 4x4x4, perturbed ..."), doubling the quotes inside: RFC 4180 without line breaks in fields.
   auto split = [](const std::string& s) {
-    std::vector<std::string> cells;
-    std::string cell;
-    std::istringstream l(s);
-    while (std::getline(l, cell, ',')) cells.push_back(cell);
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const char c = s[i];
+      if (quoted && c == '"' && i + 1 < s.size() && s[i + 1] == '"') {
+        cells.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = !quoted;
+      } else if (c == ',' && !quoted) {
+        cells.emplace_back();
+      } else {
+        cells.back() += c;
+      }
+    }
     return cells;
   };
   if (std::getline(in, line)) header = split(line);
@@ -215,6 +227,12 @@ TEST(AddMetric, ComparesWithTheBuiltinsThroughTheRunner) {
   for (const auto& row : rows) {
     const double before = std::stod(row.at("worst_before")), after = std::stod(row.at("worst_after"));
     EXPECT_LT(after, before) << row.at("metric") << " with " << row.at("optimizer");
+    // Every interior node is free and the boundary is the unit cube's, so the uniform grid (every
+    // corner a scaled rotation, kappa/3 = 1) is the minimum of any shape metric: each optimizer
+    // that minimizes one, given a correct gradient, gets there (the built-ins do to 1e-6 here).
+    // A metric with a wrong gradient or value stalls far from it.
+    EXPECT_LT(after, 1.001) << row.at("metric") << " with " << row.at("optimizer");
+    EXPECT_NE(row.at("status"), "failed");
     EXPECT_EQ(row.at("tangled_after"), "0");
     EXPECT_GT(std::stod(row.at("min_sj_after")), std::stod(row.at("min_sj_before")) - 1e-12);
     if (row.at("metric") == kToy) ++toy_rows;
