@@ -154,6 +154,7 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions&
     try {
       BuiltMesh built = build_mesh(run.mesh);
       rec.spacing = built.spacing;
+      rec.quad = std::holds_alternative<mesh::QuadMesh>(built.mesh);
       if (auto* hex = std::get_if<mesh::HexMesh>(&built.mesh)) run_cells(*hex, built, request, run, options, spec.outputs, rec);
       else run_cells(std::get<mesh::QuadMesh>(built.mesh), built, request, run, options, spec.outputs, rec);
       rec.interrupted = rec.result.summary.status == optimizers::Status::kInterrupted;
@@ -200,7 +201,7 @@ Json run_to_json(const RunRecord& rec) {
   j["spec"] = rec.run.resolved;
   j["interrupted"] = rec.interrupted;
   j["mesh"] = {{"source", rec.run.mesh.describe()},
-               {"kind", rec.run.mesh.is_quad() || rec.run.mesh.cell_kind == "quad" ? "quad" : "hex"},
+               {"kind", rec.quad ? "quad" : "hex"},
                {"cells", r.before.cells},
                {"nodes", r.before.nodes},
                {"spacing", rec.spacing > 0 ? Json(rec.spacing) : Json(nullptr)}};

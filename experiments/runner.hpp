@@ -37,6 +37,7 @@ struct RunRecord {
   double max_displacement = 0;             // max |x_final - x_initial| over nodes
   std::optional<double> grid_distance_max, grid_distance_rms;  // to the unperturbed grid
   double spacing = 0;                      // generators: h, the smallest cell edge of the grid
+  bool quad = false;                       // the mesh built has quads (a file read with kind auto too)
   double seconds = 0;                      // the whole run, mesh building included
   std::vector<std::string> files;
   std::optional<BuiltMesh> initial_mesh, final_mesh;  // with keep_meshes

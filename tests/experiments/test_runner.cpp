@@ -185,6 +185,24 @@ TEST(Runner, AFailedRunLeavesOnlyCompleteFiles) {
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 2);
 }
 
+// results.json says which cells were optimized: a quad file read with kind auto is "quad" (the
+// plots group the comparison charts by it), a generated box and a hex file are "hex".
+TEST(Runner, ReportsTheKindOfCellsOfTheMeshBuilt) {
+  Json spec = Json::parse(R"({"name": "kinds", "problem": {"p": 1.2, "floor": 0, "cull": false},
+                              "stop": {"at_target": false, "max_iterations": 2}, "outputs": {"meshes": "none"}})");
+  spec["mesh"] = {{"file", shared_mesh("mesquite/quads/square_quad_10_rand.vtk").string()}};
+  spec["sweep"] = {{"patches", Json::array({Json::object(),
+                                            {{"mesh", {{"file", nullptr}, {"generator", "box"}, {"cells", 3}}}},
+                                            {{"mesh", {{"file", shared_mesh("gmsh/cube_subdiv.vtk").string()}}}}})}};
+  experiments::RunnerOptions options;
+  options.quiet = true;
+  const auto result = experiments::run_experiment(experiments::parse_experiment(spec, {}), options);
+  ASSERT_EQ(result.runs.size(), 3u);
+  EXPECT_EQ(experiments::run_to_json(result.runs[0])["mesh"]["kind"], "quad");
+  EXPECT_EQ(experiments::run_to_json(result.runs[1])["mesh"]["kind"], "hex");
+  EXPECT_EQ(experiments::run_to_json(result.runs[2])["mesh"]["kind"], "hex");
+}
+
 TEST(Runner, ABadSpecWritesNothing) {
   ScratchDir dir;
   Json spec = small_spec();
