@@ -16,6 +16,9 @@ usage: /usr/bin/python3 plots/table3_trace.py RESULTS.json --out DIR [--runs 000
 import argparse
 import os
 import re
+import textwrap
+
+import matplotlib.ticker
 
 import plot_common as pc
 from plot_common import InputProblem, plt
@@ -43,7 +46,7 @@ def describe(spec):
     floor = "p²" if floor is None else floor
     return (f"metric {spec.get('metric', 'condition')}, {opt}\n"
             f"p = {p.get('p', 2)}, floor {floor}, measure {p.get('measure', 'worst')}\n"
-            f"cull {p.get('cull', True)}, free nodes {p.get('free_nodes', 'culled')}\n"
+            f"cull {str(p.get('cull', True)).lower()}, free nodes {p.get('free_nodes', 'culled')}\n"
             f"gradient {p.get('gradient', 'analytic')}")
 
 
@@ -86,37 +89,80 @@ def main():
         mesh = (run.get("mesh") or {}).get("source", "?")
         p = spec.get("problem", {}).get("p", cutoff)
 
-        fig, axes = plt.subplots(2, 3, figsize=(14, 8.2))
+        last = int(max(ours["iteration"]))
+        paper_last = int(max(pdata["iteration"]))
+        # Linear up to the paper's last row, logarithmic after it: the paper's ten rows and our
+        # first iterations are side by side, and a run of thousands of iterations still fits.
+        linthresh = max(10, paper_last)
+        fig, axes = plt.subplots(2, 3, figsize=(15, 8.6))
         axes = axes.ravel()
+        color = pc.OPTIMIZER_COLORS["paper-cg"]
         for ax, (ours_col, paper_col, ylabel, log) in zip(axes, PANELS):
-            ax.plot(ours["iteration"], ours[ours_col],
-                    "-o", ms=3, lw=1.5, color=pc.OPTIMIZER_COLORS["paper-cg"], label=f"ours: {label}")
+            it, val = ours["iteration"], ours[ours_col]
+            ax.plot(it, val, "-", lw=1.4, color=color, label=f"ours ({label})")
+            early = [i for i, x in enumerate(it) if x <= linthresh]
+            ax.plot([it[i] for i in early], [val[i] for i in early], "o", ms=3.5, color=color)
             ax.plot(pdata["iteration"], pdata[paper_col], "s--", ms=6, mfc="none", mew=1.5, lw=0.9, color="k",
                     label="paper, Table III")
             if ours_col == "max_condition" and p is not None:
-                ax.axhline(p, color="#e15759", lw=1, ls=":", label=f"cutoff p = {p}")
+                ax.axhline(p, color="#e15759", lw=1.2, ls=":", label=f"cutoff p = {p}")
+            ax.annotate(f"{val[-1]:.3g}", (it[-1], val[-1]), textcoords="offset points", xytext=(-2, 6),
+                        ha="right", fontsize=8, color=color)
             if log:
                 ax.set_yscale("log")
-            ax.set_xlabel("iteration (count; ours: 0 = before the first step)")
+            if last > linthresh:
+                ax.set_xscale("symlog", linthresh=linthresh, linscale=2.5)
+                ax.axvline(linthresh, color="#999999", lw=0.8, ls="-", alpha=0.5)
+                ax.set_xlim(-0.5, last * 1.3)
+                ticks = list(range(0, linthresh + 1, 2 if linthresh <= 12 else 5))
+                decade = 10 ** (len(str(linthresh)))
+                while decade <= last * 1.3:
+                    ticks.append(decade)
+                    decade *= 10
+                ax.set_xticks(ticks)
+                ax.set_xticklabels([f"{t:,}".replace(",", " ") for t in ticks], fontsize=8)
+                ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+            else:
+                ax.set_xlim(-0.5, max(last, paper_last) + 0.5)
+            ax.set_xlabel("iteration" + (f" (linear to {linthresh}, log after)" if last > linthresh else ""))
             ax.set_ylabel(ylabel)
+            ax.set_title(ylabel.split(" (")[0], fontsize=10)
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8)
         info = axes[5]
         info.axis("off")
-        s = run.get("summary", {})
         before = run.get("before", {})
-        text = (f"mesh: {os.path.basename(str(mesh))}\n{before.get('cells', '?')} cells, "
-                f"{run.get('active_cells', '?')} kept by culling, {run.get('free_nodes', '?')} free nodes\n\n"
-                f"{describe(spec)}\n\n"
-                f"status: {run.get('status', '?')}, {run.get('iterations', '?')} iterations,\n"
-                f"{run.get('evaluations', '?')} evaluations, {run.get('seconds', float('nan')):.3g} s wall\n\n"
-                f"paper: {paper.get('mesh', {}).get('hexes', '?')} hexes (not public), "
-                f"{paper.get('culling', {}).get('hexes', '?')} kept,\n"
-                f"{paper.get('culling', {}).get('free_nodes', '?')} free nodes, p = {cutoff}")
-        if s.get("reason"):
-            text += f"\n\nstopped: {s['reason']}"
-        info.text(0.0, 1.0, text, va="top", ha="left", fontsize=10, family="monospace", transform=info.transAxes)
-        fig.suptitle(f"Table III trace on {label} ({os.path.basename(str(mesh))}) beside the paper's", fontsize=13)
+        reason = run.get("reason") or run.get("summary", {}).get("reason")
+        lines = [f"ours: {os.path.basename(str(mesh))}",
+                 f"  {before.get('cells', '?')} hexes, {run.get('active_cells', '?')} kept by culling,",
+                 f"  {run.get('free_nodes', '?')} free nodes",
+                 *("  " + line for line in describe(spec).split("\n")),
+                 f"  {run.get('status', '?')} after {run.get('iterations', '?')} iterations,",
+                 f"  {run.get('evaluations', '?')} evaluations, {run.get('seconds', float('nan')):.3g} s wall"]
+        if reason:
+            lines += textwrap.wrap(f"stopped: {reason}", 46, initial_indent="  ", subsequent_indent="    ")
+        lines += ["", f"paper: {paper.get('mesh', {}).get('hexes', '?')} hexes (not public),",
+                  f"  {paper.get('culling', {}).get('hexes', '?')} kept, "
+                  f"{paper.get('culling', {}).get('free_nodes', '?')} free nodes, p = {cutoff},",
+                  f"  stopped at iteration {paper_last} (max κ/3 < p)", "",
+                  "iteration 0 (ours): the mesh before the first step;",
+                  "the paper's rows are at the iteration it prints;",
+                  "the number at a line's end: our last value."]
+        handles, labels = [], []
+        for ax in axes[:5]:
+            for h, l in zip(*ax.get_legend_handles_labels()):
+                if l not in labels:
+                    handles.append(h)
+                    labels.append(l)
+        info.legend(handles, labels, loc="upper left", fontsize=10, frameon=False, bbox_to_anchor=(-0.02, 1.04))
+        info.text(0.0, 0.76, "\n".join(lines), va="top", ha="left", fontsize=9.5, family="monospace",
+                  transform=info.transAxes)
+        opt = spec.get("optimizer", "paper-cg")
+        opt = opt.get("name") if isinstance(opt, dict) else opt
+        prob = spec.get("problem", {})
+        fig.suptitle(f"Table III, ours beside the paper's: {label} ({os.path.basename(str(mesh))}), "
+                     f"metric {spec.get('metric', 'condition')}, {opt}, p = {prob.get('p', cutoff)}, "
+                     f"measure {prob.get('measure', 'worst')}, cull {str(prob.get('cull', True)).lower()}",
+                     fontsize=12.5)
         fig.tight_layout(rect=(0, 0, 1, 0.96))
         pc.save(fig, args.out, f"table3-trace-{slug(label)}")
 
