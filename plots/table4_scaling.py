@@ -47,6 +47,8 @@ def from_report(report, where):
         if r.get("fast"):
             fast.append((n, pc.require(r, "fast.wall_seconds", f"{where}: table4 rows[{i}]")))
     large = [(r["free_nodes"], r["wall_seconds"]) for r in data.get("large", [])]
+    large_hexes = [r.get("hexes") for r in data.get("large", []) if r.get("hexes")]
+    hexes = [r["hexes"] for r in rows if r.get("hexes")]
     fits = data.get("fit", {})
 
     def fit(key, points):
@@ -63,6 +65,8 @@ def from_report(report, where):
         "fit_fast": fit("fast", fast),
         "fit_fast_large": fit("fast_with_large", fast + large),
         "amplitude": data.get("amplitude"),
+        "large_hexes": large_hexes if len(large_hexes) == len(large) else None,
+        "hexes": hexes,
         "source": "report.json",
     }
 
@@ -121,17 +125,19 @@ def main():
     if not d["faithful"] and not d["fast"]:
         raise InputProblem(f"{args.report}: table4 has no runs")
 
-    fig, ax = plt.subplots(figsize=(9.5, 6.8))
+    fig, ax = plt.subplots(figsize=(10, 8.6))
     all_n = [n for n, _ in paper_points + d["faithful"] + d["fast"] + d["large"] if n > 0]
     lo, hi = min(all_n) / 1.3, max(all_n) * 1.3
     grid = np.geomspace(lo, hi, 200)
+
+    def power(fit):
+        return f"{fit['c']:.3g}·N$^{{{fit['a']:.2f}}}$"
 
     def line(fit, color, style, label, n_range=None):
         if not fit:
             return
         g = grid if n_range is None else np.geomspace(*n_range, 100)
-        ax.plot(g, fit["c"] * g ** fit["a"], style, color=color, lw=1.6,
-                label=f"{label}: {fit['c']:.3g}·N^{fit['a']:.2f}")
+        ax.plot(g, fit["c"] * g ** fit["a"], style, color=color, lw=1.6, label=f"{label}: {power(fit)}")
 
     pn, pt = zip(*paper_points)
     ax.plot(pn, pt, "s", color="k", ms=7, mfc="none", mew=1.6, label="paper, Table IV (CPU s, Sun Ultra 2)")
@@ -140,29 +146,37 @@ def main():
     if d["faithful"]:
         n, t = zip(*d["faithful"])
         ax.plot(n, t, "o", color=blue, ms=7, label="ours, paper-faithful (CPU s: 1 thread, numerical gradient)")
-        line(d["fit_faithful"], blue, "-", "fit, paper-faithful")
+        line(d["fit_faithful"], blue, "-", "our fit, paper-faithful")
     if d["fast"]:
         n, t = zip(*d["fast"])
         ax.plot(n, t, "^", color=orange, ms=7, label="ours, fast (wall s: all threads, analytic gradient)")
-        line(d["fit_fast"], orange, "-", "fit, fast (paper's sizes)", (min(n) / 1.3, max(n) * 1.3))
+        line(d["fit_fast"], orange, "-", "our fit, fast, the paper's sizes", (min(n) / 1.3, max(n) * 1.3))
     if d["large"]:
         n, t = zip(*d["large"])
-        ax.plot(n, t, "^", color=orange, ms=9, mfc="white", mew=1.8, label="ours, fast, 40³ and 100³ bricks (wall s)")
-        line(d["fit_fast_large"], orange, ":", "fit, fast with the larger bricks")
+        sides = ", ".join(f"{round(h ** (1 / 3))}³" for h in d["large_hexes"]) if d.get("large_hexes") else "larger"
+        ax.plot(n, t, "^", color=orange, ms=9, mfc="white", mew=1.8, label=f"ours, fast, {sides} bricks (wall s)")
+        line(d["fit_fast_large"], orange, ":", "our fit, fast, with the larger bricks")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(lo, hi)
-    ax.set_xlabel("N = free nodes after culling (count)")
-    ax.set_ylabel("optimization time (s)")
+    ax.set_xlabel("N = free nodes after culling (count, log scale)")
+    ax.set_ylabel("time to reach worst κ/3 < 2 (s, log scale; CPU or wall: see legend)")
+    if report.get("mode") == "quick":
+        ax.text(0.98, 0.03, f"quick run: {len(d['faithful'])} sizes, the longest "
+                f"{max(t for _, t in d['faithful'] + d['fast']):.2g} s;\nthe fitted exponents are rough",
+                transform=ax.transAxes, ha="right", va="bottom", fontsize=9, color="#555555")
     ax.grid(True, which="major", alpha=0.35)
     ax.grid(True, which="minor", alpha=0.12)
-    ax.legend(fontsize=8.5, loc="upper left", framealpha=0.92)
-    amplitude = f", amplitude {d['amplitude']:g}" if d["amplitude"] is not None else ""
+    # Below the axes: a legend inside would cover points wherever it went.
+    ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, framealpha=0.92)
+    amplitude = f", perturbation amplitude {d['amplitude']:g}" if d["amplitude"] is not None else ""
     mode = report.get("mode", "?")
     cpu = (report.get("machine") or {}).get("cpu_model") or "unknown CPU"
-    ax.set_title("Table IV: time to reach worst κ/3 < 2 against mesh size\n"
-                 f"perturbed brick [0,10]³ (1000–8000 hexes{amplitude}), condition metric, p = 2, floor p², "
-                 f"paper-cg\nreproduce mode: {mode}; ours on {cpu}", fontsize=10)
+    hexes = d.get("hexes") or []
+    size = f"{min(hexes)}–{max(hexes)} hexes" if hexes else "1000–8000 hexes"
+    ax.set_title("Table IV: time to reach worst κ/3 < 2 against mesh size, ours beside the paper's\n"
+                 f"perturbed brick [0,10]³ ({size}{amplitude}), condition metric, p = 2, floor p², "
+                 f"paper-cg, culling\nreproduce mode: {mode}; ours on {cpu}", fontsize=10)
     fig.tight_layout()
     pc.save(fig, args.out, "table4-scaling")
 
