@@ -55,6 +55,11 @@ def optimizer_of(run):
     return opt.get("name", "?") if isinstance(opt, dict) else opt
 
 
+def spec_metric(items):
+    metrics = sorted({run.get("spec", {}).get("metric", "condition") for run, _, _ in items})
+    return ", ".join(metrics)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", help="results.json of an optimize experiment that wrote initial and final meshes")
@@ -88,16 +93,25 @@ def main():
         smin = min([before["sj"].min()] + [a["sj"].min() for _, _, a in afters])
         sbins = np.linspace(min(0.0, math.floor(smin * 10) / 10), 1.0 + 1e-9, 46)
         n = len(afters)
-        fig, axes = plt.subplots(n, 2, figsize=(12.5, 2.3 * n + 1.4), squeeze=False, sharex="col")
+        fig, axes = plt.subplots(n, 2, figsize=(13, 2.45 * n + 1.2), squeeze=False, sharex="col")
         label = items[0][0].get("spec", {}).get("label") or os.path.splitext(os.path.basename(source))[0]
         for row, (opt, run, after) in enumerate(afters):
             color = pc.OPTIMIZER_COLORS.get(opt, "#76b7b2")
-            p = run.get("spec", {}).get("problem", {}).get("p")
+            rspec = run.get("spec", {})
+            prob, stop = rspec.get("problem", {}), rspec.get("stop", {})
+            p = prob.get("p")
+            how = ("culled list" if prob.get("cull", True) else "whole mesh") + \
+                  (f", stop at worst κ/3 < {p}" if stop.get("at_target", True) and p is not None else ", to convergence")
+            run_text = f"{opt}: {how}; {run.get('status', '?')}, {run.get('iterations', '?')} iterations"
+            top = 1
             for col, (key, bins, name) in enumerate([("condition", kbins, "worst-corner κ/3"),
                                                      ("sj", sbins, "scaled Jacobian")]):
                 ax = axes[row][col]
-                ax.hist(before[key], bins=bins, color="#bbbbbb", label="before", log=True)
-                ax.hist(after[key], bins=bins, histtype="step", lw=1.8, color=color, label=f"after {opt}", log=True)
+                counts, _, _ = ax.hist(before[key], bins=bins, color="#bbbbbb", label="before", log=True)
+                top = max(top, counts.max())
+                counts, _, _ = ax.hist(after[key], bins=bins, histtype="step", lw=1.8, color=color,
+                                       label=f"after {opt}", log=True)
+                top = max(top, counts.max() if len(counts) else 1)
                 if col == 0 and p is not None:
                     ax.axvline(p, color="#e15759", ls=":", lw=1.2, label=f"p = {p}")
                 b, a = before[key], after[key]
@@ -107,25 +121,25 @@ def main():
                          f"after:  {w} {worst(a):.3f}, mean {a.mean():.3f}" if a.size else "after: every cell tangled")
                 if after["tangled"]:
                     stats += f"\n{after['tangled']} tangled after (κ omitted)"
-                ax.text(0.98 if key == "condition" else 0.02, 0.95, stats, transform=ax.transAxes, fontsize=8,
-                        va="top", ha="right" if key == "condition" else "left", family="monospace",
-                        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"})
+                # Stats top left, legend top right, both in a band above the tallest bar (counts are
+                # on a log scale: the band is the top ~40% of the axis), so neither covers a bar.
+                ax.text(0.01, 0.97, stats, transform=ax.transAxes, fontsize=8, va="top", ha="left",
+                        family="monospace", bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "none"})
+                ax.legend(fontsize=8, loc="upper right", framealpha=0.85, ncol=3 if col == 0 else 2)
                 ax.set_ylabel("cells (count, log)")
                 ax.grid(True, alpha=0.25)
-                ax.legend(fontsize=8, loc="center right" if key == "condition" else "center left")
                 if row == n - 1:
-                    ax.set_xlabel(f"{name} per cell (dimensionless)")
-                if row == 0:
-                    ax.set_title(f"{name}: 1 is ideal" + ("" if key == "condition" else "; ≤ 0 is inverted"), fontsize=10)
-        spec = items[0][0].get("spec", {})
-        prob = spec.get("problem", {})
-        stop = spec.get("stop", {})
-        fig.suptitle(f"Cell quality before and after, {label} ({os.path.basename(source)}, "
-                     f"{len(before['sj'])} cells)\nmetric {spec.get('metric', 'condition')}, p = {prob.get('p', 2)}, "
-                     f"measure {prob.get('measure', 'worst')}, free nodes {prob.get('free_nodes', 'culled')}, "
-                     f"cull {prob.get('cull', True)}, at_target {stop.get('at_target', True)}"
-                     f"  [{spec_raw.get('name', '')}]", fontsize=11)
-        fig.tight_layout(rect=(0, 0, 1, 0.97 - 0.25 / n))
+                    ax.set_xlabel(f"{name} per cell (dimensionless; 1 is ideal" +
+                                  (")" if key == "condition" else ", ≤ 0 inverted)"))
+            for col in (0, 1):
+                axes[row][col].set_ylim(0.7, top * 30)
+            axes[row][0].set_title(run_text, fontsize=9.5, loc="left", color=color)
+        fig.suptitle(f"Cell quality before and after each optimizer: {label} ({os.path.basename(source)}, "
+                     f"{len(before['sj'])} cells), metric {spec_metric(items)}, "
+                     f"measure {items[0][0].get('spec', {}).get('problem', {}).get('measure', 'worst')}\n"
+                     "left: worst-corner κ/3 per cell; right: scaled Jacobian per cell; grey: before, line: after"
+                     f"  [experiment {spec_raw.get('name', '?')}]", fontsize=11)
+        fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / (2.45 * n + 1.2)))
         pc.save(fig, args.out, f"quality-histograms-{slug(label)}")
 
 
