@@ -49,7 +49,7 @@ def captions(out, fig):
                    f"against the iteration on {n[len('table3-trace-'):-4].replace('_', ' ')} (ours, line; iteration 0 "
                    "is the mesh before any step) beside the paper's ten rows (squares, on its unpublished mesh); the "
                    "cutoff p = 2.4 is dotted. Primary reading of the paper (experiments/table3-meshes.json).",
-         [repro, f"{PY} plots/table3_trace.py OUT/table3-meshes/results.json --runs 000,001,002 --out OUT/{fig}"]),
+         [repro, f"{PY} plots/table3_trace.py OUT/table3-meshes/results.json --runs all --out OUT/{fig}"]),
         ("quality-histograms-*.png", "Cell quality before and after, per optimizer",
          lambda n: f"Histograms (log counts) of the worst-corner κ/3 and the scaled Jacobian of every cell of "
                    f"{n[len('quality-histograms-'):-4].replace('_', ' ')}, before (grey) and after each optimizer "

@@ -48,7 +48,13 @@ def run_main(main):
     except InputProblem as e:
         fail(e)
     except (OSError, ValueError, KeyError, TypeError, IndexError) as e:
-        fail(f"{type(e).__name__}: {e}")
+        if os.environ.get("HEXSHAPE_PLOTS_DEBUG"):
+            raise
+        fail(f"{type(e).__name__}: {e} (a malformed input? HEXSHAPE_PLOTS_DEBUG=1 shows the traceback)")
+    except Exception as e:  # noqa: BLE001 - one line, not a traceback, whatever went wrong
+        if os.environ.get("HEXSHAPE_PLOTS_DEBUG"):
+            raise
+        fail(f"unexpected {type(e).__name__}: {e} (HEXSHAPE_PLOTS_DEBUG=1 shows the traceback)")
 
 
 def load_json(path, what="JSON file"):

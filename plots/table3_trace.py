@@ -11,7 +11,7 @@ ten rows as squares, the cutoff p on the max kappa/3 panel, and a sixth panel st
 Our iteration 0 is the mesh before any step; the paper's rows are plotted at the iteration it
 prints (1 to 10), as the reproduction report's table pairs them.
 
-usage: /usr/bin/python3 plots/table3_trace.py RESULTS.json --out DIR [--runs 000,001] [--paper table3.json]
+usage: /usr/bin/python3 plots/table3_trace.py RESULTS.json --out DIR [--runs 000,001|all] [--paper table3.json]
 """
 import argparse
 import os
@@ -53,7 +53,7 @@ def describe(spec):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", help="results.json of an optimize experiment with traces")
-    parser.add_argument("--runs", help="comma-separated run ids (default: the first run)")
+    parser.add_argument("--runs", help="comma-separated run ids, or all (default: the first run)")
     parser.add_argument("--paper", default=os.path.join(HERE, "..", "reproductions", "paper", "table3.json"),
                         help="the paper's Table III (default: reproductions/paper/table3.json)")
     parser.add_argument("--out", required=True, help="output folder")
@@ -72,7 +72,10 @@ def main():
     pdata = {c: [r[pcols.index(c)] for r in prow] for c in pcols}
     cutoff = paper.get("cutoff")
 
-    wanted = args.runs.split(",") if args.runs else [runs[0]["id"]]
+    if args.runs == "all":
+        wanted = [r.get("id") for r in runs]
+    else:
+        wanted = args.runs.split(",") if args.runs else [runs[0].get("id")]
     by_id = {r.get("id"): r for r in runs}
     folder = os.path.dirname(os.path.abspath(args.results))
     for run_id in wanted:
