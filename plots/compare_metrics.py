@@ -105,6 +105,11 @@ def log_ticks(ax, mantissas):
     """Plain-number ticks (0.01, 0.02, 0.05, ... or 1, 1.5, 2, 3, ...) on a log y axis: the default
     puts one power of ten on an axis that spans less than two."""
     lo, hi = ax.get_ylim()
+    decades = math.log10(hi / lo)
+    if decades > 3.2:
+        mantissas = (1,)
+    elif decades > 1.6:
+        mantissas = tuple(m for m in mantissas if m in (1, 3)) or (1,)
     ticks = [m * 10.0 ** e for e in range(-6, 9) for m in mantissas]
     ax.yaxis.set_major_locator(matplotlib.ticker.FixedLocator([t for t in ticks if lo <= t <= hi]))
     ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
@@ -119,6 +124,7 @@ def chart(records, meshes, optimizers, metrics, kind, title, out, stem, time_cap
     height = 2.6 * rows + 1.9
     fig, axes = plt.subplots(rows, cols, figsize=(3.5 * cols, height), squeeze=False)
     width = 0.8 / max(1, len(metrics))
+    drawn_cap = False
     for i, mesh in enumerate(meshes):
         mine = [r for r in records if r["mesh"] == mesh]
         for j, (key, name, hint, log) in enumerate(QUANTITIES):
@@ -146,7 +152,7 @@ def chart(records, meshes, optimizers, metrics, kind, title, out, stem, time_cap
                 if top > 3.0:
                     # One result (or the mesh before) far above the rest: a log axis keeps the
                     # others readable.
-                    lo, hi = 0.97, top * 1.6
+                    lo, hi = 0.97, top * (3.0 if key == "worst" else 1.6)
                     ax.set_yscale("log")
                     ax.set_ylim(lo, hi)
                     log_ticks(ax, (1, 1.5, 2, 3, 5, 7))
@@ -166,7 +172,7 @@ def chart(records, meshes, optimizers, metrics, kind, title, out, stem, time_cap
                        edgecolor="#e15759" if r["tangled"] else "none", lw=1.5 if r["tangled"] else 0,
                        hatch="xx" if r["tangled"] else None)
                 if key == "worst":
-                    ax.annotate(f"{v:.2f}" + (f" ({r['tangled']} tangled)" if r["tangled"] else ""), (x, v),
+                    ax.annotate((f"{v:.2f}" if v < 10 else f"{v:.3g}") + (f", {r['tangled']} tangled" if r["tangled"] else ""), (x, v),
                                 textcoords="offset points", xytext=(0, 2), ha="center", va="bottom", rotation=90,
                                 fontsize=6.5, color="#e15759" if r["tangled"] else "#333333")
             if key not in ("seconds", "evaluations") and before is not None and math.isfinite(before):
@@ -179,10 +185,13 @@ def chart(records, meshes, optimizers, metrics, kind, title, out, stem, time_cap
                                                           "ls": "--", "lw": 0.8})
             if log and values:
                 ax.set_yscale("log")
-                top = max(values + ([time_cap] if key == "seconds" and time_cap else []))
+                # The time cap is drawn where some run came near it (it would squash fast runs).
+                near_cap = key == "seconds" and time_cap and max(values) >= 0.3 * time_cap
+                top = max(values + ([time_cap] if near_cap else []))
                 ax.set_ylim(min(values) / 1.6, top * 1.6)
-                if key == "seconds" and time_cap:
+                if near_cap:
                     ax.axhline(time_cap, color="#e15759", ls=":", lw=1.2)
+                    drawn_cap = True
                 log_ticks(ax, (1, 2, 5))
             ax.set_xticks(range(len(optimizers)))
             ax.set_xticklabels([tick_label(o) for o in optimizers], fontsize=7.5)
@@ -202,7 +211,7 @@ def chart(records, meshes, optimizers, metrics, kind, title, out, stem, time_cap
                 plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="#e15759", hatch="xx")]
     labels += ["laplace / smart-laplace (ignore the metric)", "mesh before optimization",
                "result has tangled cells"]
-    if time_cap:
+    if drawn_cap:
         handles.append(plt.Line2D([], [], color="#e15759", ls=":"))
         labels.append(f"time cap per run ({time_cap:g} s)")
     fig.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=9,
