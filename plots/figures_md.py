@@ -36,19 +36,23 @@ def captions(out, fig):
                     f"(the paper's 0.01·N^1.2).")
     cm = load(os.path.join(out, "compare-metrics", "results.json")) or {}
     cm_text = f" {len(cm.get('runs', []))} runs, {cm.get('seconds', 0):.0f} s." if cm else ""
+    large = ((((report.get("reproductions") or {}).get("table4") or {}).get("data") or {}).get("large") or [])
+    sides = [round(r["hexes"] ** (1 / 3)) for r in large if isinstance(r, dict) and r.get("hexes")]
+    large_text = (f", and the larger {' and '.join(f'{k}³' for k in sides)} brick{'s' if len(sides) > 1 else ''} "
+                  "of the fast configuration" if sides else "")
+    quick_text = " A quick run has three short sizes: its fitted exponents are rough." if mode == "quick" else ""
     return [
         ("table4-scaling.png", "Table IV: time against mesh size",
          lambda n: "Optimization time against free nodes after culling, log–log: the paper's Table IV points and its "
                    "stated fit 0.01·N^1.2, ours in the paper-faithful configuration (process CPU s, one thread, "
                    "numerical gradient) and the fast one (wall s, all threads, analytic gradient), each with its "
-                   "least-squares fit c·N^a, and the 40³/100³ bricks of the fast configuration." + fit_text +
-                   f" Reproduce mode: {mode}.",
+                   "least-squares fit c·N^a" + large_text + "." + fit_text + f" Reproduce mode: {mode}." + quick_text,
          [repro, f"{PY} plots/table4_scaling.py OUT/report.json --out OUT/{fig}"]),
         ("table3-trace-*.png", "Table III: the optimization trace",
          lambda n: f"The Table III columns (F, max gradient, mean and max worst-corner κ/3, min scaled Jacobian) "
                    f"against the iteration on {n[len('table3-trace-'):-4].replace('_', ' ')} (ours, line; iteration 0 "
-                   "is the mesh before any step) beside the paper's ten rows (squares, on its unpublished mesh); the "
-                   "cutoff p = 2.4 is dotted. Primary reading of the paper (experiments/table3-meshes.json).",
+                   "is the mesh before any step; linear to iteration 10, logarithmic after) beside the paper's ten rows "
+                   "(squares, on its unpublished mesh); the cutoff p = 2.4 is dotted. Primary reading of the paper (experiments/table3-meshes.json).",
          [repro, f"{PY} plots/table3_trace.py OUT/table3-meshes/results.json --runs all --out OUT/{fig}"]),
         ("quality-histograms-*.png", "Cell quality before and after, per optimizer",
          lambda n: f"Histograms (log counts) of the worst-corner κ/3 and the scaled Jacobian of every cell of "
@@ -58,10 +62,11 @@ def captions(out, fig):
          ["hexshape run experiments/plots-histograms.json --out OUT/plots-histograms",
           f"{PY} plots/quality_histograms.py OUT/plots-histograms/results.json --out OUT/{fig}"]),
         ("compare-metrics.png", "Shape metric × optimizer, hex meshes",
-         lambda n: "Worst and mean κ/3, min scaled Jacobian, min shape f after optimization and wall time, per hex "
-                   "mesh (rows), optimizer (groups) and metric (colours); laplace and smart-laplace ignore the "
-                   "metric (grey); the dashed line is the mesh before. Whole mesh, floor 0, no culling, capped at "
-                   "300 iterations and 4 s per run (experiments/compare-metrics.json)." + cm_text +
+         lambda n: "Worst and mean κ/3, min scaled Jacobian, min shape f after optimization, wall time and "
+                   "evaluations, per hex mesh (rows), optimizer (groups) and metric (colours); laplace and "
+                   "smart-laplace ignore the metric (grey); the dashed line is the mesh before, hatched red bars "
+                   "have tangled cells. Whole mesh, floor 0, no culling, capped at 300 iterations and 4 s per run "
+                   "(experiments/compare-metrics.json); a run that hit the cap says time-limit in the table." + cm_text +
                    f" Numbers: [compare-metrics.md]({fig}/compare-metrics.md).",
          ["hexshape run experiments/compare-metrics.json --out OUT/compare-metrics",
           f"{PY} plots/compare_metrics.py OUT/compare-metrics/results.json --out OUT/{fig}"]),
