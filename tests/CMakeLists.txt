@@ -37,3 +37,19 @@ hexshape_tests(optimizers "unit" hexshape_optimizers)
 hexshape_tests(cli "unit;cli" hexshape_metrics)
 hexshape_tests(experiments "unit" hexshape_experiments)
 hexshape_tests(reproductions "reproduction" hexshape_reproductions)
+
+# The plot scripts (plots/*.py), each on a tiny synthetic input, with Debian's Python (the one the
+# scripts run with): a PNG is written, and a missing input is one line. Skipped (exit 77) when that
+# Python or its matplotlib is missing.
+set(HEXSHAPE_PLOTS_PYTHON /usr/bin/python3)
+foreach(plot table4 table3 histograms compare figures_md)
+  if(EXISTS "${HEXSHAPE_PLOTS_PYTHON}")
+    add_test(NAME Plots.${plot}
+             COMMAND "${HEXSHAPE_PLOTS_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py"
+                     "${PROJECT_SOURCE_DIR}/plots" ${plot})
+  else()
+    add_test(NAME Plots.${plot}
+             COMMAND sh -c "echo 'SKIP: no ${HEXSHAPE_PLOTS_PYTHON} (apt-get install python3-matplotlib)'; exit 77")
+  endif()
+  set_tests_properties(Plots.${plot} PROPERTIES LABELS "unit;plots" SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
