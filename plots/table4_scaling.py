@@ -154,7 +154,7 @@ def main():
     if d["large"]:
         n, t = zip(*d["large"])
         sides = ", ".join(f"{round(h ** (1 / 3))}³" for h in d["large_hexes"]) if d.get("large_hexes") else "larger"
-        ax.plot(n, t, "^", color=orange, ms=9, mfc="white", mew=1.8, label=f"ours, fast, {sides} bricks (wall s)")
+        ax.plot(n, t, "^", color=orange, ms=9, mfc="white", mew=1.8, label=f"ours, fast, {sides} brick{'s' if len(n) > 1 else ''} (wall s)")
         line(d["fit_fast_large"], orange, ":", "our fit, fast, with the larger bricks")
     ax.set_xscale("log")
     ax.set_yscale("log")
