@@ -65,8 +65,9 @@ def captions(out, fig):
          lambda n: "Worst and mean κ/3, min scaled Jacobian, min shape f after optimization, wall time and "
                    "evaluations, per hex mesh (rows), optimizer (groups) and metric (colours); laplace and "
                    "smart-laplace ignore the metric (grey); the dashed line is the mesh before, hatched red bars "
-                   "have tangled cells. Whole mesh, floor 0, no culling, capped at 300 iterations and 4 s per run "
-                   "(experiments/compare-metrics.json); a run that hit the cap says time-limit in the table." + cm_text +
+                   "have tangled cells. Whole mesh, floor 0, no culling, to convergence or an iteration cap (300; 100 on "
+                   "sphere_subdiv), see experiments/compare-metrics.json; the status column of the table says which." +
+                   cm_text +
                    f" Numbers: [compare-metrics.md]({fig}/compare-metrics.md).",
          ["hexshape run experiments/compare-metrics.json --out OUT/compare-metrics",
           f"{PY} plots/compare_metrics.py OUT/compare-metrics/results.json --out OUT/{fig}"]),
