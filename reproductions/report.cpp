@@ -163,7 +163,10 @@ Report run_reproductions(const ReproduceOptions& options, const std::vector<std:
         if (value.is_number() || (value.is_array() && !value.empty() && value[0].is_number()) ||
             (value.is_array() && !value.empty() && value[0].is_array()))
           figures += (figures.empty() ? "" : "; ") + key + " " + value.dump();
-      pt.row({"`" + run["id"].get<std::string>() + "`", run["method"].get<std::string>(), run["mesh"].get<std::string>(), figures,
+      std::string id = "`";  // appended, not "`" + ...: GCC 12 warns falsely (-Wrestrict) on that
+      id += run["id"].get<std::string>();
+      id += '`';
+      pt.row({id, run["method"].get<std::string>(), run["mesh"].get<std::string>(), figures,
               run["source"].get<std::string>(), run["shown_in"].get<std::string>()});
     }
     md << pt.str() << "\n";
