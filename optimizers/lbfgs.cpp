@@ -1,5 +1,5 @@
 // lbfgs: limited-memory BFGS (Nocedal and Wright, Algorithm 7.4, two-loop recursion) on the
-// Problem, with a line search that keeps every iterate untangled. It is the fast path: the unit
+// Problem, with a line search that keeps every iterate untangled. Cheap iterations: the unit
 // step is tried first and, when it is accepted (the usual case), the gradient computed with the
 // trial is reused, so a typical iteration costs one evaluation with gradient.
 //   - Trial points with a tangled element (F = +infinity) are rejected and the step shortened;
