@@ -283,7 +283,7 @@ def main():
 
     stop_text = ", ".join(f"{k} {text(v)}{' s' if k == 'time_limit' else ''}" for k, v in stop.items())
     config = (f"p = {p.get('p', 2)}, floor {p.get('floor', 'default')}, cull {text(p.get('cull', True))}, "
-              f"free nodes {p.get('free_nodes', 'culled')}, measure {p.get('measure', 'worst')}; stop: {stop_text}")
+              f"measure {p.get('measure', 'worst')}; stop: {stop_text}")
     status = results.get("status", "?")
     note = (f"From `{os.path.basename(args.results)}` of experiment `{name}` (status {status}, "
             f"{len(runs)} runs, {results.get('seconds', float('nan')):.0f} s). Problem: {config}.")

@@ -46,7 +46,7 @@ def describe(spec):
     floor = "p²" if floor is None else floor
     return (f"metric {spec.get('metric', 'condition')}, {opt}\n"
             f"p = {p.get('p', 2)}, floor {floor}, measure {p.get('measure', 'worst')}\n"
-            f"cull {str(p.get('cull', True)).lower()}, free nodes {p.get('free_nodes', 'culled')}\n"
+            f"cull {str(p.get('cull', True)).lower()}\n"
             f"gradient {p.get('gradient', 'analytic')}")
 
 
