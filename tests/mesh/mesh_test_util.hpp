@@ -97,4 +97,13 @@ std::string expect_input_error(Parse&& parse, const std::string& label, Place pl
   return {};
 }
 
+// The error names `label`, line `line` (1-based) and says `what`.
+template <class Parse>
+void expect_line_error(Parse&& parse, const std::string& label, int line, const std::string& what) {
+  SCOPED_TRACE("expected line " + std::to_string(line) + ": " + what);
+  const std::string message = expect_input_error(parse, label, Place::kLine);
+  EXPECT_EQ(message.rfind(label + ":" + std::to_string(line) + ": ", 0), 0u) << message;
+  EXPECT_NE(message.find(what), std::string::npos) << message;
+}
+
 }  // namespace hexshape::testing

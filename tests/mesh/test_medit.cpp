@@ -23,9 +23,7 @@ std::string reject(const std::string& text, const std::string& what = "") {
 }
 
 void expect_error_at(const std::string& text, int line, const std::string& what) {
-  SCOPED_TRACE("expected line " + std::to_string(line) + ": " + what);
-  const std::string message = reject(text, what);
-  EXPECT_EQ(message.rfind(kLabel + ":" + std::to_string(line) + ": ", 0), 0u) << message;
+  expect_line_error([&] { parse(text); }, kLabel, line, what);
 }
 
 mesh::HexMesh two_hexes() {

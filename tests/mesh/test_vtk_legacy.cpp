@@ -24,10 +24,7 @@ std::string reject(const std::string& text, Place place = Place::kLineOrByte) {
 
 // The error names line `line` and says `what`.
 void expect_error_at(const std::string& text, int line, const std::string& what) {
-  SCOPED_TRACE("expected line " + std::to_string(line) + ": " + what);
-  const std::string message = reject(text, Place::kLine);
-  EXPECT_EQ(message.rfind(kLabel + ":" + std::to_string(line) + ": ", 0), 0u) << message;
-  EXPECT_NE(message.find(what), std::string::npos) << message;
+  expect_line_error([&] { parse(text); }, kLabel, line, what);
 }
 
 void expect_byte_error(const std::string& data, const std::string& what) {
