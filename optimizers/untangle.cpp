@@ -59,6 +59,24 @@ double UntangleRun::elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
+StageRecorder::StageRecorder(UntangleRun& run, std::string method)
+    : run_(run),
+      method_(std::move(method)),
+      start_(run.elapsed()),
+      evaluations0_(run.problem().evaluations()),
+      iterations0_(run.iterations()) {}
+
+UntangleStage StageRecorder::finish(UntangleStatus status, const CornerCheck& check) const {
+  UntangleStage stage;
+  stage.method = method_;
+  stage.status = status;
+  stage.iterations = run_.iterations() - iterations0_;
+  stage.evaluations = run_.problem().evaluations() - evaluations0_;
+  stage.seconds = run_.elapsed() - start_;
+  stage.tangled_after = check.tangled_cells;
+  return stage;
+}
+
 CornerCheck UntangleRun::observe(const Eigen::VectorXd& x) {
   ++iterations_;
   const CornerCheck check = problem_.check(x.data());

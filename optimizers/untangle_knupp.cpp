@@ -26,19 +26,7 @@ UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::js
   const int patience = reader.integer("patience", 100, 1, 1000000);
   reader.finish();
 
-  UntangleStage stage;
-  stage.method = "knupp";
-  const auto start = run.elapsed();
-  const long evaluations0 = run.problem().evaluations();
-  const int iterations0 = run.iterations();
-  auto finish = [&](UntangleStatus status, const CornerCheck& check) {
-    stage.status = status;
-    stage.iterations = run.iterations() - iterations0;
-    stage.evaluations = run.problem().evaluations() - evaluations0;
-    stage.seconds = run.elapsed() - start;
-    stage.tangled_after = check.tangled_cells;
-    return stage;
-  };
+  const StageRecorder stage(run, "knupp");
 
   CornerCheck check = run.problem().check(x.data());
   for (int attempt = 0; attempt <= retries; ++attempt, beta *= 0.25) {
@@ -67,11 +55,11 @@ UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::js
     });
     check = run.problem().check(x.data());
     run.progress("knupp", check, r.objective, true);
-    if (check.tangled_cells == 0) return finish(UntangleStatus::kUntangled, check);
-    if (stopped) return finish(*stopped, check);
-    if (auto limit = run.limit()) return finish(*limit, check);
+    if (check.tangled_cells == 0) return stage.finish(UntangleStatus::kUntangled, check);
+    if (stopped) return stage.finish(*stopped, check);
+    if (auto limit = run.limit()) return stage.finish(*limit, check);
   }
-  return finish(UntangleStatus::kStalled, check);
+  return stage.finish(UntangleStatus::kStalled, check);
 }
 
 }  // namespace hexshape::optimizers

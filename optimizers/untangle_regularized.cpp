@@ -54,19 +54,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
   const int smooth = reader.integer("smooth_iterations", 100, 0, 1000000);
   reader.finish();
 
-  UntangleStage stage;
-  stage.method = "regularized";
-  const auto start = run.elapsed();
-  const long evaluations0 = run.problem().evaluations();
-  const int iterations0 = run.iterations();
-  auto finish = [&](UntangleStatus status, const CornerCheck& check) {
-    stage.status = status;
-    stage.iterations = run.iterations() - iterations0;
-    stage.evaluations = run.problem().evaluations() - evaluations0;
-    stage.seconds = run.elapsed() - start;
-    stage.tangled_after = check.tangled_cells;
-    return stage;
-  };
+  const StageRecorder stage(run, "regularized");
   auto delta_for = [&](double min_det) { return std::sqrt(eps * (eps - std::min(min_det, 0.0))); };
 
   CornerCheck check = run.problem().check(x.data());
@@ -91,10 +79,10 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
       double f = r.objective;
       if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()), f);
       run.progress("regularized", check, f, true);
-      return finish(UntangleStatus::kUntangled, check);
+      return stage.finish(UntangleStatus::kUntangled, check);
     }
-    if (stopped) return finish(*stopped, check);
-    if (auto limit = run.limit()) return finish(*limit, check);
+    if (stopped) return stage.finish(*stopped, check);
+    if (auto limit = run.limit()) return stage.finish(*limit, check);
 
     const bool progressed = check.tangled_cells < reference.tangled_cells ||
                             check.negative_corners < reference.negative_corners ||
@@ -104,7 +92,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
       without_progress = 0;
     } else if (++without_progress >= patience) {
       run.progress("regularized", check, r.objective, true);
-      return finish(UntangleStatus::kStalled, check);
+      return stage.finish(UntangleStatus::kStalled, check);
     }
     delta = std::min(delta, delta_for(check.min_determinant));
   }

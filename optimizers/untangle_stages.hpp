@@ -39,6 +39,21 @@ class UntangleRun {
   CornerCheck best_check_;
 };
 
+// One stage's record: the run's counts when the stage began; finish() is the stage's summary
+// (iterations, evaluations and seconds since then, the status, the tangled cells left).
+class StageRecorder {
+ public:
+  StageRecorder(UntangleRun& run, std::string method);
+  UntangleStage finish(UntangleStatus status, const CornerCheck& check) const;
+
+ private:
+  UntangleRun& run_;
+  std::string method_;
+  double start_;
+  long evaluations0_;
+  int iterations0_;
+};
+
 // Both return with x at the stage's last iterate and status kUntangled when it has no tangled
 // cell, kStalled when the method gave up, or the limit that stopped it.
 UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
