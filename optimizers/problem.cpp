@@ -4,6 +4,7 @@
 #include "mesh/error.hpp"
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
+#include "optimizers/node_gradient.hpp"
 
 #include <Eigen/Geometry>
 #include <omp.h>
@@ -257,23 +258,9 @@ class CellProblem final : public Problem {
     if (n == 0) return 0.0;
     double total = 0.0;
     for (double s : block_sums_) total += s;
-    if (g) {
-      const double scale = 1.0 / n;
-      const int nf = free_.size();
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
-      for (int i = 0; i < nf; ++i) {
-        double gx = 0, gy = 0, gz = 0;
-        for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e) {
-          const double* ge = cell_grad_.data() + 3 * gather_[e];
-          gx += ge[0];
-          gy += ge[1];
-          gz += ge[2];
-        }
-        g[3 * i] = gx * scale;
-        g[3 * i + 1] = gy * scale;
-        g[3 * i + 2] = gz * scale;
-      }
-    }
+    if (g)
+      gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), 1.0 / n, threads_,
+                            free_.size() >= kParallelBlocks * kBlock, g);
     return total / n - 1.0;
   }
 

@@ -4,6 +4,7 @@
 #include "mesh/error.hpp"
 #include "mesh/topology.hpp"
 #include "metrics/kernel_metric.hpp"
+#include "optimizers/node_gradient.hpp"
 
 #include <Eigen/Geometry>
 #include <omp.h>
@@ -202,22 +203,9 @@ class CellUntangleProblem final : public UntangleProblem {
     double total = 0.0;
     for (double s : block_sums_) total += s;
     const double inv = 1.0 / (static_cast<double>(K) * n);
-    if (g && total < kInf) {
-      const int nf = static_cast<int>(free_nodes_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
-      for (int i = 0; i < nf; ++i) {
-        double gx = 0, gy = 0, gz = 0;
-        for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e) {
-          const double* ge = cell_grad_.data() + 3 * gather_[e];
-          gx += ge[0];
-          gy += ge[1];
-          gz += ge[2];
-        }
-        g[3 * i] = gx * inv;
-        g[3 * i + 1] = gy * inv;
-        g[3 * i + 2] = gz * inv;
-      }
-    }
+    if (g && total < kInf)
+      gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), inv, threads_,
+                            static_cast<int>(free_nodes_.size()) >= kParallelBlocks * kBlock, g);
     return total * inv;
   }
 
