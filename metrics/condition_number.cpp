@@ -14,6 +14,8 @@ namespace {
 struct ConditionNumber {
   static constexpr std::string_view kName = "condition";
   static constexpr std::string_view kFormula = "mu = (|T| |T^-1| / n)^2 (Frobenius norm; n = 3 hex, 2 quad)";
+  // mu = (kappa/n)^2, so the paper's floor p^2 is mu at kappa/n = p.
+  static double default_floor(double p) { return p * p; }
 
   template <class S>
   static S mu3(const CornerTerms<S>& t, M3<S>* g) {

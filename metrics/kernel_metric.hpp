@@ -5,6 +5,9 @@
 //   template <class S> static S mu3(const CornerTerms<S>& t, M3<S>* dmu_dT);   // hex corner
 //   static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* dmu_dT);     // quad corner
 //
+// and optionally `static double default_floor(double p)` (the objective's floor on mu for the
+// target p; without it the metric declares none).
+//
 // mu3 is written once for S = double and S = Lanes (see corner_algebra.hpp): it may assume
 // det T > 0 (other lanes are masked here), must not branch on values, and fills dmu_dT when
 // given. mu2 returns +infinity when det T <= 0. Everything else (corner matrices from node
@@ -41,6 +44,10 @@ class KernelMetric final : public ShapeMetric {
  public:
   std::string_view name() const override { return Kernel::kName; }
   std::string_view formula() const override { return Kernel::kFormula; }
+  std::optional<double> default_floor(double p) const override {
+    if constexpr (requires { Kernel::default_floor(p); }) return Kernel::default_floor(p);
+    else return std::nullopt;
+  }
 
   double corner(const Eigen::Matrix3d& T, Eigen::Matrix3d* g) const override {
     M3<double> m;

@@ -2,61 +2,51 @@
 
 #include "mesh/error.hpp"
 
-#include <map>
-#include <mutex>
-#include <stdexcept>
-
 namespace hexshape::metrics {
 namespace {
 
-struct Registry {
-  std::mutex mutex;
-  std::map<std::string, MetricFactory> factories{
-      {"condition", make_condition_number},
-      {"mean-ratio", make_mean_ratio},
-      {"modified-winslow", make_modified_winslow},
-      {"inverse-condition", make_inverse_condition},
-  };
-};
-
-Registry& registry() {
-  static Registry r;
+Registry<MetricFactory>& registry() {
+  static Registry<MetricFactory> r(
+      "metric", {
+                    {"condition", "condition number squared, (kappa/n)^2: the paper's metric", make_condition_number},
+                    {"inverse-condition", "condition number kappa/n (quality n/kappa)", make_inverse_condition},
+                    {"mean-ratio", "mean ratio |T|^2 / (n det(T)^(2/n))", make_mean_ratio},
+                    {"modified-winslow", "modified Winslow det(T)^(2/n) |T^-1|^2 / n", make_modified_winslow},
+                });
   return r;
 }
 
 }  // namespace
 
+void register_metric(const std::string& name, std::string description, MetricFactory factory) {
+  registry().add(name, std::move(description), std::move(factory));
+}
+
 void register_metric(const std::string& name, MetricFactory factory) {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  if (!r.factories.emplace(name, std::move(factory)).second)
-    throw std::invalid_argument("metric '" + name + "' is already registered");
+  std::string formula = factory ? std::string(factory()->formula()) : std::string();
+  register_metric(name, std::move(formula), std::move(factory));
 }
 
 std::unique_ptr<ShapeMetric> make_metric(const std::string& name) {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  const auto it = r.factories.find(name);
-  if (it == r.factories.end()) {
+  // Registry::get would also accept "name:..." for a family; metrics have no families.
+  const auto entry = registry().find(name);
+  if (!entry || entry->name != name) {
     std::string known;
-    for (const auto& [n, f] : r.factories) known += (known.empty() ? "" : ", ") + n;
+    for (const auto& n : registry().names()) known += (known.empty() ? "" : ", ") + n;
     throw InputError("unknown metric '" + name + "' (known: " + known + ")");
   }
-  return it->second();
+  return entry->value();
 }
 
 bool has_metric(const std::string& name) {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  return r.factories.count(name) != 0;
+  const auto entry = registry().find(name);
+  return entry && entry->name == name;
 }
 
-std::vector<std::string> metric_names() {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<std::string> names;
-  for (const auto& [n, f] : r.factories) names.push_back(n);
-  return names;
-}
+std::vector<std::string> metric_names() { return registry().names(); }
+
+std::vector<MetricEntry> metric_entries() { return registry().entries(); }
+
+double default_floor(const std::string& name, double p) { return make_metric(name)->default_floor(p).value_or(0.0); }
 
 }  // namespace hexshape::metrics

@@ -9,6 +9,7 @@
 // respect to the element's nodes. Implement a new metric as a kernel (see kernel_metric.hpp).
 #include <Eigen/Core>
 
+#include <optional>
 #include <string_view>
 
 namespace hexshape::metrics {
@@ -39,6 +40,10 @@ class ShapeMetric {
   virtual std::string_view name() const = 0;
   // One line, e.g. "mu = (|T| |T^-1| / 3)^2" (for reports and --help).
   virtual std::string_view formula() const = 0;
+  // The floor on mu an objective uses by default for the target p on the element condition
+  // (kappa/n <= p), or none when mu is on another scale than kappa/n. The condition metric
+  // declares p^2, the paper's floor on (kappa/n)^2.
+  virtual std::optional<double> default_floor(double p) const = 0;
 
   virtual double corner(const Eigen::Matrix3d& T, Eigen::Matrix3d* dmu_dT) const = 0;
   virtual double corner(const Eigen::Matrix2d& T, Eigen::Matrix2d* dmu_dT) const = 0;

@@ -7,6 +7,7 @@ add_library(hexshape_optimizers
   optimize.cpp
   optimizer.cpp
   paper_cg.cpp
+  presets.cpp
   problem.cpp
   registry.cpp
   smart_laplace.cpp

@@ -18,7 +18,7 @@
 // mesh is tangled) and the mesh's quality; the target p stops it when stop_at_target is set.
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
-#include "optimizers/settings.hpp"
+#include "optimizers/settings_types.hpp"
 
 #include <algorithm>
 
@@ -30,11 +30,10 @@ class Laplace final : public Optimizer {
   std::string name() const override { return "laplace"; }
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    SettingsReader settings(options.settings, name());
-    const double tolerance = settings.number("tolerance", 1e-6, 0.0, 1.0);
-    const bool jacobi = settings.choice("scheme", "gauss-seidel", {"gauss-seidel", "jacobi"}) == "jacobi";
-    const int record_every = settings.integer("record_every", 1, 1, 1000000);
-    settings.finish();
+    const LaplaceSettings settings = LaplaceSettings::parse(options.settings);
+    const double tolerance = settings.tolerance;
+    const bool jacobi = settings.scheme == "jacobi";
+    const int record_every = settings.record_every;
 
     IterationMonitor monitor(problem, options, name());
     const int nf = problem.num_free_nodes();

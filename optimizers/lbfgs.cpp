@@ -11,7 +11,7 @@
 //     stop at a local minimum (as the paper's procedure does).
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
-#include "optimizers/settings.hpp"
+#include "optimizers/settings_types.hpp"
 
 #include <cmath>
 #include <deque>
@@ -25,12 +25,11 @@ class Lbfgs final : public Optimizer {
   std::string name() const override { return "lbfgs"; }
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    SettingsReader settings(options.settings, name());
-    const int memory = settings.integer("memory", 8, 1, 100);
-    const double armijo = settings.number("armijo", 1e-4, 1e-12, 0.5);
-    const int max_trials = settings.integer("max_line_search", 40, 1, 1000);
-    const double initial_step = settings.number("initial_step", 0.1, 1e-9, 10.0);
-    settings.finish();
+    const LbfgsSettings settings = LbfgsSettings::parse(options.settings);
+    const int memory = settings.memory;
+    const double armijo = settings.armijo;
+    const int max_trials = settings.max_line_search;
+    const double initial_step = settings.initial_step;
 
     IterationMonitor monitor(problem, options, name());
     const int n = problem.num_variables();

@@ -42,7 +42,7 @@
 #include "mesh/error.hpp"
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
-#include "optimizers/settings.hpp"
+#include "optimizers/settings_types.hpp"
 
 #include <nlopt.hpp>
 
@@ -210,38 +210,23 @@ class NloptOptimizer final : public Optimizer {
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
     const std::string code = algorithm_code(algorithm_);
-    SettingsReader settings(options.settings, name_);
+    const NloptSettings settings = NloptSettings::parse(name_, options.settings);
     RunSettings rs;
-    rs.xtol_rel = settings.number("xtol_rel", 0.0, 0.0, 1.0);
-    // Step tolerances: relative to the coordinates (NLopt's xtol_rel) and absolute, as a fraction
-    // of the typical edge (coordinates may sit far from 0).
-    rs.xtol_edge = settings.number("xtol_edge", 1e-9, 0.0, 1.0);
-    rs.ftol_rel = settings.number("ftol_rel", 1e-12, 0.0, 1.0);
-    rs.ftol_abs = settings.number("ftol_abs", 0.0, 0.0, 1e300);
-    const int max_evaluations = settings.integer("max_evaluations", 0, 0, std::numeric_limits<int>::max());
-    rs.vector_storage = settings.integer("vector_storage", 0, 0, 100000);
-    // Length of the first step, as a fraction of the typical edge (see the scaling below).
-    rs.initial_step = settings.number("initial_step", 0.1, 1e-12, 10.0);
-    const std::string barrier = settings.choice("barrier", "value", {"value", "restart"});
-    const double barrier_value = settings.number("barrier_value", 1e25, 1e-300, 1e300);
-    const int max_restarts = settings.integer("max_restarts", 1000, 0, 1000000);
-    // Stop when this many evaluations in a row do not improve the best value (0: 1000 + 10 n).
-    // NLopt's relative tests never fire when F reaches 0 exactly, and MMA/CCSA can go on
-    // evaluating rejected trial points indefinitely.
-    const int max_stagnant = settings.integer("max_stagnant_evaluations", 0, 0, std::numeric_limits<int>::max());
-    // Box around the start, in typical edges (0: unbounded). Global algorithms need one.
-    rs.bound = settings.number("bound", global(code) ? 0.5 : 0.0, 0.0, 1e6);
+    rs.xtol_rel = settings.xtol_rel;
+    rs.xtol_edge = settings.xtol_edge;
+    rs.ftol_rel = settings.ftol_rel;
+    rs.ftol_abs = settings.ftol_abs;
+    const int max_evaluations = settings.max_evaluations;
+    rs.vector_storage = settings.vector_storage;
+    rs.initial_step = settings.initial_step;
+    const std::string& barrier = settings.barrier;
+    const double barrier_value = settings.barrier_value;
+    const int max_restarts = settings.max_restarts;
+    const int max_stagnant = settings.max_stagnant_evaluations;
+    rs.bound = settings.bound;
     const bool needs_local = needs_subsidiary(algorithm_);
-    const std::string local_code =
-        settings.choice("local_algorithm", needs_local ? "LD_LBFGS" : "", [] {
-          auto codes = all_algorithm_codes();
-          codes.insert("");
-          return codes;
-        }());
-    const int seed = settings.integer("seed", 1, 0, std::numeric_limits<int>::max());
-    settings.finish();
-    if (global(code) && !(rs.bound > 0.0))
-      throw InputError(name_ + ": a global algorithm needs settings.bound > 0 (a box around the start)");
+    const std::string& local_code = settings.local_algorithm;
+    const int seed = settings.seed;
     const std::optional<nlopt::algorithm> local =
         local_code.empty() ? std::nullopt : std::optional(parse_algorithm(local_code, name_ + " settings.local_algorithm"));
     const bool uses_gradient = !derivative_free(code) && !(needs_local && local && derivative_free(local_code));
@@ -422,14 +407,72 @@ class NloptOptimizer final : public Optimizer {
   nlopt::algorithm algorithm_;
 };
 
-}  // namespace
-
-std::unique_ptr<Optimizer> make_nlopt(const std::string& name) {
+// The algorithm named after the colon of "nlopt:<ALGORITHM>".
+nlopt::algorithm algorithm_of(const std::string& name) {
   const auto colon = name.find(':');
   const std::string algorithm = colon == std::string::npos ? "" : name.substr(colon + 1);
   if (algorithm.empty())
     throw InputError("optimizer '" + name + "': name an NLopt algorithm after the colon (for example: " + kExamples + ")");
-  return std::make_unique<NloptOptimizer>(name, parse_algorithm(algorithm, "optimizer '" + name + "'"));
+  return parse_algorithm(algorithm, "optimizer '" + name + "'");
+}
+
+}  // namespace
+
+template <class Self, class V>
+void NloptSettings::fields(Self& s, V& v) {
+  v.field("xtol_rel", s.xtol_rel, 0.0, 1.0);
+  // Step tolerances: relative to the coordinates (NLopt's xtol_rel) and absolute, as a fraction
+  // of the typical edge (coordinates may sit far from 0).
+  v.field("xtol_edge", s.xtol_edge, 0.0, 1.0);
+  v.field("ftol_rel", s.ftol_rel, 0.0, 1.0);
+  v.field("ftol_abs", s.ftol_abs, 0.0, 1e300);
+  v.field("max_evaluations", s.max_evaluations, 0, std::numeric_limits<int>::max());
+  v.field("vector_storage", s.vector_storage, 0, 100000);
+  // Length of the first step, as a fraction of the typical edge (see the scaling above).
+  v.field("initial_step", s.initial_step, 1e-12, 10.0);
+  v.field("barrier", s.barrier, {"value", "restart"});
+  v.field("barrier_value", s.barrier_value, 1e-300, 1e300);
+  v.field("max_restarts", s.max_restarts, 0, 1000000);
+  // Stop when this many evaluations in a row do not improve the best value (0: 1000 + 10 n).
+  // NLopt's relative tests never fire when F reaches 0 exactly, and MMA/CCSA can go on
+  // evaluating rejected trial points indefinitely.
+  v.field("max_stagnant_evaluations", s.max_stagnant_evaluations, 0, std::numeric_limits<int>::max());
+  // Box around the start, in typical edges (0: unbounded). Global algorithms need one.
+  v.field("bound", s.bound, 0.0, 1e6);
+  static const std::set<std::string> local_codes = [] {
+    auto codes = all_algorithm_codes();
+    codes.insert("");
+    return codes;
+  }();
+  v.field("local_algorithm", s.local_algorithm, local_codes);
+  v.field("seed", s.seed, 0, std::numeric_limits<int>::max());
+}
+
+NloptSettings NloptSettings::defaults_for(const std::string& name) {
+  const nlopt::algorithm a = algorithm_of(name);
+  NloptSettings s;
+  s.optimizer = name;
+  s.algorithm = algorithm_code(a);
+  s.bound = global(s.algorithm) ? 0.5 : 0.0;
+  s.local_algorithm = needs_subsidiary(a) ? "LD_LBFGS" : "";
+  return s;
+}
+
+NloptSettings NloptSettings::parse(const std::string& name, const nlohmann::json& settings) {
+  return parse_settings<NloptSettings>(settings, name, defaults_for(name));
+}
+
+bool NloptSettings::IsValid(std::string* why) const {
+  if (!check_fields(*this, why)) return false;
+  if (global(algorithm) && !(bound > 0.0)) {
+    if (why) *why = optimizer + ": a global algorithm needs settings.bound > 0 (a box around the start)";
+    return false;
+  }
+  return true;
+}
+
+std::unique_ptr<Optimizer> make_nlopt(const std::string& name) {
+  return std::make_unique<NloptOptimizer>(name, algorithm_of(name));
 }
 
 }  // namespace hexshape::optimizers

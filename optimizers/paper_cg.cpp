@@ -11,7 +11,7 @@
 #include "optimizers/feasible_line_search.hpp"
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
-#include "optimizers/settings.hpp"
+#include "optimizers/settings_types.hpp"
 
 #include <cmath>
 
@@ -23,12 +23,11 @@ class PaperCg final : public Optimizer {
   std::string name() const override { return "paper-cg"; }
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    SettingsReader settings(options.settings, name());
+    const PaperCgSettings settings = PaperCgSettings::parse(options.settings);
     LineSearchOptions ls;
-    ls.armijo = settings.number("armijo", 1e-4, 1e-12, 0.5);
-    ls.max_trials = settings.integer("max_line_search", 50, 1, 1000);
-    const double initial_step = settings.number("initial_step", 0.1, 1e-9, 10.0);
-    settings.finish();
+    ls.armijo = settings.armijo;
+    ls.max_trials = settings.max_line_search;
+    const double initial_step = settings.initial_step;
 
     IterationMonitor monitor(problem, options, name());
     const int n = problem.num_variables();

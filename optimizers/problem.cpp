@@ -96,7 +96,7 @@ class CellProblem final : public Problem {
     if (!(options.p >= 1.0)) throw InputError("p must be >= 1 (it bounds kappa/n, which is >= 1)");
     if (!(options.fd_step > 0.0)) throw InputError("numerical gradient step must be positive");
     metric_ = metrics::make_metric(metric_name);
-    floor_ = options.floor.value_or(metric_name == "condition" ? options.p * options.p : 0.0);
+    floor_ = options.floor.value_or(metric_->default_floor(options.p).value_or(0.0));
     if (!(floor_ >= 0.0)) throw InputError("floor must be >= 0");
     threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
     points_ = mesh.points;

@@ -48,8 +48,9 @@ GradientMode parse_gradient_mode(const std::string& text);  // "analytic" | "num
 
 struct ProblemOptions {
   double p = 2.0;  // target on the element condition number (kappa/n scale)
-  // Floor on the metric's distortion mu. Unset: p^2 for the condition metric (the paper's
-  // floor = p^2 on (kappa/n)^2) and none for the other metrics (their mu is on another scale).
+  // Floor on the metric's distortion mu. Unset: the metric's default floor
+  // (ShapeMetric::default_floor: p^2 for the condition metric, the paper's floor = p^2 on
+  // (kappa/n)^2; none for the other metrics, whose mu is on another scale).
   std::optional<double> floor;
   bool cull = true;
   ElementMeasure measure = ElementMeasure::kWorstCorner;

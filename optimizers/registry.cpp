@@ -1,75 +1,73 @@
 #include "optimizers/registry.hpp"
 
 #include "mesh/error.hpp"
-
-#include <map>
-#include <mutex>
-#include <stdexcept>
+#include "optimizers/settings_types.hpp"
 
 namespace hexshape::optimizers {
 namespace {
 
-struct Registry {
-  std::mutex mutex;
-  std::map<std::string, OptimizerFactory> factories{
-      {"lbfgs", make_lbfgs},
-      {"paper-cg", make_paper_cg},
-      {"worst-cg", make_worst_cg},
-      {"laplace", make_laplace},
-      {"smart-laplace", make_smart_laplace},
-      {"nlopt:", make_nlopt},
-      {"untangle", make_untangle},
-      {"untangle-knupp", make_untangle},
-      {"untangle-regularized", make_untangle},
-  };
+template <class S>
+SettingsCheck check_with() {
+  return [](const std::string&, const nlohmann::json& settings) { S::parse(settings); };
+}
 
-  const OptimizerFactory* find(const std::string& name) {
-    if (const auto it = factories.find(name); it != factories.end()) return &it->second;
-    const auto colon = name.find(':');
-    if (colon != std::string::npos)
-      if (const auto it = factories.find(name.substr(0, colon + 1)); it != factories.end()) return &it->second;
-    return nullptr;
-  }
-};
+SettingsCheck check_none() {
+  return [](const std::string& name, const nlohmann::json& settings) { parse_settings<NoSettings>(settings, name); };
+}
 
-Registry& registry() {
-  static Registry r;
+Registry<OptimizerInfo>& registry() {
+  static Registry<OptimizerInfo> r(
+      "optimizer",
+      {
+          {"lbfgs", "limited-memory BFGS with a line search that rejects tangled points",
+           {make_lbfgs, check_with<LbfgsSettings>()}},
+          {"paper-cg", "the paper's Polak-Ribiere conjugate gradient with a feasible line search (Section 4)",
+           {make_paper_cg, check_with<PaperCgSettings>()}},
+          {"worst-cg", "paper-cg on L^q objectives of growing q, after presmoothing: minimizes the worst element",
+           {make_worst_cg, check_with<WorstCgSettings>()}},
+          {"laplace", "plain Laplacian smoothing; may tangle the mesh (then says so)",
+           {make_laplace, check_with<LaplaceSettings>(), true}},
+          {"smart-laplace", "Laplacian smoothing that keeps only moves that do not worsen the worst element",
+           {make_smart_laplace, check_with<SmartLaplaceSettings>()}},
+          {"nlopt:", "any NLopt algorithm (nlopt:LD_LBFGS, nlopt:LD_MMA, nlopt:LN_SBPLX, ...) on the same objective",
+           {make_nlopt,
+            [](const std::string& name, const nlohmann::json& settings) { NloptSettings::parse(name, settings); }}},
+          {"untangle", "only the untangling stage (regularized, then Knupp's if it stalls)", {make_untangle, check_none()}},
+          {"untangle-knupp", "only the untangling stage, Knupp's method", {make_untangle, check_none()}},
+          {"untangle-regularized", "only the untangling stage, the regularized method", {make_untangle, check_none()}},
+      });
   return r;
 }
 
 }  // namespace
 
+void register_optimizer(const std::string& name, std::string description, OptimizerInfo info) {
+  registry().add(name, std::move(description), std::move(info));
+}
+
 void register_optimizer(const std::string& name, OptimizerFactory factory) {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  if (!r.factories.emplace(name, std::move(factory)).second)
-    throw std::invalid_argument("optimizer '" + name + "' is already registered");
+  register_optimizer(name, "", OptimizerInfo{std::move(factory), {}, false});
 }
 
-std::unique_ptr<Optimizer> make_optimizer(const std::string& name) {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  const OptimizerFactory* f = r.find(name);
-  if (!f) {
-    std::string known;
-    for (const auto& [n, _] : r.factories) known += (known.empty() ? "" : ", ") + n + (n.back() == ':' ? "<ALGORITHM>" : "");
-    throw InputError("unknown optimizer '" + name + "' (known: " + known + ")");
-  }
-  return (*f)(name);
+OptimizerEntry optimizer_entry(const std::string& name) {
+  if (auto e = registry().find(name)) return *e;
+  std::string known;
+  for (const auto& n : registry().names()) known += (known.empty() ? "" : ", ") + n + (n.back() == ':' ? "<ALGORITHM>" : "");
+  throw InputError("unknown optimizer '" + name + "' (known: " + known + ")");
 }
 
-bool has_optimizer(const std::string& name) {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  return r.find(name) != nullptr;
-}
+std::unique_ptr<Optimizer> make_optimizer(const std::string& name) { return optimizer_entry(name).value.make(name); }
 
-std::vector<std::string> optimizer_names() {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<std::string> names;
-  for (const auto& [n, _] : r.factories) names.push_back(n);
-  return names;
+bool has_optimizer(const std::string& name) { return registry().contains(name); }
+
+std::vector<std::string> optimizer_names() { return registry().names(); }
+
+std::vector<OptimizerEntry> optimizer_entries() { return registry().entries(); }
+
+void validate_settings(const std::string& optimizer, const nlohmann::json& settings) {
+  const OptimizerEntry e = optimizer_entry(optimizer);
+  if (e.value.check_settings) e.value.check_settings(optimizer, settings);
+  else parse_settings<NoSettings>(settings, optimizer);
 }
 
 }  // namespace hexshape::optimizers

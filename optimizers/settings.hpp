@@ -1,6 +1,11 @@
 #pragma once
 // Reads an optimizer's settings object: each key is taken once with its type and range checked,
 // and finish() rejects any key that was not taken, so a typo is an error, never a silent default.
+//
+// A typed settings struct lists its fields once, in a static `fields(self, visitor)` calling
+// visitor.field(key, member, range...); SettingsReader fills the struct from JSON (the member's
+// value is the default) and SettingsChecker checks a struct built in code against the same
+// ranges, with the same messages ("settings.<key>: ...").
 #include "mesh/error.hpp"
 
 #include <nlohmann/json.hpp>
@@ -56,6 +61,13 @@ class SettingsReader {
     return settings_[key].get<bool>();
   }
 
+  void field(const std::string& key, double& v, double lo, double hi) { v = number(key, v, lo, hi); }
+  void field(const std::string& key, int& v, int lo, int hi) { v = integer(key, v, lo, hi); }
+  void field(const std::string& key, bool& v) { v = boolean(key, v); }
+  void field(const std::string& key, std::string& v, const std::set<std::string>& allowed) {
+    v = choice(key, v, allowed);
+  }
+
   void finish() const {
     for (const auto& [key, value] : settings_.items())
       if (!taken_.count(key)) {
@@ -67,14 +79,62 @@ class SettingsReader {
 
  private:
   std::string path(const std::string& key) const { return "settings." + key; }
-  static std::string fmt(double v) {
-    std::string s = std::to_string(v);
-    return s;
-  }
+  static std::string fmt(double v) { return std::to_string(v); }
+  friend class SettingsChecker;
 
   const nlohmann::json& settings_;
   std::string owner_;
   std::set<std::string> taken_;
 };
+
+// Checks the fields of a settings struct against their ranges; the first violation is kept.
+class SettingsChecker {
+ public:
+  void field(const std::string& key, const double& v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      fail("settings." + key + ": expected a number in [" + SettingsReader::fmt(lo) + ", " + SettingsReader::fmt(hi) +
+           "], got " + SettingsReader::fmt(v));
+  }
+  void field(const std::string& key, const int& v, int lo, int hi) {
+    if (v < lo || v > hi)
+      fail("settings." + key + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  void field(const std::string&, const bool&) {}
+  void field(const std::string& key, const std::string& v, const std::set<std::string>& allowed) {
+    if (allowed.count(v)) return;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail("settings." + key + ": expected one of " + list);
+  }
+
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+ private:
+  void fail(std::string message) {
+    if (error_.empty()) error_ = std::move(message);
+  }
+  std::string error_;
+};
+
+// True when every field of `s` is in its range; otherwise the first violation goes to *why.
+template <class S>
+bool check_fields(const S& s, std::string* why) {
+  SettingsChecker checker;
+  S::fields(s, checker);
+  if (!checker.ok() && why) *why = checker.error();
+  return checker.ok();
+}
+
+// Reads `settings` into a copy of `defaults` and checks it (S::IsValid); throws InputError.
+template <class S>
+S parse_settings(const nlohmann::json& settings, const std::string& owner, S defaults = S{}) {
+  SettingsReader reader(settings, owner);
+  S::fields(defaults, reader);
+  reader.finish();
+  std::string why;
+  if (!defaults.IsValid(&why)) throw InputError(why);
+  return defaults;
+}
 
 }  // namespace hexshape::optimizers

@@ -12,7 +12,7 @@
 // Trace: one row every `record_every` sweeps (and at the last one).
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
-#include "optimizers/settings.hpp"
+#include "optimizers/settings_types.hpp"
 
 #include <algorithm>
 
@@ -24,10 +24,9 @@ class SmartLaplace final : public Optimizer {
   std::string name() const override { return "smart-laplace"; }
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    SettingsReader settings(options.settings, name());
-    const double tolerance = settings.number("tolerance", 1e-6, 0.0, 1.0);
-    const int record_every = settings.integer("record_every", 1, 1, 1000000);
-    settings.finish();
+    const SmartLaplaceSettings settings = SmartLaplaceSettings::parse(options.settings);
+    const double tolerance = settings.tolerance;
+    const int record_every = settings.record_every;
 
     IterationMonitor monitor(problem, options, name());
     const int nf = problem.num_free_nodes();

@@ -13,7 +13,7 @@
 // on perturbed grids, the pass removes most CG iterations before the worst element is below 2.
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
-#include "optimizers/settings.hpp"
+#include "optimizers/settings_types.hpp"
 
 #include <cmath>
 
@@ -25,14 +25,13 @@ class WorstCg final : public Optimizer {
   std::string name() const override { return "worst-cg"; }
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    SettingsReader settings(options.settings, name());
-    const int stages = settings.integer("stages", 6, 1, 12);
-    const double growth = settings.number("growth", 2.0, 1.1, 16.0);
-    const int stage_iterations = settings.integer("stage_iterations", 300, 1, 1000000);
-    const double stage_tolerance = settings.number("stage_tolerance", 1e-9, 0.0, 1.0);
-    const double presmooth_above = settings.number("presmooth_above", 5.0, 1.0, 1e300);
-    const int presmooth_sweeps = settings.integer("presmooth_sweeps", 2, 0, 100);
-    settings.finish();
+    const WorstCgSettings settings = WorstCgSettings::parse(options.settings);
+    const int stages = settings.stages;
+    const double growth = settings.growth;
+    const int stage_iterations = settings.stage_iterations;
+    const double stage_tolerance = settings.stage_tolerance;
+    const double presmooth_above = settings.presmooth_above;
+    const int presmooth_sweeps = settings.presmooth_sweeps;
 
     const auto cg = make_optimizer("paper-cg");
     IterationMonitor monitor(problem, options, name());

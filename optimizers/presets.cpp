@@ -1,0 +1,26 @@
+#include "optimizers/presets.hpp"
+
+namespace hexshape::optimizers {
+
+const Registry<Preset>& presets() {
+  static const Registry<Preset> r(
+      "preset",
+      {
+          {"fast", "worst-cg, floor 0, no culling: the lowest worst element in the least time",
+           {"worst-cg", 0.0, false, GradientMode::kAnalytic}},
+          {"paper", "the paper's procedure: paper-cg, the metric's floor (p^2 for condition), culling",
+           {"paper-cg", std::nullopt, true, GradientMode::kAnalytic}},
+      });
+  return r;
+}
+
+Preset preset(const std::string& name) { return presets().get(name).value; }
+
+void apply(const Preset& preset, OptimizeRequest& request) {
+  request.optimizer = preset.optimizer;
+  request.problem.floor = preset.floor;
+  request.problem.cull = preset.cull;
+  request.problem.gradient = preset.gradient;
+}
+
+}  // namespace hexshape::optimizers

@@ -1,0 +1,33 @@
+#pragma once
+// Named configurations of an optimization, one table for the CLI (--preset) and experiment
+// files ("preset"): which optimizer, which floor, whether to cull, which gradient.
+//   fast:  worst-cg, floor 0, no culling, analytic gradient (the CLI's default: the lowest worst
+//          element in the least time);
+//   paper: paper-cg, the metric's default floor (p^2 for the condition metric), culling,
+//          analytic gradient (the paper's procedure, Section 4).
+#include "mesh/registry.hpp"
+#include "optimizers/optimize.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hexshape::optimizers {
+
+struct Preset {
+  std::string optimizer;
+  std::optional<double> floor;  // unset: the metric's default floor (ShapeMetric::default_floor)
+  bool cull = true;
+  GradientMode gradient = GradientMode::kAnalytic;
+};
+using PresetEntry = Registry<Preset>::Entry;
+
+const Registry<Preset>& presets();
+// Throws InputError "unknown preset '<name>' (known: fast, paper)".
+Preset preset(const std::string& name);
+
+// Sets the request's optimizer, floor, culling and gradient from the preset; everything else
+// (metric, target p, limits, settings, untangling) is left as it is.
+void apply(const Preset& preset, OptimizeRequest& request);
+
+}  // namespace hexshape::optimizers
