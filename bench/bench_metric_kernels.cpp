@@ -1,6 +1,8 @@
-// Metric kernels: corner distortion with and without gradient, and whole-hex sums, per metric.
+// Metric kernels: corner distortion with and without gradient, and whole-hex sums (the element
+// objective over the metric's eight lanes), per metric.
 // Items processed are corners (corner benchmarks) or hexes (hex_sum benchmarks).
 #include "mesh/generators.hpp"
+#include "metrics/element_objective.hpp"
 #include "metrics/registry.hpp"
 
 #include <benchmark/benchmark.h>
@@ -44,8 +46,10 @@ void hex_sums(benchmark::State& state, const std::string& name, bool gradient) {
   const int count = 1024;
   const auto x = random_hexes(count);
   std::vector<double> sums(count), grads(24 * count);
+  const metrics::ElementObjective element(*metric, 0.0);
   for (auto _ : state) {
-    metric->hex_sums(count, x.data(), 0.0, sums.data(), gradient ? grads.data() : nullptr);
+    for (int e = 0; e < count; ++e)
+      sums[e] = element.hex(x.data() + 24 * e, gradient ? grads.data() + 24 * e : nullptr);
     benchmark::DoNotOptimize(sums.data());
   }
   state.SetItemsProcessed(state.iterations() * count);

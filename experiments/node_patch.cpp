@@ -1,6 +1,7 @@
 #include "experiments/node_patch.hpp"
 
 #include "mesh/element_geometry.hpp"
+#include "metrics/element_objective.hpp"
 
 #include <Eigen/Dense>
 
@@ -174,7 +175,7 @@ double PatchObjective::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gradi
     double xs[24], gs[24];
     for (int k = 0; k < 8; ++k)
       for (int d = 0; d < 3; ++d) xs[3 * k + d] = p(d, h[k]);
-    const double s = metric_.hex_sum(xs, 0.0, gradient ? gs : nullptr);
+    const double s = metrics::ElementObjective(metric_, 0.0).hex(xs, gradient ? gs : nullptr);
     if (!(s < kInf)) return kInf;
     sum += s;
     if (gradient)

@@ -1,5 +1,6 @@
 add_library(hexshape_metrics
   condition_number.cpp
+  element_objective.cpp
   inverse_condition.cpp
   mean_ratio.cpp
   modified_winslow.cpp

@@ -5,7 +5,6 @@
 #include <Eigen/Core>
 
 #include "mesh/element_geometry.hpp"
-#include "metrics/shape_metric.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -92,33 +91,6 @@ HEXSHAPE_INLINE M3<Lanes> hex_corner_matrices(const double* x) {
     for (int d = 0; d < 3; ++d)
       for (int k = 0; k < 8; ++k) T.c[j][d][k] = x[8 * d + mesh::kHexCornerNeighbors[k][j]] - x[8 * d + k];
   return T;
-}
-
-// Worst-corner and RMS-corner kappa/3 (kappa/3 = sqrt(a b) / (3 tau)) and the minimum scaled
-// Jacobian tau / (|e1| |e2| |e3|) of the eight corners.
-HEXSHAPE_INLINE CellStats cell_stats(const CornerTerms<Lanes>& t) {
-  CellStats s;
-  // Plain loops over the lanes: GCC 12 warns spuriously on Eigen's AVX-512 sqrt and reductions.
-  const Lanes squared = dot(t.T.c[0], t.T.c[0]) * dot(t.T.c[1], t.T.c[1]) * dot(t.T.c[2], t.T.c[2]);
-  Lanes lengths;
-  for (int k = 0; k < 8; ++k) lengths[k] = std::sqrt(squared[k]);
-  const Lanes sj = (lengths > 0.0).select(t.tau / lengths, Lanes::Zero());
-  double min_sj = sj[0];
-  for (int k = 1; k < 8; ++k) min_sj = std::min(min_sj, sj[k]);
-  s.min_scaled_jacobian = std::clamp(min_sj, -1.0, 1.0);
-  if (!(t.tau > 0.0).all()) {
-    s.worst_condition = s.rms_condition = std::numeric_limits<double>::infinity();
-    return s;
-  }
-  const Lanes kappa2 = t.a * t.b / (t.tau * t.tau);  // (kappa/3)^2 times 9
-  double max_k2 = kappa2[0], sum_k2 = kappa2[0];
-  for (int k = 1; k < 8; ++k) {
-    max_k2 = std::max(max_k2, kappa2[k]);
-    sum_k2 += kappa2[k];
-  }
-  s.worst_condition = std::sqrt(max_k2) / 3.0;
-  s.rms_condition = std::sqrt(sum_k2 / 8.0) / 3.0;
-  return s;
 }
 
 }  // namespace hexshape::metrics

@@ -1,7 +1,7 @@
 #include "metrics/quality.hpp"
 
 #include "mesh/element_geometry.hpp"
-#include "metrics/corner_algebra.hpp"
+#include "metrics/cell_stats.hpp"
 #include "metrics/kernel_metric.hpp"
 
 #include <algorithm>

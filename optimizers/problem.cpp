@@ -381,11 +381,12 @@ class CellProblem final : public Problem {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     // In RMS mode the power applies to the floored element value, so the corners are summed plain.
     const metrics::Power corner_power = corner_floor ? power_ : metrics::Power{};
+    const metrics::ElementObjective element(*metric_, corner_floor ? floor_ : 0.0, corner_power);
     double sum;
     if constexpr (K == 8) {
-      sum = metric_->hex_sum_soa(xc, corner_floor ? floor_ : 0.0, grad, stats, corner_power);
+      sum = element.hex_soa(xc, grad, stats);
     } else {
-      sum = metric_->quad_sum_power(xc, corner_floor ? floor_ : 0.0, corner_power, grad);
+      sum = element.quad(xc, grad);
       if (stats) *stats = stats_of(xc);
     }
     if (!(sum < kInf)) return kInf;
@@ -432,12 +433,13 @@ class CellProblem final : public Problem {
   double max_distortion(const double* x) const override {
     double worst = 0.0;
     alignas(64) double xc[3 * K];
+    const metrics::ElementObjective element(*metric_, 0.0);
     for (int c : active_) {
       gather_at(c, x, xc);
       if constexpr (K == 8) {
-        worst = std::max(worst, metric_->hex_max_corner_soa(xc));
+        worst = std::max(worst, element.hex_max_corner_soa(xc));
       } else {
-        worst = std::max(worst, metric_->quad_max_corner(xc));
+        worst = std::max(worst, element.quad_max_corner(xc));
       }
     }
     return worst;

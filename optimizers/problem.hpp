@@ -25,7 +25,7 @@
 // bit-identical for any thread count.
 #include "mesh/cell_mesh.hpp"
 #include "mesh/topology.hpp"
-#include "metrics/shape_metric.hpp"
+#include "metrics/element_objective.hpp"
 
 #include <Eigen/Core>
 

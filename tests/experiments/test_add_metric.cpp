@@ -5,6 +5,7 @@
 // experiments runner, exactly as `hexshape run` would.
 #include "experiments/experiment_file.hpp"
 #include "experiments/spec.hpp"
+#include "metrics/element_objective.hpp"
 #include "metrics/kernel_metric.hpp"
 #include "metrics/registry.hpp"
 #include "optimizers/registry.hpp"
@@ -130,6 +131,7 @@ TEST(AddMetric, CornerGradientMatchesFiniteDifferences) {
 TEST(AddMetric, HexGradientMatchesFiniteDifferences) {
   register_toy();
   const auto metric = metrics::make_metric(kToy);
+  const metrics::ElementObjective element(*metric, 0.0);
   Eigen::Matrix<double, 3, 8> x;
   x << 0, 1, 1, 0, 0, 1, 1, 0,  //
       0, 0, 1, 1, 0, 0, 1, 1,   //
@@ -140,7 +142,7 @@ TEST(AddMetric, HexGradientMatchesFiniteDifferences) {
     Eigen::Matrix<double, 3, 8> y = x;
     for (int k = 0; k < 24; ++k) y.data()[k] += u(rng);
     Eigen::Matrix<double, 3, 8> g;
-    const double value = metric->hex_sum(y.data(), 0.0, g.data());
+    const double value = element.hex(y.data(), g.data());
     double corners = 0.0;
     for (int k = 0; k < 8; ++k) {
       Eigen::Matrix3d T;
@@ -153,7 +155,7 @@ TEST(AddMetric, HexGradientMatchesFiniteDifferences) {
       Eigen::Matrix<double, 3, 8> plus = y, minus = y;
       plus.data()[k] += h;
       minus.data()[k] -= h;
-      const double fd = (metric->hex_sum(plus.data(), 0.0, nullptr) - metric->hex_sum(minus.data(), 0.0, nullptr)) / (2 * h);
+      const double fd = (element.hex(plus.data(), nullptr) - element.hex(minus.data(), nullptr)) / (2 * h);
       EXPECT_NEAR(g.data()[k], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "coordinate " << k;
     }
   }

@@ -1,6 +1,7 @@
 // The four shape metrics: exact values for ideal and hand-derived elements, invariance, analytic
 // gradients against central finite differences, tangle detection, the floor, the registry.
 #include "mesh/element_geometry.hpp"
+#include "metrics/element_objective.hpp"
 #include "metrics/registry.hpp"
 #include "mesh/error.hpp"
 #include "tests/metrics/metric_test_util.hpp"
@@ -17,11 +18,12 @@ using metrics::ShapeMetric;
 
 const std::vector<std::string> kMetrics = {"condition", "mean-ratio", "modified-winslow", "inverse-condition"};
 
+// sum_k max(mu_k, floor) over an element's corners, through the element objective (power 1).
 double hex_sum(const ShapeMetric& m, const Eigen::Matrix<double, 3, 8>& x, double floor = 0.0, double* g = nullptr) {
-  return m.hex_sum(x.data(), floor, g);
+  return metrics::ElementObjective(m, floor).hex(x.data(), g);
 }
 double quad_sum(const ShapeMetric& m, const Eigen::Matrix<double, 3, 4>& x, double floor = 0.0, double* g = nullptr) {
-  return m.quad_sum(x.data(), floor, g);
+  return metrics::ElementObjective(m, floor).quad(x.data(), g);
 }
 
 // Independent reference values of one corner's distortion, straight from the definitions
@@ -211,19 +213,54 @@ TEST_P(EveryMetric, FloorReplacesSmallCornersAndDropsTheirGradient) {
   EXPECT_EQ(max_abs(zero), 0.0);
 }
 
-TEST_P(EveryMetric, BatchEqualsOneByOne) {
+TEST_P(EveryMetric, PowerRaisesEachFlooredCorner) {
+  // e = sum_k (max(mu_k, floor) / scale)^q, hex and quad, against the corners one by one.
+  mesh::SplitMix64 rng(19);
+  const Eigen::Matrix<double, 3, 8> x = random_hex(rng, 0.2);
+  double mu[8];
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Matrix3d T;
+    for (int j = 0; j < 3; ++j) T.col(j) = x.col(mesh::kHexCornerNeighbors[k][j]) - x.col(k);
+    mu[k] = metric->corner(T, nullptr);
+  }
+  const double floor = *std::min_element(mu, mu + 8) * 1.01, scale = *std::max_element(mu, mu + 8), q = 5.0;
+  const metrics::ElementObjective element(*metric, floor, {q, scale});
+  double expected = 0.0;
+  for (double m : mu) expected += std::pow(std::max(m, floor) / scale, q);
+  Eigen::Matrix<double, 3, 8> g;
+  EXPECT_NEAR(element.hex(x.data(), g.data()), expected, 1e-12 * expected);
+  expect_gradient_matches<8>([&](const Eigen::Matrix<double, 3, 8>& y) { return element.hex(y.data(), nullptr); }, x, g);
+  double soa[24];
+  for (int k = 0; k < 8; ++k)
+    for (int d = 0; d < 3; ++d) soa[8 * d + k] = x(d, k);
+  EXPECT_NEAR(element.hex_max_corner_soa(soa), scale, 1e-12 * scale);
+
+  Eigen::Matrix<double, 3, 4> quad;
+  quad << 0, 1.1, 0.9, -0.1,  //
+      0, 0.1, 1.2, 0.9,       //
+      0, 0, 0, 0;
+  const double plain = quad_sum(*metric, quad);
+  const double top = metrics::ElementObjective(*metric, 0.0).quad_max_corner(quad.data());
+  const metrics::ElementObjective quad_element(*metric, 0.0, {3.0, top});
+  Eigen::Matrix<double, 3, 4> gq;
+  const double powered = quad_element.quad(quad.data(), gq.data());
+  EXPECT_GT(powered, 1.0);                             // the worst corner alone contributes 1
+  EXPECT_LE(powered, plain / top * (1.0 + 1e-12));  // each term (mu/top)^3 <= mu/top
+  expect_gradient_matches<4>([&](const Eigen::Matrix<double, 3, 4>& y) { return quad_element.quad(y.data(), nullptr); },
+                             quad, gq);
+}
+
+TEST_P(EveryMetric, StructureOfArraysEqualsNodeByNode) {
   mesh::SplitMix64 rng(18);
-  std::vector<double> xs;
+  const metrics::ElementObjective element(*metric, 1.1);
   for (int e = 0; e < 7; ++e) {
     const auto x = random_hex(rng, 0.2);
-    xs.insert(xs.end(), x.data(), x.data() + 24);
-  }
-  std::vector<double> sums(7), grads(7 * 24);
-  metric->hex_sums(7, xs.data(), 1.1, sums.data(), grads.data());
-  for (int e = 0; e < 7; ++e) {
-    double g[24];
-    EXPECT_EQ(sums[e], metric->hex_sum(xs.data() + 24 * e, 1.1, g));
-    for (int i = 0; i < 24; ++i) EXPECT_EQ(grads[24 * e + i], g[i]);
+    double soa[24];
+    for (int k = 0; k < 8; ++k)
+      for (int d = 0; d < 3; ++d) soa[8 * d + k] = x(d, k);
+    double g[24], g_soa[24];
+    EXPECT_EQ(element.hex_soa(soa, g_soa), element.hex(x.data(), g));
+    for (int i = 0; i < 24; ++i) EXPECT_EQ(g_soa[i], g[i]);
   }
 }
 

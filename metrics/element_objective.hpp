@@ -1,0 +1,51 @@
+#pragma once
+// The element objective: a metric's corner distortions mu_k, floored, raised to a power and
+// summed over the element's corners (Mesquite's ElementPMeanP over a target metric),
+//   e(x) = sum_k (max(mu_k, corner_floor) / scale)^exponent,
+// with its gradient with respect to the element's node coordinates (floored corners contribute
+// nothing). Exponent 1, scale 1 give the plain sum the paper's F averages; larger exponents weigh
+// the worst corners more (an L^q norm that tends to the max; `scale` keeps them finite: divide by
+// the largest mu). +infinity for a tangled element, leaving the gradient unspecified.
+//
+// Quad corners are measured in the element's own plane: the plane normal to the cross product of
+// the diagonals, with an orthonormal in-plane frame. The gradient holds that frame fixed, which is
+// exact for planar quads (moving a node out of the plane changes mu only at second order).
+#include "metrics/cell_stats.hpp"
+#include "metrics/shape_metric.hpp"
+
+namespace hexshape::metrics {
+
+struct Power {
+  double exponent = 1.0;
+  double scale = 1.0;
+};
+
+class ElementObjective {
+ public:
+  ElementObjective(const ShapeMetric& metric, double corner_floor, Power power = {})
+      : metric_(&metric), floor_(corner_floor), power_(power) {}
+
+  const ShapeMetric& metric() const { return *metric_; }
+  double corner_floor() const { return floor_; }
+  Power power() const { return power_; }
+
+  // Hex coordinates in structure-of-arrays order (x[8 d + k] is coordinate d of node k), the
+  // gradient node by node (grad[3 k + d]): the optimizers' hot loop. With `stats`, the cell's
+  // condition statistics too (also when tangled).
+  double hex_soa(const double* x, double* grad, CellStats* stats = nullptr) const;
+  // Node coordinates node by node (node i at x[3i .. 3i+2]): 8 nodes for a hex, 4 for a quad.
+  double hex(const double* x, double* grad) const;
+  double quad(const double* x, double* grad) const;
+
+  // The largest corner distortion of one element (+infinity when tangled): hex coordinates in
+  // structure-of-arrays order, quad coordinates node by node.
+  double hex_max_corner_soa(const double* x) const;
+  double quad_max_corner(const double* x) const;
+
+ private:
+  const ShapeMetric* metric_;
+  double floor_;
+  Power power_;
+};
+
+}  // namespace hexshape::metrics
