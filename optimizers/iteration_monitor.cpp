@@ -49,9 +49,11 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
     summary_.initial_objective = objective;
     have_initial_ = true;
   }
-  if (options_.progress && (row.seconds - last_progress_ >= 0.5 || iteration == 0)) {
-    std::fprintf(stderr, "  iteration %6d  F %.6g  worst %.6g  min SJ %.4f  evaluations %ld  %.2f s\n", iteration,
-                 objective, row.max_condition, row.min_scaled_jacobian, row.evaluations, row.seconds);
+  const bool run_start = iteration == 0 && options_.first_iteration == 0;
+  if (options_.progress && (run_start || (iteration > 0 && row.seconds - last_progress_ >= 0.5))) {
+    std::fprintf(stderr, "  iteration %6d  F %.6g  worst %.6g  min SJ %.4f  evaluations %ld  %.2f s\n",
+                 options_.first_iteration + iteration, objective, row.max_condition, row.min_scaled_jacobian,
+                 row.evaluations, options_.start_seconds + row.seconds);
     last_progress_ = row.seconds;
   }
 

@@ -34,7 +34,7 @@ class IterationMonitor {
   Summary summary_;
   std::chrono::steady_clock::time_point start_;
   std::clock_t cpu_start_;
-  double last_progress_ = -1.0;
+  double last_progress_ = 0.0;
   double previous_objective_ = std::numeric_limits<double>::quiet_NaN();
   IterateQuality last_quality_;
   bool have_initial_ = false;

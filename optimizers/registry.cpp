@@ -16,25 +16,34 @@ SettingsCheck check_none() {
 }
 
 Registry<OptimizerInfo>& registry() {
+  static const OptimizerInfo kUntangleOnly{.make = make_untangle, .check_settings = check_none(), .untangles_only = true};
   static Registry<OptimizerInfo> r(
       "optimizer",
       {
           {"lbfgs", "limited-memory BFGS with a line search that rejects tangled points",
-           {make_lbfgs, check_with<LbfgsSettings>()}},
+           {.make = make_lbfgs, .check_settings = check_with<LbfgsSettings>()}},
           {"paper-cg", "the paper's Polak-Ribiere conjugate gradient with a feasible line search (Section 4)",
-           {make_paper_cg, check_with<PaperCgSettings>()}},
+           {.make = make_paper_cg, .check_settings = check_with<PaperCgSettings>()}},
           {"worst-cg", "paper-cg on L^q objectives of growing q, after presmoothing: minimizes the worst element",
-           {make_worst_cg, check_with<WorstCgSettings>()}},
+           {.make = make_worst_cg,
+            .check_settings = check_with<WorstCgSettings>(),
+            .minimizes_objective = false,
+            .iteration_limit_per_stage = true}},
           {"laplace", "plain Laplacian smoothing; may tangle the mesh (then says so)",
-           {make_laplace, check_with<LaplaceSettings>(), true}},
+           {.make = make_laplace,
+            .check_settings = check_with<LaplaceSettings>(),
+            .may_tangle = true,
+            .minimizes_objective = false}},
           {"smart-laplace", "Laplacian smoothing that keeps only moves that do not worsen the worst element",
-           {make_smart_laplace, check_with<SmartLaplaceSettings>()}},
+           {.make = make_smart_laplace, .check_settings = check_with<SmartLaplaceSettings>(), .minimizes_objective = false}},
           {"nlopt:", "any NLopt algorithm (nlopt:LD_LBFGS, nlopt:LD_MMA, nlopt:LN_SBPLX, ...) on the same objective",
-           {make_nlopt,
-            [](const std::string& name, const nlohmann::json& settings) { NloptSettings::parse(name, settings); }}},
-          {"untangle", "only the untangling stage (regularized, then Knupp's if it stalls)", {make_untangle, check_none()}},
-          {"untangle-knupp", "only the untangling stage, Knupp's method", {make_untangle, check_none()}},
-          {"untangle-regularized", "only the untangling stage, the regularized method", {make_untangle, check_none()}},
+           {.make = make_nlopt,
+            .check_settings = [](const std::string& name, const nlohmann::json& settings) {
+              NloptSettings::parse(name, settings);
+            }}},
+          {"untangle", "only the untangling stage (regularized, then Knupp's if it stalls)", kUntangleOnly},
+          {"untangle-knupp", "only the untangling stage, Knupp's method", kUntangleOnly},
+          {"untangle-regularized", "only the untangling stage, the regularized method", kUntangleOnly},
       });
   return r;
 }
@@ -46,7 +55,7 @@ void register_optimizer(const std::string& name, std::string description, Optimi
 }
 
 void register_optimizer(const std::string& name, OptimizerFactory factory) {
-  register_optimizer(name, "", OptimizerInfo{std::move(factory), {}, false});
+  register_optimizer(name, "", OptimizerInfo{std::move(factory), {}});
 }
 
 OptimizerEntry optimizer_entry(const std::string& name) {

@@ -27,6 +27,16 @@ struct OptimizerInfo {
   // The result may be tangled (laplace, which then reports Status::kTangled); every other
   // optimizer never accepts a tangled iterate, which the property tests check.
   bool may_tangle = false;
+  // It minimizes the Problem's F and keeps the best point, so it never ends above its starting
+  // F. Not so for the smoothers (their moves follow another rule) and worst-cg (its stages
+  // minimize L^q norms and it keeps the iterate with the lowest worst element).
+  bool minimizes_objective = true;
+  // A sequence of stages, each run with the options' limits: max_iterations caps each stage
+  // (worst-cg: 6 stages of at most min(max_iterations, stage_iterations) iterations).
+  bool iteration_limit_per_stage = false;
+  // Only the untangling stage (optimize() runs it on the mesh; given a shape Problem, whose mesh
+  // is untangled, it has nothing to do): not a shape optimizer.
+  bool untangles_only = false;
 };
 using OptimizerEntry = Registry<OptimizerInfo>::Entry;
 

@@ -51,6 +51,8 @@ class WorstCg final : public Optimizer {
       inner.max_iterations = std::min(options.max_iterations, stage_iterations);
       inner.objective_tolerance = std::max(options.objective_tolerance, stage_tolerance);
       inner.time_limit = options.time_limit - monitor.elapsed();
+      inner.first_iteration = options.first_iteration + total.iterations;
+      inner.start_seconds = options.start_seconds + monitor.elapsed();
       const Summary s = cg->minimize(problem, x, inner);
       append(total, s, monitor.elapsed() - s.wall_seconds);
       const double worst = s.final.max_condition;

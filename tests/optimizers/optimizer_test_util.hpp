@@ -15,8 +15,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace hexshape::testing {
 
@@ -102,6 +105,30 @@ OptimizerRun run_optimizer(const mesh::CellMesh<K>& m, const std::string& optimi
   r.x = r.problem->initial_point();
   r.summary = optimizers::make_optimizer(optimizer)->minimize(*r.problem, r.x, options);
   return r;
+}
+
+// The registered shape optimizers (every registry entry but the untangling stage's) whose
+// entry satisfies `keep`, each family ("nlopt:") by the members `members` lists for it: a family
+// has no fixed membership. Adds a test failure when the registry has a family `members` does not
+// name, so a new family cannot be skipped silently.
+inline std::vector<std::string> registered_optimizers(
+    const std::function<bool(const optimizers::OptimizerInfo&)>& keep,
+    const std::map<std::string, std::vector<std::string>>& members) {
+  std::vector<std::string> names;
+  for (const auto& e : optimizers::optimizer_entries()) {
+    if (e.value.untangles_only || !keep(e.value)) continue;
+    if (e.name.back() != ':') {
+      names.push_back(e.name);
+      continue;
+    }
+    const auto it = members.find(e.name);
+    if (it == members.end()) {
+      ADD_FAILURE() << "the registry's family " << e.name << " has no members listed for this test";
+      continue;
+    }
+    names.insert(names.end(), it->second.begin(), it->second.end());
+  }
+  return names;
 }
 
 // Largest distance of a node from where it is in `reference`, over all nodes.

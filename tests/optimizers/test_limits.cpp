@@ -13,7 +13,11 @@ namespace {
 
 using optimizers::Status;
 
-const char* const kOptimizers[] = {"paper-cg", "laplace", "smart-laplace", "nlopt:LD_LBFGS", "nlopt:LD_MMA"};
+// Every registered shape optimizer, the NLopt family by two members.
+std::vector<std::string> all_optimizers() {
+  return registered_optimizers([](const optimizers::OptimizerInfo&) { return true; },
+                               {{"nlopt:", {"nlopt:LD_LBFGS", "nlopt:LD_MMA"}}});
+}
 
 // A problem none of them finishes quickly: 20^3 perturbed hexes, everything free, no target,
 // and Laplace tolerances that are never met.
@@ -30,8 +34,10 @@ struct LongRun {
   optimizers::OptimizerOptions options(const std::string& optimizer) const {
     optimizers::OptimizerOptions options;
     options.stop_at_target = false;
+    // Tolerances that are never met, where the optimizer has them.
     if (optimizer == "laplace" || optimizer == "smart-laplace") options.settings = {{"tolerance", 0.0}};
     if (optimizer.rfind("nlopt:", 0) == 0) options.settings = {{"ftol_rel", 0.0}, {"xtol_edge", 0.0}};
+    if (optimizer == "worst-cg") options.settings = {{"stage_tolerance", 0.0}};
     return options;
   }
 };
@@ -51,7 +57,7 @@ double limit_for(const LongRun& run) {
 TEST(Limits, TimeLimitIsHonoured) {
   const LongRun run;
   const double limit = limit_for(run);
-  for (const char* optimizer : kOptimizers) {
+  for (const std::string& optimizer : all_optimizers()) {
     optimizers::OptimizerOptions options = run.options(optimizer);
     options.time_limit = limit;
     OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
@@ -76,7 +82,7 @@ TEST(Limits, TimeLimitIsHonoured) {
 
 TEST(Limits, InterruptStopsAtAFeasibleIterate) {
   const LongRun run;
-  for (const char* optimizer : kOptimizers) {
+  for (const std::string& optimizer : all_optimizers()) {
     std::atomic<bool> stop{false};
     int records = 0;
     optimizers::OptimizerOptions options = run.options(optimizer);
@@ -91,16 +97,27 @@ TEST(Limits, InterruptStopsAtAFeasibleIterate) {
     EXPECT_LE(r.summary.iterations, 3) << optimizer;
     EXPECT_TRUE(r.problem->feasible(r.x.data())) << optimizer;
     EXPECT_EQ(r.summary.final.tangled, 0) << optimizer;
-    EXPECT_LT(r.summary.final_objective, r.summary.initial_objective) << optimizer;
+    // Stopped after some progress (those that minimize F keep their best point; worst-cg keeps
+    // the iterate with the lowest worst element, which may be its start).
+    if (optimizers::optimizer_entry(optimizer).value.minimizes_objective)
+      EXPECT_LT(r.summary.final_objective, r.summary.initial_objective) << optimizer;
   }
 }
 
 TEST(Limits, IterationAndEvaluationLimits) {
   const LongRun run;
-  for (const char* optimizer : kOptimizers) {
+  for (const std::string& optimizer : all_optimizers()) {
     optimizers::OptimizerOptions options = run.options(optimizer);
     options.max_iterations = 4;
     OptimizerRun r = run_optimizer(run.mesh, optimizer, "condition", run.problem(), options);
+    if (optimizers::optimizer_entry(optimizer).value.iteration_limit_per_stage) {
+      // Each stage stops at the limit; the run goes on to the next stage.
+      for (std::size_t i = 1; i < r.summary.trace.size(); ++i)
+        EXPECT_EQ(r.summary.trace[i].iteration, static_cast<int>(i)) << optimizer;
+      EXPECT_EQ(r.summary.iterations % 4, 0) << optimizer << ": " << r.summary.iterations;
+      EXPECT_GT(r.summary.iterations, 4) << optimizer;
+      continue;
+    }
     EXPECT_EQ(r.summary.status, Status::kIterationLimit) << optimizer << ": " << r.summary.reason;
     EXPECT_EQ(r.summary.iterations, 4) << optimizer;
   }

@@ -1,6 +1,6 @@
-// No optimizer but `laplace` ever accepts a tangled iterate (paper, Section 6: "no tangled
-// elements are created"): every iterate an optimizer records (OptimizerOptions::on_iterate) is
-// checked, on seeded random perturbed hex and quad meshes up to amplitude 0.45 and on every
+// No registered optimizer but those whose registry entry declares may_tangle (laplace) ever
+// accepts a tangled iterate (paper, Section 6: "no tangled elements are created"): every iterate
+// an optimizer records (OptimizerOptions::on_iterate) is checked, on seeded random perturbed hex and quad meshes up to amplitude 0.45 and on every
 // untangled mesh in ../shared/meshes.
 //
 // Planar quad meshes are also checked against the plane's fixed normal, which catches quads
@@ -15,13 +15,18 @@
 namespace hexshape::testing {
 namespace {
 
-const char* const kGradientOptimizers[] = {"paper-cg",          "smart-laplace",
-                                           "nlopt:LD_LBFGS",    "nlopt:LD_MMA",
-                                           "nlopt:LD_CCSAQ",    "nlopt:LD_TNEWTON_PRECOND_RESTART",
-                                           "nlopt:LD_VAR2"};
-const char* const kSmallProblemOptimizers[] = {"nlopt:LN_SBPLX", "nlopt:LN_NELDERMEAD", "nlopt:LN_BOBYQA"};
-// For the largest meshes, to keep the test short: one of each kind.
-const char* const kLargeMeshOptimizers[] = {"paper-cg", "smart-laplace", "nlopt:LD_LBFGS", "nlopt:LD_MMA"};
+// Every registered optimizer but those whose entry says they may tangle (laplace), with these
+// members of the NLopt family: gradient methods everywhere, derivative-free ones on small
+// problems only (they refuse more than 300 variables).
+const std::map<std::string, std::vector<std::string>> kGradientMembers = {
+    {"nlopt:",
+     {"nlopt:LD_LBFGS", "nlopt:LD_MMA", "nlopt:LD_CCSAQ", "nlopt:LD_TNEWTON_PRECOND_RESTART", "nlopt:LD_VAR2"}}};
+const std::map<std::string, std::vector<std::string>> kSmallProblemMembers = {
+    {"nlopt:", {"nlopt:LN_SBPLX", "nlopt:LN_NELDERMEAD", "nlopt:LN_BOBYQA"}}};
+// For the largest meshes, to keep the test short: one member of the family.
+const std::map<std::string, std::vector<std::string>> kLargeMeshMembers = {{"nlopt:", {"nlopt:LD_LBFGS"}}};
+
+bool never_tangles(const optimizers::OptimizerInfo& info) { return !info.may_tangle; }
 
 enum class Set { kLarge, kGradient, kAll };
 
@@ -76,10 +81,11 @@ void expect_never_tangles(const mesh::CellMesh<K>& m, const std::string& what, i
     optimizers::OptimizerOptions options;
     options.max_iterations = max_iterations;
     options.stop_at_target = paper_setting;
-    std::vector<std::string> optimizers(std::begin(kGradientOptimizers), std::end(kGradientOptimizers));
-    if (set == Set::kLarge) optimizers.assign(std::begin(kLargeMeshOptimizers), std::end(kLargeMeshOptimizers));
+    std::vector<std::string> optimizers =
+        registered_optimizers(never_tangles, set == Set::kLarge ? kLargeMeshMembers : kGradientMembers);
     if (set == Set::kAll)
-      optimizers.insert(optimizers.end(), std::begin(kSmallProblemOptimizers), std::end(kSmallProblemOptimizers));
+      for (const auto& [family, members] : kSmallProblemMembers)
+        optimizers.insert(optimizers.end(), members.begin(), members.end());
     for (const auto& optimizer : optimizers) {
       Watch watch;
       const optimizers::Summary s = run_watched(m, optimizer, o, options, watch);
@@ -90,9 +96,8 @@ void expect_never_tangles(const mesh::CellMesh<K>& m, const std::string& what, i
       if (watch.flipped > 0) g_flipped.push_back(label + " (" + std::to_string(watch.flipped) + " iterates)");
       EXPECT_EQ(s.final.tangled, 0) << label;
       EXPECT_NE(s.status, optimizers::Status::kTangled) << label;
-      if (optimizer != "smart-laplace") {  // the others minimize F and keep the best point
+      if (optimizers::optimizer_entry(optimizer).value.minimizes_objective)
         EXPECT_LE(s.final_objective, s.initial_objective) << label;
-      }
     }
   }
 }
