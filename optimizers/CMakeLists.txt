@@ -1,18 +1,20 @@
 add_library(hexshape_optimizers
-  feasible_line_search.cpp
+  direction.cpp
   iteration_monitor.cpp
   lbfgs.cpp
+  line_search.cpp
   laplace.cpp
+  minimizer.cpp
   nlopt_optimizer.cpp
   optimize.cpp
   optimizer.cpp
   paper_cg.cpp
+  problem_minimizer.cpp
   problem.cpp
   registry.cpp
   smart_laplace.cpp
   untangle.cpp
   untangle_knupp.cpp
-  untangle_lbfgs.cpp
   untangle_optimizer.cpp
   untangle_problem.cpp
   untangle_regularized.cpp

@@ -2,6 +2,7 @@
 
 #include "mesh/error.hpp"
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/minimizer.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/untangle_stages.hpp"
 
@@ -48,7 +49,40 @@ nlohmann::json settings_for(const UntangleOptions& options, UntangleMethod metho
   return mine;
 }
 
+// after_iteration as the minimizer's callback (the start, iteration 0, is not an iteration).
+class UntangleCallback final : public MinimizerCallback {
+ public:
+  explicit UntangleCallback(const UntangleIterationTest& test) : test_(test) {}
+  std::optional<Status> operator()(const IterationState& s) override {
+    if (s.iteration == 0 || !test_ || !test_(s.x, s.value)) return std::nullopt;
+    return Status::kConverged;  // the stage reads its own reason from what the test saw
+  }
+
+ private:
+  const UntangleIterationTest& test_;
+};
+
 }  // namespace
+
+double minimize_untangling(UntangleProblem& problem, Eigen::VectorXd& x, int max_iterations, double relative_decrease,
+                           const UntangleIterationTest& after_iteration) {
+  MinimizerOptions options;
+  options.direction.type = DirectionType::kLbfgs;
+  options.direction.memory = 8;
+  options.direction.curvature_ratio = 1e-12;
+  options.line_search.type = LineSearchType::kStrongWolfe;
+  options.line_search.armijo = 1e-4;
+  options.line_search.curvature = 0.9;
+  options.line_search.max_trials = 30;
+  options.initial_step_length = 0.1 * problem.typical_edge();
+  options.max_iterations = max_iterations;
+  options.value_lower_bound = 0.0;
+  options.relative_decrease = relative_decrease;
+  UntangleCallback callback(after_iteration);
+  MinimizerSummary summary;
+  Solve(options, problem, x, &callback, &summary);
+  return summary.final_value;
+}
 
 UntangleRun::UntangleRun(UntangleProblem& problem, const UntangleOptions& options, const Eigen::VectorXd& start)
     : problem_(problem), options_(options), start_(std::chrono::steady_clock::now()), best_(start) {

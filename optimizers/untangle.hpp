@@ -4,7 +4,8 @@
 // untangled start (Section 2; CUBIT untangles first with the paper's Ref. 14), can run. Like
 // CUBIT, `optimize` calls this before improving shape when the input is tangled.
 //
-// Methods (objectives in untangle_problem.hpp, both minimized by L-BFGS, untangle_lbfgs.hpp):
+// Methods (objectives in untangle_problem.hpp, both minimized by the minimizer's L-BFGS with a
+// strong Wolfe line search, untangle_stages.hpp):
 //   knupp        Knupp 2001: F = mean over corners of ((|alpha - beta| - (alpha - beta)) / beta)^q,
 //                beta a fraction of the mean |corner determinant|. Stops once F = 0 (every
 //                alpha >= beta) or F stops decreasing; if still tangled, retries with beta / 4.

@@ -1,5 +1,5 @@
 // untangle knupp: Knupp 2001's untangling function (untangle_problem.hpp) minimized over the
-// whole mesh by L-BFGS. beta is a fraction of the mean |corner determinant|, so it scales with
+// whole mesh by the minimizer's untangling configuration (L-BFGS, strong Wolfe). beta is a fraction of the mean |corner determinant|, so it scales with
 // the mesh. A beta that the fixed boundary does not allow everywhere can leave the minimizer at
 // a positive F with tangled cells (the negative terms are traded against corners that cannot
 // reach beta); each retry divides beta by 4, which weakens that trade. An attempt also ends
@@ -34,27 +34,26 @@ UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::js
     std::optional<UntangleStatus> stopped;
     CornerCheck reference = check;
     int without_progress = 0;
-    LbfgsOptions lbfgs;
-    lbfgs.max_iterations = std::max(0, run.remaining_iterations());
-    const LbfgsResult r = minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
-      check = run.observe(xi);
-      run.progress("knupp", check, f, false);
-      // F = 0 means every corner reached beta: nothing left to gain.
-      if (f == 0.0) return true;
-      stopped = run.limit();
-      if (stopped) return true;
-      // F can creep down for a long time on meshes it cannot untangle (folded regions whose
-      // corners are all positive form a flat zero region); give up when the corners stop
-      // improving. Once untangled, margin is the only thing left to gain.
-      if (made_progress(check, reference)) {
-        reference = check;
-        without_progress = 0;
-        return false;
-      }
-      return ++without_progress >= patience;
-    });
+    const double objective = minimize_untangling(
+        run.problem(), x, std::max(0, run.remaining_iterations()), 1e-10, [&](const Eigen::VectorXd& xi, double f) {
+          check = run.observe(xi);
+          run.progress("knupp", check, f, false);
+          // F = 0 means every corner reached beta: nothing left to gain.
+          if (f == 0.0) return true;
+          stopped = run.limit();
+          if (stopped) return true;
+          // F can creep down for a long time on meshes it cannot untangle (folded regions whose
+          // corners are all positive form a flat zero region); give up when the corners stop
+          // improving. Once untangled, margin is the only thing left to gain.
+          if (made_progress(check, reference)) {
+            reference = check;
+            without_progress = 0;
+            return false;
+          }
+          return ++without_progress >= patience;
+        });
     check = run.problem().check(x.data());
-    run.progress("knupp", check, r.objective, true);
+    run.progress("knupp", check, objective, true);
     if (check.tangled_cells == 0) return stage.finish(UntangleStatus::kUntangled, check);
     if (stopped) return stage.finish(*stopped, check);
     if (auto limit = run.limit()) return stage.finish(*limit, check);

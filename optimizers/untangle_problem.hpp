@@ -27,6 +27,7 @@
 // per node from per-cell contributions and sums are taken over fixed blocks, so results do not
 // depend on the number of threads.
 #include "mesh/cell_mesh.hpp"
+#include "optimizers/objective.hpp"
 
 #include <Eigen/Core>
 
@@ -46,11 +47,9 @@ struct CornerCheck {
   double min_determinant = 0;  // smallest corner determinant over all cells, divided by scale()
 };
 
-class UntangleProblem {
+class UntangleProblem : public Objective {
  public:
-  virtual ~UntangleProblem() = default;
-
-  int num_variables() const { return static_cast<int>(x0_.size()); }
+  int num_variables() const override { return static_cast<int>(x0_.size()); }
   int num_free_nodes() const { return num_variables() / 3; }
   const Eigen::VectorXd& initial_point() const { return x0_; }
   // Mean |alpha| over the corners of the cells that can move, at the start (volume or area
@@ -71,8 +70,8 @@ class UntangleProblem {
   void set_knupp(double beta, double exponent);
   void set_regularized(RegularizedMetric metric, double delta);
 
-  double value(const double* x);
-  double value_and_gradient(const double* x, double* g);
+  double value(const double* x) override;
+  double value_and_gradient(const double* x, double* g) override;
   virtual CornerCheck check(const double* x) = 0;
   // The full point set at x (fixed nodes from the mesh).
   virtual Eigen::Matrix3Xd points_at(const double* x) const = 0;

@@ -25,11 +25,8 @@ CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetr
   run.problem().set_regularized(metric, alpha < eps ? std::sqrt(eps * (eps - alpha)) : 0.0);
   Eigen::VectorXd untangled = x;
   CornerCheck untangled_check = check;
-  LbfgsOptions lbfgs;
-  lbfgs.max_iterations = iterations;
   // Smoothing is a refinement: stop once an iteration gains less than 1e-6 of F.
-  lbfgs.relative_decrease = 1e-6;
-  minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
+  minimize_untangling(run.problem(), x, iterations, 1e-6, [&](const Eigen::VectorXd& xi, double f) {
     const CornerCheck c = run.observe(xi);
     if (c.tangled_cells == 0) {
       untangled = xi;
@@ -64,19 +61,18 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
   while (true) {
     run.problem().set_regularized(metric, delta);
     std::optional<UntangleStatus> stopped;
-    LbfgsOptions lbfgs;
-    lbfgs.max_iterations = std::max(0, std::min(inner, run.remaining_iterations()));
-    lbfgs.relative_decrease = 1e-12;
-    const LbfgsResult r = minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
-      check = run.observe(xi);
-      run.progress("regularized", check, f, false);
-      if (check.tangled_cells == 0) return true;
-      stopped = run.limit();
-      return stopped.has_value();
-    });
+    const double objective = minimize_untangling(
+        run.problem(), x, std::max(0, std::min(inner, run.remaining_iterations())), 1e-12,
+        [&](const Eigen::VectorXd& xi, double f) {
+          check = run.observe(xi);
+          run.progress("regularized", check, f, false);
+          if (check.tangled_cells == 0) return true;
+          stopped = run.limit();
+          return stopped.has_value();
+        });
     check = run.problem().check(x.data());
     if (check.tangled_cells == 0) {
-      double f = r.objective;
+      double f = objective;
       if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()), f);
       run.progress("regularized", check, f, true);
       return stage.finish(UntangleStatus::kUntangled, check);
@@ -91,7 +87,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
       reference = check;
       without_progress = 0;
     } else if (++without_progress >= patience) {
-      run.progress("regularized", check, r.objective, true);
+      run.progress("regularized", check, objective, true);
       return stage.finish(UntangleStatus::kStalled, check);
     }
     delta = std::min(delta, delta_for(check.min_determinant));

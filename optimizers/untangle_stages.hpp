@@ -2,7 +2,11 @@
 // Internal to untangle(): what the two methods share while they run (the clock, the iteration
 // budget, interruption, the best iterate so far) and the two methods themselves.
 #include "optimizers/untangle.hpp"
-#include "optimizers/untangle_lbfgs.hpp"
+#include "optimizers/untangle_problem.hpp"
+
+#include <Eigen/Core>
+
+#include <functional>
 
 #include <chrono>
 #include <optional>
@@ -53,6 +57,16 @@ class StageRecorder {
   long evaluations0_;
   int iterations0_;
 };
+
+// The untangling configuration of the minimizer (minimizer.hpp): L-BFGS (memory 8, a pair kept
+// when the strong Wolfe conditions hold and s.y > 1e-12 |s| |y|) with the strong Wolfe line
+// search (c1 = 1e-4, c2 = 0.9, 30 trials), the first step moving the fastest node by 0.1 typical
+// edge; no feasibility test, since the untangling objectives are finite on tangled meshes. Stops
+// after max_iterations, once F = 0, when an iteration lowers F by no more than
+// relative_decrease |F|, or when after_iteration(x, F) returns true. Returns the final F.
+using UntangleIterationTest = std::function<bool(const Eigen::VectorXd& x, double objective)>;
+double minimize_untangling(UntangleProblem& problem, Eigen::VectorXd& x, int max_iterations, double relative_decrease,
+                           const UntangleIterationTest& after_iteration);
 
 // Both return with x at the stage's last iterate and status kUntangled when it has no tangled
 // cell, kStalled when the method gave up, or the limit that stopped it.

@@ -1,0 +1,45 @@
+#include "optimizers/problem_minimizer.hpp"
+
+#include "optimizers/iteration_monitor.hpp"
+
+namespace hexshape::optimizers {
+namespace {
+
+class MonitorCallback final : public MinimizerCallback {
+ public:
+  explicit MonitorCallback(IterationMonitor& monitor) : monitor_(monitor) {}
+  std::optional<Status> operator()(const IterationState& s) override {
+    return monitor_.record(s.iteration, s.x.data(), s.value, s.gradient.data());
+  }
+  std::optional<Status> check_limits() override { return monitor_.check_limits(); }
+
+ private:
+  IterationMonitor& monitor_;
+};
+
+}  // namespace
+
+double rounding_gradient(const Problem& problem) {
+  (void)problem;
+  return 0.0;
+}
+
+Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,
+                         const MinimizerOptions& minimizer, const std::string& optimizer) {
+  IterationMonitor monitor(problem, options, optimizer);
+  if (problem.num_variables() == 0) {
+    Eigen::VectorXd g(0);
+    const double f = problem.value_and_gradient(x.data(), g.data());
+    monitor.record(0, x.data(), f, g.data());
+    return monitor.finish(Status::kTargetReached, "no element above p: nothing to move", x.data(), f);
+  }
+  ProblemObjective objective(problem);
+  MonitorCallback callback(monitor);
+  MinimizerSummary summary;
+  Solve(minimizer, objective, x, &callback, &summary);
+  // The monitor words the statuses the callback gave; the minimizer its own.
+  return monitor.finish(summary.status, summary.stopped_by_callback ? "" : summary.message, x.data(),
+                        summary.final_value);
+}
+
+}  // namespace hexshape::optimizers

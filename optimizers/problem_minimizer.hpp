@@ -1,0 +1,35 @@
+#pragma once
+// The minimizer (minimizer.hpp) on a shape Problem: the IterationMonitor is its callback (the
+// trace row at every iterate, progress, the target p, tolerances and limits) and the monitor's
+// Summary is the optimizer's. paper-cg and lbfgs are two configurations of this call.
+#include "optimizers/minimizer.hpp"
+#include "optimizers/objective.hpp"
+#include "optimizers/optimizer.hpp"
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace hexshape::optimizers {
+
+// A shape Problem seen as an Objective.
+class ProblemObjective final : public Objective {
+ public:
+  explicit ProblemObjective(Problem& problem) : problem_(problem) {}
+  int num_variables() const override { return problem_.num_variables(); }
+  double value(const double* x) override { return problem_.value(x); }
+  double value_and_gradient(const double* x, double* g) override { return problem_.value_and_gradient(x, g); }
+
+ private:
+  Problem& problem_;
+};
+
+// Rounding level of a shape Problem's gradient: below it no step can lower F measurably, so a
+// search that finds none ends at a stationary point (MinimizerOptions::stationary_gradient).
+double rounding_gradient(const Problem& problem);
+
+// x starts at the problem's initial point and ends at the last accepted iterate.
+Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,
+                         const MinimizerOptions& minimizer, const std::string& optimizer);
+
+}  // namespace hexshape::optimizers
