@@ -1,6 +1,7 @@
 #include "experiments/node_patch.hpp"
 
 #include "mesh/element_geometry.hpp"
+#include "optimizers/minimizer.hpp"
 
 #include <Eigen/Dense>
 
@@ -204,86 +205,83 @@ double PatchObjective::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* gradi
   return sum * scale - 1.0;
 }
 
-// Small dense vector algebra in plain loops: the dimensions here are 2..6, and GCC 12 warns
-// spuriously about Eigen's AVX-512 reductions on dynamic vectors.
 namespace {
 
-double dot(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double s = 0.0;
-  for (Eigen::Index i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
-}
-double norm(const Eigen::VectorXd& a) { return std::sqrt(dot(a, a)); }
 double max_abs(const Eigen::VectorXd& a) {
   double m = 0.0;
   for (Eigen::Index i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i]));
   return m;
 }
-// y = -H g
-Eigen::VectorXd minus_product(const Eigen::MatrixXd& H, const Eigen::VectorXd& g) {
-  Eigen::VectorXd y(g.size());
-  for (Eigen::Index i = 0; i < g.size(); ++i) {
-    double s = 0.0;
-    for (Eigen::Index j = 0; j < g.size(); ++j) s += H(i, j) * g[j];
-    y[i] = -s;
+
+// A SmoothFunction seen as the minimizer's Objective (the function takes vectors, the
+// minimizer hands out pointers; the patches have a few variables, so the copies are free).
+class FunctionObjective final : public optimizers::Objective {
+ public:
+  FunctionObjective(const SmoothFunction& f, Eigen::Index n) : f_(f), x_(n), g_(n) {}
+  int num_variables() const override { return static_cast<int>(x_.size()); }
+  double value(const double* x) override {
+    x_ = Eigen::Map<const Eigen::VectorXd>(x, x_.size());
+    return f_(x_, nullptr);
   }
-  return y;
-}
+  double value_and_gradient(const double* x, double* g) override {
+    x_ = Eigen::Map<const Eigen::VectorXd>(x, x_.size());
+    const double v = f_(x_, &g_);
+    Eigen::Map<Eigen::VectorXd>(g, g_.size()) = g_;
+    return v;
+  }
+
+ private:
+  const SmoothFunction& f_;
+  Eigen::VectorXd x_, g_;
+};
+
+// Stops at a small gradient, or when a step no longer moves x or lowers F.
+class PatchCallback final : public optimizers::MinimizerCallback {
+ public:
+  explicit PatchCallback(double gradient_tolerance) : tolerance_(gradient_tolerance) {}
+  std::optional<optimizers::Status> operator()(const optimizers::IterationState& s) override {
+    gradient_norm = max_abs(s.gradient);  // the last call is at the final iterate
+    if (s.iteration > 0 && s.previous_value - s.value <= 1e-16 * (1.0 + std::abs(s.value)) &&
+        s.step * s.direction.norm() < 1e-14)
+      return optimizers::Status::kConverged;
+    if (gradient_norm < tolerance_) return optimizers::Status::kConverged;
+    return std::nullopt;
+  }
+  double gradient_norm = 0.0;
+
+ private:
+  double tolerance_;
+};
 
 }  // namespace
 
+// The minimizer's dense BFGS with the halving feasible Armijo search: the unit step along the
+// capped direction first, halved until F is finite and decreases enough (60 trials).
 Minimum minimize(const SmoothFunction& f, Eigen::VectorXd start, const MinimizeOptions& options) {
-  const Eigen::Index n = start.size();
+  optimizers::MinimizerOptions minimizer;
+  minimizer.direction.type = optimizers::DirectionType::kDenseBfgs;
+  minimizer.direction.max_step = options.max_step;
+  minimizer.line_search.type = optimizers::LineSearchType::kFeasibleArmijo;
+  minimizer.line_search.armijo = 1e-4;
+  minimizer.line_search.max_trials = 60;
+  minimizer.line_search.max_extrapolations = 0;
+  minimizer.line_search.interpolate = false;
+  minimizer.line_search.infeasible_factor = 0.5;
+  minimizer.line_search.gradient_at_trials = true;
+  minimizer.line_search.stop_at_resolution = false;
+  minimizer.max_iterations = options.max_iterations;
+
+  FunctionObjective objective(f, start.size());
+  PatchCallback callback(options.gradient_tolerance);
+  optimizers::MinimizerSummary summary;
   Minimum m;
   m.x = std::move(start);
-  Eigen::VectorXd g(n), g_new(n);
-  m.value = f(m.x, &g);
-  if (!(m.value < kInf)) throw std::invalid_argument("minimize: the start point is outside the domain");
-  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n);
-  bool fresh = true;  // H is the identity: scale the first step by the step cap
-  for (m.iterations = 0; m.iterations < options.max_iterations; ++m.iterations) {
-    if (max_abs(g) < options.gradient_tolerance) break;
-    Eigen::VectorXd p = minus_product(H, g);
-    if (!(dot(g, p) < 0.0)) {
-      H.setIdentity();
-      fresh = true;
-      p = -g;
-    }
-    const double length = norm(p);
-    if (fresh || length > options.max_step) p *= std::min(1.0, options.max_step / length);
-    const double slope = dot(g, p);
-    double alpha = 1.0, f_new = kInf;
-    Eigen::VectorXd x_new;
-    for (int tries = 0; tries < 60; ++tries, alpha *= 0.5) {
-      x_new = m.x + alpha * p;
-      f_new = f(x_new, &g_new);
-      if (f_new < kInf && f_new <= m.value + 1e-4 * alpha * slope) break;
-      f_new = kInf;
-    }
-    if (!(f_new < kInf)) {
-      if (fresh) break;  // no descent even along -g: a (numerical) minimum
-      H.setIdentity();
-      fresh = true;
-      continue;
-    }
-    const Eigen::VectorXd s = x_new - m.x, y = g_new - g;
-    const double sy = dot(s, y);
-    if (sy > 1e-300) {
-      // BFGS update of the inverse Hessian: H <- (I - rho s y^t) H (I - rho y s^t) + rho s s^t.
-      if (fresh) H *= sy / dot(y, y);
-      const Eigen::VectorXd Hy = -minus_product(H, y);
-      const double rho = 1.0 / sy, c = rho * rho * dot(y, Hy) + rho;
-      for (Eigen::Index i = 0; i < n; ++i)
-        for (Eigen::Index j = 0; j < n; ++j) H(i, j) += c * s[i] * s[j] - rho * (Hy[i] * s[j] + s[i] * Hy[j]);
-      fresh = false;
-    }
-    const double decrease = m.value - f_new;
-    m.x = x_new;
-    m.value = f_new;
-    g = g_new;
-    if (decrease <= 1e-16 * (1.0 + std::abs(m.value)) && norm(s) < 1e-14) break;
-  }
-  m.gradient_norm = max_abs(g);
+  optimizers::Solve(minimizer, objective, m.x, &callback, &summary);
+  if (summary.status == optimizers::Status::kFailed)
+    throw std::invalid_argument("minimize: the start point is outside the domain");
+  m.value = summary.final_value;
+  m.iterations = summary.iterations;
+  m.gradient_norm = callback.gradient_norm;
   return m;
 }
 

@@ -98,7 +98,8 @@ struct Minimum {
 };
 
 // BFGS with a backtracking (Armijo) line search that treats +infinity as "too far"; starts from
-// a point where f is finite and stays where f is finite. A local minimizer.
+// a point where f is finite and stays where f is finite. A local minimizer: the dense-BFGS
+// configuration of optimizers::Solve (optimizers/minimizer.hpp).
 Minimum minimize(const SmoothFunction& f, Eigen::VectorXd start, const MinimizeOptions& options = {});
 Minimum minimize(const PatchObjective& objective, Eigen::VectorXd start, const MinimizeOptions& options = {});
 
