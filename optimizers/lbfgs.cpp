@@ -35,7 +35,7 @@ class Lbfgs final : public Optimizer {
     minimizer.initial_step_length = settings.number("initial_step", 0.1, 1e-9, 10.0) * problem.typical_edge();
     settings.finish();
     minimizer.check_limits_in_line_search = true;
-    minimizer.stationary_gradient = rounding_gradient(problem);
+    minimizer.stationary_decrease = kRoundingDecrease;
     return minimize_problem(problem, x, options, minimizer, name());
   }
 };

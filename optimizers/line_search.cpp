@@ -51,6 +51,8 @@ class FeasibleArmijo final : public LineSearch {
       if (f < kInf && options_.interpolate) {
         // Minimizer of the quadratic through F(0), F'(0) and F(alpha), kept within [0.1, 0.5] alpha.
         const double curvature = f - value - slope * alpha;
+        if (!(result.model_decrease < kInf) && curvature > 0)
+          result.model_decrease = slope * slope * alpha * alpha / (4.0 * curvature);
         next = curvature > 0 ? -slope * alpha * alpha / (2.0 * curvature) : 0.5 * alpha;
         next = std::clamp(next, 0.1 * alpha, 0.5 * alpha);
       } else if (f < kInf) {

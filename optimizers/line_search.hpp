@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -59,6 +60,10 @@ struct LineSearchResult {
   bool has_gradient = false;  // the gradient at x + alpha d is in the workspace
   bool curvature_met = true;  // strong-wolfe: the curvature condition holds (armijo: true)
   bool aborted = false;       // the abort test held between trials
+  // feasible-armijo: the largest decrease the quadratic through F(0), F'(0) and the first
+  // finite rejected trial F(a) predicts, slope^2 a^2 / (4 (F(a) - F(0) - slope a)); +infinity
+  // when there was no such trial or the quadratic has no minimum.
+  double model_decrease = std::numeric_limits<double>::infinity();
 };
 
 // Scratch space of the objective's size, owned by the minimizer: on success `trial` holds

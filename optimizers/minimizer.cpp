@@ -46,7 +46,7 @@ bool MinimizerOptions::IsValid(std::string* error) const {
   if (!(initial_step_length > 0.0 && std::isfinite(initial_step_length))) return fail("initial_step_length must be > 0");
   if (max_iterations < 0) return fail("max_iterations must be >= 0");
   if (!(relative_decrease >= 0.0)) return fail("relative_decrease must be >= 0");
-  if (!(stationary_gradient >= 0.0)) return fail("stationary_gradient must be >= 0");
+  if (!(stationary_decrease >= 0.0)) return fail("stationary_decrease must be >= 0");
   return true;
 }
 
@@ -109,7 +109,17 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
       limit = callback->check_limits();
       return limit.has_value();
     };
-  const char* no_descent = "no descent step along the search direction or steepest descent (local minimum)";
+  // Neither search found a step; `last` was along steepest descent.
+  auto no_step = [&](const LineSearchResult& last) {
+    if (last.model_decrease <= options.stationary_decrease * (1.0 + std::abs(f)))
+      return done(Status::kConverged,
+                  format("no step lowers F: the best decrease along steepest descent, %.2g, is at the rounding of F "
+                         "(stationary point)",
+                         last.model_decrease),
+                  false, f);
+    done(Status::kLocalMinimum, "no descent step along the search direction or steepest descent (local minimum)", false,
+         f);
+  };
   StepHistory history;
 
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
@@ -123,7 +133,7 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
     int trials = step.trials;
     if (step.aborted) return done(*limit, "", true, f);
     if (step.alpha == 0.0) {
-      if (!direction->retry_along_steepest_descent()) return done(Status::kLocalMinimum, no_descent, false, f);
+      if (!direction->retry_along_steepest_descent()) return no_step(step);
       ++summary.restarts;
       direction->reset();
       direction->compute(g, g_prev, d);
@@ -132,14 +142,7 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
       step = line_search->search(counted, x, f, g, d, direction->initial_step(slope, scaled, StepHistory{}), work, abort);
       trials += step.trials;
       if (step.aborted) return done(*limit, "", true, f);
-      if (step.alpha == 0.0) {
-        if (g.cwiseAbs().maxCoeff() <= options.stationary_gradient)
-          return done(Status::kConverged,
-                      "no step along steepest descent changes F above rounding and the gradient is at rounding level "
-                      "(stationary point)",
-                      false, f);
-        return done(Status::kLocalMinimum, no_descent, false, f);
-      }
+      if (step.alpha == 0.0) return no_step(step);
     }
     history = {step.alpha, slope};
     const double previous = f;

@@ -41,9 +41,11 @@ struct MinimizerOptions {
   double value_lower_bound = -std::numeric_limits<double>::infinity();
   // Stop (kConverged) when a step lowers F by no more than this fraction of |F| (0: never).
   double relative_decrease = 0.0;
-  // When neither search finds a step and max |g_i| <= this, x is a stationary point to
-  // rounding (kConverged), not a local minimum where F is not smooth (kLocalMinimum).
-  double stationary_gradient = 0.0;
+  // When neither search finds a step and the best decrease the line search's quadratic model
+  // predicts along steepest descent is at most this fraction of 1 + |F|, no step can lower F
+  // above its rounding: x is a stationary point (kConverged), not a local minimum where F is not
+  // smooth (kLocalMinimum). 0: never.
+  double stationary_decrease = 0.0;
   // Ask the callback's check_limits() after every rejected line-search trial.
   bool check_limits_in_line_search = false;
 

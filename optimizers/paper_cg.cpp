@@ -5,7 +5,7 @@
 //   - get-alpha: the feasible Armijo line search, which rejects tangled trial points and returns
 //     a step that significantly reduces F (line_search.hpp);
 //   - alpha = 0: retry along steepest descent; alpha = 0 again: stop at a local minimum (or at a
-//     stationary point, when the gradient is at rounding level there);
+//     stationary point, when the best decrease the line search predicts there is rounding);
 //   - stop when the worst element condition is below p, or the time limit q is exceeded.
 // Floor and culling live in the Problem. The initial step of each line search follows Nocedal
 // and Wright (3.60): alpha0 = alpha_prev (g_prev.d_prev) / (g.d), the first one moves the
@@ -30,7 +30,7 @@ class PaperCg final : public Optimizer {
     minimizer.line_search.max_trials = settings.integer("max_line_search", 50, 1, 1000);
     minimizer.initial_step_length = settings.number("initial_step", 0.1, 1e-9, 10.0) * problem.typical_edge();
     settings.finish();
-    minimizer.stationary_gradient = rounding_gradient(problem);
+    minimizer.stationary_decrease = kRoundingDecrease;
     return minimize_problem(problem, x, options, minimizer, name());
   }
 };

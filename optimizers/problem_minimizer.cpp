@@ -19,11 +19,6 @@ class MonitorCallback final : public MinimizerCallback {
 
 }  // namespace
 
-double rounding_gradient(const Problem& problem) {
-  (void)problem;
-  return 0.0;
-}
-
 Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,
                          const MinimizerOptions& minimizer, const std::string& optimizer) {
   IterationMonitor monitor(problem, options, optimizer);

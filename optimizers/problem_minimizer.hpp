@@ -24,9 +24,9 @@ class ProblemObjective final : public Objective {
   Problem& problem_;
 };
 
-// Rounding level of a shape Problem's gradient: below it no step can lower F measurably, so a
-// search that finds none ends at a stationary point (MinimizerOptions::stationary_gradient).
-double rounding_gradient(const Problem& problem);
+// A decrease of F below this fraction of 1 + |F| is rounding (MinimizerOptions::stationary_decrease):
+// a few hundred units in the last place of F.
+inline constexpr double kRoundingDecrease = 1e-13;
 
 // x starts at the problem's initial point and ends at the last accepted iterate.
 Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,

@@ -3,7 +3,9 @@
 // feasible search never accepts an infeasible point; the Wolfe search's steps meet both
 // conditions; a kink ends at a local minimum, a gradient at rounding level at a stationary point;
 // callbacks and limits stop it; invalid options are refused with a message.
+#include "mesh/generators.hpp"
 #include "optimizers/minimizer.hpp"
+#include "optimizers/registry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -233,7 +235,7 @@ TEST(Minimizer, KinkIsALocalMinimumAndRoundingLevelGradientAStationaryPoint) {
   Kink kink;
   Eigen::VectorXd x = Eigen::Vector2d(0.0, 0.0);
   MinimizerOptions o = configuration(DirectionType::kPolakRibiere, LineSearchType::kFeasibleArmijo);
-  o.stationary_gradient = 1e-12;
+  o.stationary_decrease = 1e-13;
   MinimizerSummary summary;
   Solve(o, kink, x, nullptr, &summary);
   EXPECT_EQ(summary.status, Status::kLocalMinimum) << summary.FullReport();
@@ -245,7 +247,7 @@ TEST(Minimizer, KinkIsALocalMinimumAndRoundingLevelGradientAStationaryPoint) {
   Solve(o, bowl, y, nullptr, &summary);
   EXPECT_EQ(summary.status, Status::kConverged) << summary.FullReport();
   EXPECT_NE(summary.message.find("stationary point"), std::string::npos);
-  o.stationary_gradient = 0.0;
+  o.stationary_decrease = 0.0;
   Solve(o, bowl, y, nullptr, &summary);
   EXPECT_EQ(summary.status, Status::kLocalMinimum);
 }
@@ -369,6 +371,37 @@ TEST(Minimizer, ReportsNameTheConfigurationAndTheOutcome) {
   EXPECT_NE(brief.find("iteration-limit after 4 iterations"), std::string::npos) << brief;
   EXPECT_EQ(brief.find('\n'), std::string::npos);
   EXPECT_NE(full.find("iteration limit reached"), std::string::npos) << full;
+}
+
+}  // namespace
+}  // namespace hexshape::optimizers
+
+namespace hexshape::optimizers {
+namespace {
+
+// A perturbed grid whose optimum is the uniform grid: paper-cg and lbfgs run to their end
+// (no target) with floor 0 and no culling stop there as converged (a stationary point), not
+// at a "local minimum", with every corner back at kappa/3 = 1.
+TEST(MinimizerOnProblem, ExactOptimumIsAStationaryPointNotALocalMinimum) {
+  for (const std::string name : {"paper-cg", "lbfgs"}) {
+    mesh::HexMesh m = mesh::structured_box(5, 5, 5);
+    mesh::PerturbOptions perturb;
+    perturb.amplitude = 0.2;
+    perturb.seed = 3;
+    mesh::perturb_free_nodes(m, perturb);
+    ProblemOptions po;
+    po.floor = 0.0;
+    po.cull = false;
+    const auto problem = make_problem(m, "condition", po);
+    OptimizerOptions oo;
+    oo.stop_at_target = false;
+    Eigen::VectorXd x = problem->initial_point();
+    const Summary s = make_optimizer(name)->minimize(*problem, x, oo);
+    SCOPED_TRACE(name);
+    EXPECT_EQ(s.status, Status::kConverged) << s.reason;
+    EXPECT_NE(s.reason.find("stationary point"), std::string::npos) << s.reason;
+    EXPECT_LT(s.final.max_condition, 1.0 + 1e-6);
+  }
 }
 
 }  // namespace
