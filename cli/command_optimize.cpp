@@ -21,13 +21,13 @@ constexpr int kExitUntangleFailed = 4;
 
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
   const auto& s = r.summary;
-  if (r.untangle && r.untangle->status != optimizers::UntangleStatus::kAlreadyUntangled) {
+  if (r.untangle && r.untangle->before.tangled_cells > 0) {
     const auto& u = *r.untangle;
     std::fprintf(stderr, "untangle (%s): %s, tangled %d -> %d, %d iterations, %.3f s\n", u.method.c_str(),
-                 optimizers::to_string(u.status).c_str(), u.initial_tangled, u.final_tangled, u.iterations,
-                 u.wall_seconds);
+                 optimizers::outcome(u).c_str(), u.before.tangled_cells, u.after.tangled_cells, u.summary.iterations,
+                 u.summary.wall_seconds);
   }
-  if (r.untangle && (s.optimizer.rfind("untangle", 0) == 0)) {
+  if (!r.shape_stage) {
     // The run ended with the untangling stage: no shape optimization to report.
     std::fprintf(stderr, "  worst-corner condition %.4f -> %.4f, min scaled Jacobian %.4f -> %.4f, tangled %d -> %d\n",
                  r.before.condition.max, r.after.condition.max, r.before.scaled_jacobian.min,
@@ -172,11 +172,11 @@ int command_optimize(const Args& argv) {
   }
   if (result.untangle_failed()) {
     const auto& u = *result.untangle;
-    std::cerr << "hexshape: error: could not untangle " << input << ": " << u.reason << "; "
+    std::cerr << "hexshape: error: could not untangle " << input << ": " << u.summary.reason << "; "
               << (wrote ? "wrote the best mesh reached to " + output
                         : std::string("nothing written (--write-partial writes the best mesh reached)"))
               << "\n";
-    return u.status == optimizers::UntangleStatus::kInterrupted ? kExitInterrupted : kExitUntangleFailed;
+    return u.summary.status == optimizers::Status::kInterrupted ? kExitInterrupted : kExitUntangleFailed;
   }
   return result.interrupted() ? kExitInterrupted : kExitOk;
 }

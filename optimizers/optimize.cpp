@@ -3,38 +3,9 @@
 #include "mesh/error.hpp"
 #include "optimizers/registry.hpp"
 
-#include <chrono>
-#include <ctime>
 
 namespace hexshape::optimizers {
 namespace {
-
-Status summary_status(UntangleStatus s) {
-  switch (s) {
-    case UntangleStatus::kUntangled:
-    case UntangleStatus::kAlreadyUntangled: return Status::kConverged;
-    case UntangleStatus::kIterationLimit: return Status::kIterationLimit;
-    case UntangleStatus::kTimeLimit: return Status::kTimeLimit;
-    case UntangleStatus::kInterrupted: return Status::kInterrupted;
-    case UntangleStatus::kImpossible:
-    case UntangleStatus::kStalled: return Status::kFailed;
-  }
-  return Status::kFailed;
-}
-
-// The summary of a run that ended in the untangling stage.
-Summary untangle_summary(const UntangleResult& u, double cpu_seconds) {
-  Summary s;
-  s.optimizer = "untangle-" + u.method;
-  s.status = summary_status(u.status);
-  s.reason = u.success() ? "untangled: " + u.reason : "could not untangle: " + u.reason;
-  s.iterations = u.iterations;
-  s.evaluations = u.evaluations;
-  s.gradient_evaluations = u.evaluations;
-  s.wall_seconds = u.wall_seconds;
-  s.cpu_seconds = cpu_seconds;
-  return s;
-}
 
 }  // namespace
 
@@ -58,27 +29,28 @@ template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
   OptimizeResult result;
   result.before = metrics::summarize(mesh);
-  const bool untangle_only = is_untangle_optimizer(request.optimizer);
   std::unique_ptr<Optimizer> optimizer = make_optimizer(request.optimizer);
+  // An untangling optimizer is the untangling stage alone.
+  const auto* untangler = dynamic_cast<const UntangleOptimizer*>(optimizer.get());
   OptimizerOptions options = request.options;
 
   const bool tangled = request.untangle != UntangleMode::kNever && count_tangled(mesh) > 0;
-  if (untangle_only || request.untangle == UntangleMode::kAlways || tangled) {
+  if (untangler || request.untangle == UntangleMode::kAlways || tangled) {
     UntangleOptions u = request.untangling;
-    if (untangle_only && request.optimizer != "untangle") u.method = untangle_method_of(request.optimizer);
+    if (untangler && untangler->method()) u.method = *untangler->method();
     u.time_limit = std::min(u.time_limit, options.time_limit);
     u.interrupt = options.interrupt;
     u.progress = options.progress;
     u.threads = request.problem.threads;
-    const std::clock_t cpu0 = std::clock();
     result.untangle = untangle(mesh, u);
-    const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-    if (untangle_only || !result.untangle->success()) {
-      result.summary = untangle_summary(*result.untangle, cpu);
+    if (untangler || !result.untangle->success()) {
+      result.summary = result.untangle->summary;
+      result.summary.reason =
+          (result.untangle->success() ? "untangled: " : "could not untangle: ") + result.untangle->summary.reason;
       result.after = metrics::summarize(mesh);
       return result;
     }
-    options.time_limit -= result.untangle->wall_seconds;
+    options.time_limit -= result.untangle->summary.wall_seconds;
   }
 
   std::unique_ptr<Problem> problem;
@@ -92,6 +64,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.free_nodes = problem->num_free_nodes();
   Eigen::VectorXd x = problem->initial_point();
   result.summary = optimizer->minimize(*problem, x, options);
+  result.shape_stage = true;
   mesh.points = problem->points_at(x.data());
   result.after = metrics::summarize(mesh);
   return result;
@@ -111,8 +84,7 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"cpu_seconds", r.summary.cpu_seconds},
           {"active_cells", r.active_cells},
           {"free_nodes", r.free_nodes},
-          {"total_seconds", r.summary.wall_seconds + (r.untangle && r.summary.optimizer.rfind("untangle", 0) != 0
-                                                          ? r.untangle->wall_seconds : 0.0)},
+          {"total_seconds", r.summary.wall_seconds + (r.untangle && r.shape_stage ? r.untangle->summary.wall_seconds : 0.0)},
           {"interrupted", r.interrupted()},
           {"untangle", r.untangle ? to_json(*r.untangle) : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},

@@ -39,6 +39,9 @@ struct OptimizeResult {
   int free_nodes = 0;    // nodes that could move after culling
   // Set when the untangling stage ran.
   std::optional<UntangleResult> untangle;
+  // The shape stage ran and `summary` is its Summary; otherwise the run ended with the
+  // untangling stage (an untangling optimizer, or a failure) and `summary` is that stage's.
+  bool shape_stage = false;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <set>
 
 namespace hexshape::optimizers {
@@ -100,14 +101,14 @@ StageRecorder::StageRecorder(UntangleRun& run, std::string method)
       evaluations0_(run.problem().evaluations()),
       iterations0_(run.iterations()) {}
 
-UntangleStage StageRecorder::finish(UntangleStatus status, const CornerCheck& check) const {
-  UntangleStage stage;
-  stage.method = method_;
+Summary StageRecorder::finish(Status status, const CornerCheck& check) const {
+  Summary stage;
+  stage.optimizer = method_;
   stage.status = status;
   stage.iterations = run_.iterations() - iterations0_;
-  stage.evaluations = run_.problem().evaluations() - evaluations0_;
-  stage.seconds = run_.elapsed() - start_;
-  stage.tangled_after = check.tangled_cells;
+  stage.evaluations = stage.gradient_evaluations = run_.problem().evaluations() - evaluations0_;
+  stage.wall_seconds = run_.elapsed() - start_;
+  stage.final.tangled = check.tangled_cells;
   return stage;
 }
 
@@ -121,10 +122,10 @@ CornerCheck UntangleRun::observe(const Eigen::VectorXd& x) {
   return check;
 }
 
-std::optional<UntangleStatus> UntangleRun::limit() const {
-  if (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed)) return UntangleStatus::kInterrupted;
-  if (elapsed() > options_.time_limit) return UntangleStatus::kTimeLimit;
-  if (iterations_ >= options_.max_iterations) return UntangleStatus::kIterationLimit;
+std::optional<Status> UntangleRun::limit() const {
+  if (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed)) return Status::kInterrupted;
+  if (elapsed() > options_.time_limit) return Status::kTimeLimit;
+  if (iterations_ >= options_.max_iterations) return Status::kIterationLimit;
   return std::nullopt;
 }
 
@@ -154,23 +155,31 @@ UntangleMethod parse_untangle_method(const std::string& text) {
   throw InputError("untangle method: expected 'auto', 'knupp' or 'regularized', got '" + text + "'");
 }
 
-std::string to_string(UntangleStatus s) {
-  switch (s) {
-    case UntangleStatus::kUntangled: return "untangled";
-    case UntangleStatus::kAlreadyUntangled: return "already-untangled";
-    case UntangleStatus::kImpossible: return "impossible";
-    case UntangleStatus::kStalled: return "stalled";
-    case UntangleStatus::kIterationLimit: return "iteration-limit";
-    case UntangleStatus::kTimeLimit: return "time-limit";
-    case UntangleStatus::kInterrupted: return "interrupted";
+std::string outcome(const UntangleResult& r) {
+  switch (r.summary.status) {
+    case Status::kConverged: return r.before.tangled_cells == 0 ? "already-untangled" : "untangled";
+    case Status::kFailed: return r.stuck_cells > 0 ? "impossible" : "stalled";
+    default: return to_string(r.summary.status);
   }
-  return "unknown";
 }
+
+namespace {
+
+// A method's outcome in words (the `status` of a stage in the JSON).
+std::string stage_outcome(const Summary& s) {
+  switch (s.status) {
+    case Status::kConverged: return "untangled";
+    case Status::kFailed: return "stalled";
+    default: return to_string(s.status);
+  }
+}
+
+}  // namespace
 
 template <int K>
 UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const std::clock_t cpu_start = std::clock();
   // Every method's settings are checked before anything runs, so a typo is an error even on a
   // mesh that needs no untangling.
   std::vector<UntangleMethod> methods;
@@ -181,69 +190,56 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options)
 
   std::unique_ptr<UntangleProblem> problem = make_untangle_problem(mesh, options.threads);
   Eigen::VectorXd x = problem->initial_point();
-  const CornerCheck initial = problem->check(x.data());
 
   UntangleResult result;
-  result.initial_tangled = result.final_tangled = initial.tangled_cells;
-  result.initial_negative_corners = result.final_negative_corners = initial.negative_corners;
-  result.initial_min_determinant = result.final_min_determinant = initial.min_determinant;
+  result.before = result.after = problem->check(x.data());
   result.stuck_cells = problem->stuck_cells();
   result.free_nodes = problem->num_free_nodes();
   result.method = to_string(options.method);
-  if (initial.tangled_cells == 0) {
-    result.status = UntangleStatus::kAlreadyUntangled;
-    result.reason = "no tangled element";
-    result.wall_seconds = seconds();
+  Summary& s = result.summary;
+  auto finish = [&](Status status, std::string reason) {
+    s.optimizer = "untangle-" + result.method;
+    s.status = status;
+    s.reason = std::move(reason);
+    s.initial.tangled = result.before.tangled_cells;
+    s.final.tangled = result.after.tangled_cells;
+    s.evaluations = s.gradient_evaluations = problem->evaluations();
+    s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    s.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     return result;
-  }
-  if (problem->stuck_cells() > 0) {
-    result.status = UntangleStatus::kImpossible;
-    result.reason = std::to_string(problem->stuck_cells()) +
-                    " tangled elements have a corner with no free node (the boundary or fixed nodes would have to move)";
-    result.wall_seconds = seconds();
-    return result;
-  }
+  };
+  if (result.before.tangled_cells == 0) return finish(Status::kConverged, "no tangled element");
+  if (problem->stuck_cells() > 0)
+    return finish(Status::kFailed, std::to_string(problem->stuck_cells()) +
+                                       " tangled elements have a corner with no free node (the boundary or fixed nodes "
+                                       "would have to move)");
 
   UntangleRun run(*problem, options, x);
-  bool untangled = false;
-  for (std::size_t i = 0; i < methods.size() && !untangled; ++i) {
+  Status status = Status::kFailed;
+  for (std::size_t i = 0; i < methods.size() && status != Status::kConverged; ++i) {
     if (i > 0) x = run.best();
-    const UntangleStage stage = methods[i] == UntangleMethod::kKnupp ? run_knupp(run, x, settings[i])
-                                                                       : run_regularized(run, x, settings[i]);
-    result.stages.push_back(stage);
-    result.method = stage.method;
-    result.status = stage.status;
-    untangled = stage.status == UntangleStatus::kUntangled;
-    if (!untangled && stage.status != UntangleStatus::kStalled) break;
+    Summary stage = methods[i] == UntangleMethod::kKnupp ? run_knupp(run, x, settings[i])
+                                                          : run_regularized(run, x, settings[i]);
+    result.method = stage.optimizer;
+    status = stage.status;
+    result.stages.push_back(std::move(stage));
+    if (status != Status::kConverged && status != Status::kFailed) break;
   }
-  if (!untangled) x = run.best();
+  if (status != Status::kConverged) x = run.best();
   mesh.points = problem->points_at(x.data());
-  const CornerCheck final = problem->check(x.data());
-  result.final_tangled = final.tangled_cells;
-  result.final_negative_corners = final.negative_corners;
-  result.final_min_determinant = final.min_determinant;
-  result.iterations = run.iterations();
-  result.evaluations = problem->evaluations();
-  result.wall_seconds = seconds();
-  switch (result.status) {
-    case UntangleStatus::kUntangled: result.reason = "no tangled element left"; break;
-    case UntangleStatus::kStalled:
-      result.reason = std::to_string(final.tangled_cells) +
-                      " tangled elements left where the untangling objectives stop decreasing (with the boundary fixed "
-                      "there may be no untangled placement)";
-      break;
-    case UntangleStatus::kIterationLimit:
-      result.reason = "iteration limit reached with " + std::to_string(final.tangled_cells) + " tangled elements left";
-      break;
-    case UntangleStatus::kTimeLimit:
-      result.reason = "time limit reached with " + std::to_string(final.tangled_cells) + " tangled elements left";
-      break;
-    case UntangleStatus::kInterrupted:
-      result.reason = "interrupted with " + std::to_string(final.tangled_cells) + " tangled elements left";
-      break;
-    default: break;
+  result.after = problem->check(x.data());
+  s.iterations = run.iterations();
+  const std::string left = std::to_string(result.after.tangled_cells) + " tangled elements left";
+  switch (status) {
+    case Status::kConverged: return finish(status, "no tangled element left");
+    case Status::kFailed:
+      return finish(status, left + " where the untangling objectives stop decreasing (with the boundary fixed there may "
+                                   "be no untangled placement)");
+    case Status::kIterationLimit: return finish(status, "iteration limit reached with " + left);
+    case Status::kTimeLimit: return finish(status, "time limit reached with " + left);
+    case Status::kInterrupted: return finish(status, "interrupted with " + left);
+    default: return finish(status, left);
   }
-  return result;
 }
 
 template UntangleResult untangle(mesh::CellMesh<8>&, const UntangleOptions&);
@@ -252,24 +248,24 @@ template UntangleResult untangle(mesh::CellMesh<4>&, const UntangleOptions&);
 nlohmann::json to_json(const UntangleResult& r) {
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& s : r.stages)
-    stages.push_back({{"method", s.method},
-                      {"status", to_string(s.status)},
+    stages.push_back({{"method", s.optimizer},
+                      {"status", stage_outcome(s)},
                       {"iterations", s.iterations},
                       {"evaluations", s.evaluations},
-                      {"seconds", s.seconds},
-                      {"tangled_after", s.tangled_after}});
-  return {{"status", to_string(r.status)},
+                      {"seconds", s.wall_seconds},
+                      {"tangled_after", s.final.tangled}});
+  return {{"status", outcome(r)},
           {"success", r.success()},
           {"method", r.method},
-          {"reason", r.reason},
-          {"tangled", {{"before", r.initial_tangled}, {"after", r.final_tangled}}},
-          {"negative_corners", {{"before", r.initial_negative_corners}, {"after", r.final_negative_corners}}},
-          {"min_determinant", {{"before", number(r.initial_min_determinant)}, {"after", number(r.final_min_determinant)}}},
+          {"reason", r.summary.reason},
+          {"tangled", {{"before", r.before.tangled_cells}, {"after", r.after.tangled_cells}}},
+          {"negative_corners", {{"before", r.before.negative_corners}, {"after", r.after.negative_corners}}},
+          {"min_determinant", {{"before", number(r.before.min_determinant)}, {"after", number(r.after.min_determinant)}}},
           {"stuck_cells", r.stuck_cells},
           {"free_nodes", r.free_nodes},
-          {"iterations", r.iterations},
-          {"evaluations", r.evaluations},
-          {"seconds", r.wall_seconds},
+          {"iterations", r.summary.iterations},
+          {"evaluations", r.summary.evaluations},
+          {"seconds", r.summary.wall_seconds},
           {"stages", stages}};
 }
 

@@ -26,16 +26,22 @@
 // tangled cells (274 of pave2's 2104 free nodes, against all of them), which is what an
 // untangle-only repair of a mesh one wants to keep should do (`--optimizer untangle-knupp`).
 //
-// A mesh that cannot be untangled ends with status `impossible` (a corner with alpha <= 0 has no
-// free node: known before any iteration) or `stalled` (the methods stop decreasing their
-// objective with tangled cells left); every run is bounded by iteration and time limits.
+// Untangling is an ordinary stage with the shape stages' Summary and Status: converged (no
+// corner determinant <= 0 left, or none to begin with), failed (a tangled corner has no free
+// node, known before any iteration: "impossible"; or the methods stop decreasing their
+// objective with tangled cells left: "stalled"), or the limit that stopped it; every run is
+// bounded by iteration and time limits. The stage runs under the optimizer names "untangle",
+// "untangle-knupp" and "untangle-regularized" (UntangleOptimizer below) and, before a shape
+// stage, whenever the input is tangled.
 #include "mesh/cell_mesh.hpp"
+#include "optimizers/optimizer.hpp"
 #include "optimizers/untangle_problem.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,17 +50,6 @@ namespace hexshape::optimizers {
 enum class UntangleMethod { kAuto, kKnupp, kRegularized };
 std::string to_string(UntangleMethod m);
 UntangleMethod parse_untangle_method(const std::string& text);  // "auto" | "knupp" | "regularized"
-
-enum class UntangleStatus {
-  kUntangled,         // no corner determinant <= 0 any more
-  kAlreadyUntangled,  // nothing to do
-  kImpossible,        // a tangled corner has no free node
-  kStalled,           // the objective stopped decreasing with tangled cells left
-  kIterationLimit,
-  kTimeLimit,
-  kInterrupted,
-};
-std::string to_string(UntangleStatus s);
 
 struct UntangleOptions {
   UntangleMethod method = UntangleMethod::kAuto;
@@ -75,34 +70,24 @@ struct UntangleOptions {
   nlohmann::json settings = nlohmann::json::object();
 };
 
-// One method's run inside untangle().
-struct UntangleStage {
-  std::string method;
-  UntangleStatus status = UntangleStatus::kStalled;
-  int iterations = 0;
-  long evaluations = 0;
-  double seconds = 0;
-  int tangled_after = 0;
-};
-
+// The untangling stage's report: its Summary (optimizer "untangle-<method>", status, reason,
+// iterations, evaluations, seconds; initial.tangled and final.tangled count the tangled cells,
+// quads along the reference normals), and what only untangling measures.
 struct UntangleResult {
-  UntangleStatus status = UntangleStatus::kStalled;
-  std::string method;  // the method that untangled the mesh (or ran last)
-  std::string reason;  // one line
-  int initial_tangled = 0, final_tangled = 0;  // cells (quads along the reference normals)
-  int initial_negative_corners = 0, final_negative_corners = 0;
-  double initial_min_determinant = 0, final_min_determinant = 0;  // relative to the mean |det|
-  int stuck_cells = 0;  // tangled cells with a corner no node movement can change
+  Summary summary;
+  std::string method;         // the method that untangled the mesh (or ran last)
+  CornerCheck before, after;  // tangled cells, corners with determinant <= 0, smallest determinant / mean |det|
+  int stuck_cells = 0;        // tangled cells with a corner no node movement can change
   int free_nodes = 0;
-  int iterations = 0;
-  long evaluations = 0;
-  double wall_seconds = 0;
-  std::vector<UntangleStage> stages;
+  // One Summary per method run (optimizer: the method; final.tangled: tangled cells after it).
+  std::vector<Summary> stages;
 
-  bool success() const {
-    return status == UntangleStatus::kUntangled || status == UntangleStatus::kAlreadyUntangled;
-  }
+  bool success() const { return summary.status == Status::kConverged; }
 };
+
+// The stage's outcome in words (the `status` of its JSON): untangled, already-untangled,
+// impossible, stalled, iteration-limit, time-limit or interrupted.
+std::string outcome(const UntangleResult& result);
 
 // Untangles `mesh` in place. On success the mesh is untangled; otherwise it holds the best
 // iterate reached (fewest tangled cells, then the largest smallest determinant).
@@ -111,9 +96,19 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options 
 
 nlohmann::json to_json(const UntangleResult& result);
 
-// The optimizer names of the untangling methods ("untangle", "untangle-knupp",
-// "untangle-regularized"; registry.cpp) and the method each stands for.
-bool is_untangle_optimizer(const std::string& name);
-UntangleMethod untangle_method_of(const std::string& name);
+// The untangling stage under an optimizer name (registry.cpp: "untangle", "untangle-knupp",
+// "untangle-regularized"): optimize() runs the stage alone for it, with its method (none for
+// "untangle": the request's). Given a shape Problem, whose mesh is untangled, it has nothing to do.
+class UntangleOptimizer final : public Optimizer {
+ public:
+  UntangleOptimizer(std::string name, std::optional<UntangleMethod> method) : name_(std::move(name)), method_(method) {}
+  std::string name() const override { return name_; }
+  const std::optional<UntangleMethod>& method() const { return method_; }
+  Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override;
+
+ private:
+  std::string name_;
+  std::optional<UntangleMethod> method_;
+};
 
 }  // namespace hexshape::optimizers

@@ -18,7 +18,7 @@ bool made_progress(const CornerCheck& now, const CornerCheck& before) {
 
 }  // namespace
 
-UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
+Summary run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
   SettingsReader reader(settings, "untangle knupp");
   double beta = reader.number("beta", 0.1, 1e-9, 10.0);
   const double exponent = reader.number("exponent", 2.0, 1.0, 8.0);
@@ -31,7 +31,7 @@ UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::js
   CornerCheck check = run.problem().check(x.data());
   for (int attempt = 0; attempt <= retries; ++attempt, beta *= 0.25) {
     run.problem().set_knupp(beta, exponent);
-    std::optional<UntangleStatus> stopped;
+    std::optional<Status> stopped;
     CornerCheck reference = check;
     int without_progress = 0;
     const double objective = minimize_untangling(
@@ -54,11 +54,11 @@ UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::js
         });
     check = run.problem().check(x.data());
     run.progress("knupp", check, objective, true);
-    if (check.tangled_cells == 0) return stage.finish(UntangleStatus::kUntangled, check);
+    if (check.tangled_cells == 0) return stage.finish(Status::kConverged, check);
     if (stopped) return stage.finish(*stopped, check);
     if (auto limit = run.limit()) return stage.finish(*limit, check);
   }
-  return stage.finish(UntangleStatus::kStalled, check);
+  return stage.finish(Status::kFailed, check);
 }
 
 }  // namespace hexshape::optimizers

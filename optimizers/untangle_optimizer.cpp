@@ -1,42 +1,24 @@
-// The untangling methods under optimizer names, so that they are listed and chosen like any
-// optimizer: "untangle" (auto), "untangle-knupp", "untangle-regularized". optimize() recognizes
-// these names and runs only the untangling stage on the mesh. Given a shape Problem (which
-// refuses tangled elements, so its mesh is already untangled) there is nothing to do.
+// The untangling stage under optimizer names, so that it is listed and chosen like any
+// optimizer: "untangle" (the request's method), "untangle-knupp", "untangle-regularized".
+// optimize() sees an UntangleOptimizer and runs the untangling stage alone on the mesh.
 #include "optimizers/iteration_monitor.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/untangle.hpp"
 
 namespace hexshape::optimizers {
-namespace {
 
-class UntangleOptimizer final : public Optimizer {
- public:
-  explicit UntangleOptimizer(std::string name) : name_(std::move(name)) {}
-  std::string name() const override { return name_; }
-
-  Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    IterationMonitor monitor(problem, options, name_);
-    const double f = problem.value(x.data());
-    monitor.record(0, x.data(), f, nullptr);
-    return monitor.finish(Status::kConverged, "the mesh is untangled: nothing to untangle", x.data(), f);
-  }
-
- private:
-  std::string name_;
-};
-
-}  // namespace
-
-bool is_untangle_optimizer(const std::string& name) {
-  return name == "untangle" || name == "untangle-knupp" || name == "untangle-regularized";
+Summary UntangleOptimizer::minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) {
+  IterationMonitor monitor(problem, options, name_);
+  const double f = problem.value(x.data());
+  monitor.record(0, x.data(), f, nullptr);
+  return monitor.finish(Status::kConverged, "the mesh is untangled: nothing to untangle", x.data(), f);
 }
 
-UntangleMethod untangle_method_of(const std::string& name) {
-  if (name == "untangle-knupp") return UntangleMethod::kKnupp;
-  if (name == "untangle-regularized") return UntangleMethod::kRegularized;
-  return UntangleMethod::kAuto;
+// The registry's factory for the three names; each name stands for its method.
+std::unique_ptr<Optimizer> make_untangle(const std::string& name) {
+  std::optional<UntangleMethod> method;
+  if (name != "untangle") method = parse_untangle_method(name.substr(std::string("untangle-").size()));
+  return std::make_unique<UntangleOptimizer>(name, method);
 }
-
-std::unique_ptr<Optimizer> make_untangle(const std::string& name) { return std::make_unique<UntangleOptimizer>(name); }
 
 }  // namespace hexshape::optimizers

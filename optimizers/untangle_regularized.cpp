@@ -41,7 +41,7 @@ CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetr
 
 }  // namespace
 
-UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
+Summary run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
   SettingsReader reader(settings, "untangle regularized");
   const RegularizedMetric metric =
       parse_regularized_metric(reader.choice("metric", "mean-ratio", {"mean-ratio", "condition"}));
@@ -60,7 +60,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
   int without_progress = 0;
   while (true) {
     run.problem().set_regularized(metric, delta);
-    std::optional<UntangleStatus> stopped;
+    std::optional<Status> stopped;
     const double objective = minimize_untangling(
         run.problem(), x, std::max(0, std::min(inner, run.remaining_iterations())), 1e-12,
         [&](const Eigen::VectorXd& xi, double f) {
@@ -75,7 +75,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
       double f = objective;
       if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()), f);
       run.progress("regularized", check, f, true);
-      return stage.finish(UntangleStatus::kUntangled, check);
+      return stage.finish(Status::kConverged, check);
     }
     if (stopped) return stage.finish(*stopped, check);
     if (auto limit = run.limit()) return stage.finish(*limit, check);
@@ -88,7 +88,7 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
       without_progress = 0;
     } else if (++without_progress >= patience) {
       run.progress("regularized", check, objective, true);
-      return stage.finish(UntangleStatus::kStalled, check);
+      return stage.finish(Status::kFailed, check);
     }
     delta = std::min(delta, delta_for(check.min_determinant));
   }

@@ -24,7 +24,7 @@ class UntangleRun {
   // tangled cells, then the largest smallest determinant).
   CornerCheck observe(const Eigen::VectorXd& x);
   // Interruption, time limit, iteration budget.
-  std::optional<UntangleStatus> limit() const;
+  std::optional<Status> limit() const;
   int remaining_iterations() const { return options_.max_iterations - iterations_; }
   int iterations() const { return iterations_; }
   double elapsed() const;
@@ -43,12 +43,12 @@ class UntangleRun {
   CornerCheck best_check_;
 };
 
-// One stage's record: the run's counts when the stage began; finish() is the stage's summary
-// (iterations, evaluations and seconds since then, the status, the tangled cells left).
+// One method's record: the run's counts when the method began; finish() is its Summary
+// (iterations, evaluations and seconds since then, the status, final.tangled: the cells left).
 class StageRecorder {
  public:
   StageRecorder(UntangleRun& run, std::string method);
-  UntangleStage finish(UntangleStatus status, const CornerCheck& check) const;
+  Summary finish(Status status, const CornerCheck& check) const;
 
  private:
   UntangleRun& run_;
@@ -68,9 +68,9 @@ using UntangleIterationTest = std::function<bool(const Eigen::VectorXd& x, doubl
 double minimize_untangling(UntangleProblem& problem, Eigen::VectorXd& x, int max_iterations, double relative_decrease,
                            const UntangleIterationTest& after_iteration);
 
-// Both return with x at the stage's last iterate and status kUntangled when it has no tangled
-// cell, kStalled when the method gave up, or the limit that stopped it.
-UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
-UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
+// Both return with x at the method's last iterate and status kConverged when it has no tangled
+// cell, kFailed when the method gave up (stalled), or the limit that stopped it.
+Summary run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
+Summary run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
 
 }  // namespace hexshape::optimizers

@@ -22,7 +22,8 @@ namespace {
 
 using optimizers::UntangleMethod;
 using optimizers::UntangleOptions;
-using optimizers::UntangleStatus;
+using optimizers::Status;
+using optimizers::outcome;
 
 template <int K>
 mesh::CellMesh<K> read_shared(const std::string& relative) {
@@ -50,12 +51,12 @@ void expect_untangles(const std::string& relative, UntangleMethod method) {
   options.method = method;
   const optimizers::UntangleResult r = optimizers::untangle(m, options);
   SCOPED_TRACE(relative + " with " + optimizers::to_string(method));
-  EXPECT_EQ(r.status, UntangleStatus::kUntangled) << r.reason;
-  EXPECT_GT(r.initial_tangled, 0);
-  EXPECT_EQ(r.final_tangled, 0);
+  EXPECT_EQ(outcome(r), "untangled") << r.summary.reason;
+  EXPECT_GT(r.before.tangled_cells, 0);
+  EXPECT_EQ(r.after.tangled_cells, 0);
   EXPECT_EQ(optimizers::count_tangled(m), 0);
   EXPECT_EQ(metrics::summarize(m).tangled, 0);
-  EXPECT_GT(r.final_min_determinant, 0.0);
+  EXPECT_GT(r.after.min_determinant, 0.0);
   for (int v : pinned_nodes(original)) ASSERT_TRUE(m.points.col(v) == original.points.col(v)) << "node " << v << " moved";
 }
 
@@ -175,7 +176,7 @@ TEST(Untangle, AlreadyUntangledMeshIsLeftAlone) {
   mesh::HexMesh m = mesh::structured_box(3, 3, 3);
   const mesh::HexMesh original = m;
   const auto r = optimizers::untangle(m);
-  EXPECT_EQ(r.status, UntangleStatus::kAlreadyUntangled);
+  EXPECT_EQ(outcome(r), "already-untangled");
   EXPECT_TRUE(r.success());
   EXPECT_TRUE(m.points == original.points);
 }
@@ -184,11 +185,11 @@ TEST(Untangle, InvertedBoundaryIsReportedImpossibleAtOnce) {
   mesh::HexMesh m = mirrored_boundary_box();
   const mesh::HexMesh original = m;
   const auto r = optimizers::untangle(m);
-  EXPECT_EQ(r.status, UntangleStatus::kImpossible);
+  EXPECT_EQ(outcome(r), "impossible");
   EXPECT_FALSE(r.success());
-  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.summary.iterations, 0);
   EXPECT_EQ(r.stuck_cells, 8);
-  EXPECT_NE(r.reason.find("no free node"), std::string::npos) << r.reason;
+  EXPECT_NE(r.summary.reason.find("no free node"), std::string::npos) << r.summary.reason;
   EXPECT_TRUE(m.points == original.points);
 }
 
@@ -202,11 +203,11 @@ TEST(Untangle, CrossedBoundaryStallsInsteadOfLooping) {
     const auto r = optimizers::untangle(m, options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     SCOPED_TRACE(optimizers::to_string(method));
-    EXPECT_EQ(r.status, UntangleStatus::kStalled) << r.reason;
+    EXPECT_EQ(outcome(r), "stalled") << r.summary.reason;
     EXPECT_FALSE(r.success());
-    EXPECT_GT(r.final_tangled, 0);
-    EXPECT_LE(r.final_tangled, r.initial_tangled);
-    EXPECT_LT(r.iterations, options.max_iterations) << "gave up by the stall test, not the iteration cap";
+    EXPECT_GT(r.after.tangled_cells, 0);
+    EXPECT_LE(r.after.tangled_cells, r.before.tangled_cells);
+    EXPECT_LT(r.summary.iterations, options.max_iterations) << "gave up by the stall test, not the iteration cap";
     EXPECT_LT(seconds, 10.0);
     for (int v : pinned_nodes(original)) EXPECT_TRUE(m.points.col(v) == original.points.col(v));
   }
@@ -218,8 +219,8 @@ TEST(Untangle, StopsWhenInterrupted) {
   UntangleOptions options;
   options.interrupt = &flag;
   const auto r = optimizers::untangle(m, options);
-  EXPECT_EQ(r.status, UntangleStatus::kInterrupted);
-  EXPECT_LE(r.iterations, 1);
+  EXPECT_EQ(r.summary.status, Status::kInterrupted);
+  EXPECT_LE(r.summary.iterations, 1);
 }
 
 TEST(Untangle, IterationLimitIsRespected) {
@@ -228,9 +229,9 @@ TEST(Untangle, IterationLimitIsRespected) {
   options.method = UntangleMethod::kKnupp;
   options.max_iterations = 3;
   const auto r = optimizers::untangle(m, options);
-  EXPECT_EQ(r.status, UntangleStatus::kIterationLimit);
-  EXPECT_LE(r.iterations, 3);
-  EXPECT_LE(r.final_tangled, r.initial_tangled);  // the best iterate is kept
+  EXPECT_EQ(r.summary.status, Status::kIterationLimit);
+  EXPECT_LE(r.summary.iterations, 3);
+  EXPECT_LE(r.after.tangled_cells, r.before.tangled_cells);  // the best iterate is kept
 }
 
 TEST(Untangle, SettingsAreChecked) {
@@ -296,7 +297,7 @@ TEST(UntangleOptimize, UntangledInputSkipsTheStageUnlessAlways) {
   copy = m;
   const auto r = optimizers::optimize(copy, request);
   ASSERT_TRUE(r.untangle.has_value());
-  EXPECT_EQ(r.untangle->status, UntangleStatus::kAlreadyUntangled);
+  EXPECT_EQ(outcome(*r.untangle), "already-untangled");
 }
 
 TEST(UntangleOptimize, FailureKeepsTheBestMeshAndSkipsTheShapeStage) {
