@@ -25,11 +25,8 @@ CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetr
   run.problem().set_regularized(metric, alpha < eps ? std::sqrt(eps * (eps - alpha)) : 0.0);
   Eigen::VectorXd untangled = x;
   CornerCheck untangled_check = check;
-  LbfgsOptions lbfgs;
-  lbfgs.max_iterations = iterations;
   // Smoothing is a refinement: stop once an iteration gains less than 1e-6 of F.
-  lbfgs.relative_decrease = 1e-6;
-  minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
+  minimize_untangling(run.problem(), x, iterations, 1e-6, [&](const Eigen::VectorXd& xi, double f) {
     const CornerCheck c = run.observe(xi);
     if (c.tangled_cells == 0) {
       untangled = xi;
@@ -44,7 +41,7 @@ CornerCheck keep_smoothing(UntangleRun& run, Eigen::VectorXd& x, RegularizedMetr
 
 }  // namespace
 
-UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
+Summary run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings) {
   SettingsReader reader(settings, "untangle regularized");
   const RegularizedMetric metric =
       parse_regularized_metric(reader.choice("metric", "mean-ratio", {"mean-ratio", "condition"}));
@@ -63,23 +60,22 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
   int without_progress = 0;
   while (true) {
     run.problem().set_regularized(metric, delta);
-    std::optional<UntangleStatus> stopped;
-    LbfgsOptions lbfgs;
-    lbfgs.max_iterations = std::max(0, std::min(inner, run.remaining_iterations()));
-    lbfgs.relative_decrease = 1e-12;
-    const LbfgsResult r = minimize_lbfgs(run.problem(), x, lbfgs, [&](int, const Eigen::VectorXd& xi, double f) {
-      check = run.observe(xi);
-      run.progress("regularized", check, f, false);
-      if (check.tangled_cells == 0) return true;
-      stopped = run.limit();
-      return stopped.has_value();
-    });
+    std::optional<Status> stopped;
+    const double objective = minimize_untangling(
+        run.problem(), x, std::max(0, std::min(inner, run.remaining_iterations())), 1e-12,
+        [&](const Eigen::VectorXd& xi, double f) {
+          check = run.observe(xi);
+          run.progress("regularized", check, f, false);
+          if (check.tangled_cells == 0) return true;
+          stopped = run.limit();
+          return stopped.has_value();
+        });
     check = run.problem().check(x.data());
     if (check.tangled_cells == 0) {
-      double f = r.objective;
+      double f = objective;
       if (smooth > 0) check = keep_smoothing(run, x, metric, eps, std::min(smooth, run.remaining_iterations()), f);
       run.progress("regularized", check, f, true);
-      return stage.finish(UntangleStatus::kUntangled, check);
+      return stage.finish(Status::kConverged, check);
     }
     if (stopped) return stage.finish(*stopped, check);
     if (auto limit = run.limit()) return stage.finish(*limit, check);
@@ -91,8 +87,8 @@ UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohma
       reference = check;
       without_progress = 0;
     } else if (++without_progress >= patience) {
-      run.progress("regularized", check, r.objective, true);
-      return stage.finish(UntangleStatus::kStalled, check);
+      run.progress("regularized", check, objective, true);
+      return stage.finish(Status::kFailed, check);
     }
     delta = std::min(delta, delta_for(check.min_determinant));
   }

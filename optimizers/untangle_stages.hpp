@@ -2,7 +2,11 @@
 // Internal to untangle(): what the two methods share while they run (the clock, the iteration
 // budget, interruption, the best iterate so far) and the two methods themselves.
 #include "optimizers/untangle.hpp"
-#include "optimizers/untangle_lbfgs.hpp"
+#include "optimizers/untangle_problem.hpp"
+
+#include <Eigen/Core>
+
+#include <functional>
 
 #include <chrono>
 #include <optional>
@@ -20,7 +24,7 @@ class UntangleRun {
   // tangled cells, then the largest smallest determinant).
   CornerCheck observe(const Eigen::VectorXd& x);
   // Interruption, time limit, iteration budget.
-  std::optional<UntangleStatus> limit() const;
+  std::optional<Status> limit() const;
   int remaining_iterations() const { return options_.max_iterations - iterations_; }
   int iterations() const { return iterations_; }
   double elapsed() const;
@@ -39,12 +43,12 @@ class UntangleRun {
   CornerCheck best_check_;
 };
 
-// One stage's record: the run's counts when the stage began; finish() is the stage's summary
-// (iterations, evaluations and seconds since then, the status, the tangled cells left).
+// One method's record: the run's counts when the method began; finish() is its Summary
+// (iterations, evaluations and seconds since then, the status, final.tangled: the cells left).
 class StageRecorder {
  public:
   StageRecorder(UntangleRun& run, std::string method);
-  UntangleStage finish(UntangleStatus status, const CornerCheck& check) const;
+  Summary finish(Status status, const CornerCheck& check) const;
 
  private:
   UntangleRun& run_;
@@ -54,9 +58,19 @@ class StageRecorder {
   int iterations0_;
 };
 
-// Both return with x at the stage's last iterate and status kUntangled when it has no tangled
-// cell, kStalled when the method gave up, or the limit that stopped it.
-UntangleStage run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
-UntangleStage run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
+// The untangling configuration of the minimizer (minimizer.hpp): L-BFGS (memory 8, a pair kept
+// when the strong Wolfe conditions hold and s.y > 1e-12 |s| |y|) with the strong Wolfe line
+// search (c1 = 1e-4, c2 = 0.9, 30 trials), the first step moving the fastest node by 0.1 typical
+// edge; no feasibility test, since the untangling objectives are finite on tangled meshes. Stops
+// after max_iterations, once F = 0, when an iteration lowers F by no more than
+// relative_decrease |F|, or when after_iteration(x, F) returns true. Returns the final F.
+using UntangleIterationTest = std::function<bool(const Eigen::VectorXd& x, double objective)>;
+double minimize_untangling(UntangleProblem& problem, Eigen::VectorXd& x, int max_iterations, double relative_decrease,
+                           const UntangleIterationTest& after_iteration);
+
+// Both return with x at the method's last iterate and status kConverged when it has no tangled
+// cell, kFailed when the method gave up (stalled), or the limit that stopped it.
+Summary run_knupp(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
+Summary run_regularized(UntangleRun& run, Eigen::VectorXd& x, const nlohmann::json& settings);
 
 }  // namespace hexshape::optimizers
