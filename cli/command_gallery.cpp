@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "experiments/file_name.hpp"
 #include "experiments/hex_gallery.hpp"
 #include "mesh/error.hpp"
 
@@ -26,7 +27,7 @@ int command_gallery(const Args& argv) {
   bool known = false;
   for (const auto& f : experiments::hex_family_names()) known = known || f == family;
   if (!known) throw UsageError("--family: unknown family '" + family + "' (known: pinch, shear-pinch, shear)");
-  if (name.empty() || name.find('/') != std::string::npos) throw UsageError("--name: expected a file stem");
+  if (const std::string why = experiments::why_not_plain_name(name); !why.empty()) throw UsageError("--name: " + why);
   std::vector<double> targets = experiments::kTableTwoShapes;
   if (!targets_text.empty()) {
     targets.clear();

@@ -2,6 +2,7 @@ add_library(hexshape_experiments
   convexity.cpp
   experiment_file.cpp
   experiment_types.cpp
+  file_name.cpp
   hex_gallery.cpp
   json_reader.cpp
   level_sets.cpp

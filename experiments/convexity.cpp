@@ -1,5 +1,6 @@
 #include "experiments/convexity.hpp"
 
+#include "experiments/file_name.hpp"
 #include "experiments/spec_fields.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
@@ -253,12 +254,6 @@ std::string check_metric(const std::string& name, const std::string& path) {
   return name;
 }
 
-std::string check_stem(const std::string& name, const std::string& path) {
-  if (name.empty() || name.find('/') != std::string::npos || name[0] == '.')
-    spec_error(path, "expected a file stem (no '/', not starting with '.')");
-  return name;
-}
-
 nlohmann::json vector_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -395,7 +390,16 @@ ConvexitySpec parse_convexity_spec(const nlohmann::json& json) {
   }
   if (!(s.amplitude >= 0.0 && s.amplitude < 0.5)) spec_error("amplitude", "expected a number in [0, 0.5)");
   if (const nlohmann::json* o = spec.find("options")) s.options = parse_options(*o, "options");
-  s.name = check_stem(spec.string("name", s.name), "name");
+  s.name = check_plain_name(spec.string("name", s.name), "name");
+  // The names built from it (written by write_convexity, re-read as segment specs) are checked
+  // now, so a long name is refused before the study runs rather than when its files are written.
+  for (PatchKind kind : s.cases)
+    for (const auto& metric : s.metrics)
+      for (const char* label : {"counterexample", "lowest"}) {
+        const std::string suffix = std::string(label) + "-" + std::string(patch_kind_name(kind)) + "-" + metric;
+        check_plain_name(s.name + "-recheck-" + suffix, "name");
+        check_plain_name(s.name + "-" + suffix + ".json", "name", kMaxFileNameLength);
+      }
   spec.string("description", "");  // free text for people; `hexshape run` shows it
   spec.finish();
   return s;
@@ -551,7 +555,7 @@ nlohmann::json run_convexity(const nlohmann::json& spec) { return run_convexity(
 
 std::vector<std::filesystem::path> write_convexity(const nlohmann::json& result, const std::filesystem::path& dir) {
   const std::string name = result.at("name").get<std::string>();
-  std::vector<std::filesystem::path> written{dir / (name + ".json"), dir / (name + ".csv")};
+  std::vector<std::filesystem::path> written{file_in(dir, name + ".json", "name"), file_in(dir, name + ".csv", "name")};
   mesh::write_file_atomically(written[0], result.dump(1) + "\n");
   std::ostringstream csv;
   csv << "case,metric,trials,sublevel_convex,line_quasiconvex,convex,fraction_convex,fraction_convex_first_12,"
@@ -567,8 +571,8 @@ std::vector<std::filesystem::path> write_convexity(const nlohmann::json& result,
         << row["left_feasible_set"] << ',' << worst << ',' << lowest << '\n';
     for (const auto& [key, label] : {std::pair{"worst", "counterexample"}, std::pair{"lowest", "lowest"}}) {
       if (!row.contains(key) || !row[key].contains("spec")) continue;
-      const auto path = dir / (name + "-" + label + "-" + row["case"].get<std::string>() + "-" +
-                               row["metric"].get<std::string>() + ".json");
+      const auto path = file_in(dir, name + "-" + label + "-" + row["case"].get<std::string>() + "-" +
+                                         row["metric"].get<std::string>() + ".json", "name");
       mesh::write_file_atomically(path, row[key]["spec"].dump(2) + "\n");
       written.push_back(path);
     }
@@ -606,7 +610,7 @@ SegmentSpec parse_segment_spec(const nlohmann::json& json) {
   s.b = Eigen::Map<const Eigen::VectorXd>(b.data(), n);
   s.samples = spec.positive_int("samples", s.samples);
   if (s.samples < 3 || s.samples > 100001) spec_error("samples", "expected an integer from 3 to 100001");
-  s.name = check_stem(spec.string("name", s.name), "name");
+  s.name = check_plain_name(spec.string("name", s.name), "name");
   spec.string("description", "");  // free text for people; `hexshape run` shows it
   spec.allow("found");
   spec.finish();
@@ -655,7 +659,7 @@ nlohmann::json run_segment(const nlohmann::json& spec) { return run_segment(pars
 
 std::vector<std::filesystem::path> write_segment(const nlohmann::json& result, const std::filesystem::path& dir) {
   const std::string name = result.at("name").get<std::string>();
-  const auto json_path = dir / (name + ".json"), csv_path = dir / (name + ".csv");
+  const auto json_path = file_in(dir, name + ".json", "name"), csv_path = file_in(dir, name + ".csv", "name");
   mesh::write_file_atomically(json_path, result.dump(1) + "\n");
   std::ostringstream csv;
   csv << "t,F\n";

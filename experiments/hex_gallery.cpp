@@ -1,5 +1,6 @@
 #include "experiments/hex_gallery.hpp"
 
+#include "experiments/file_name.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
 #include "metrics/quality.hpp"
@@ -111,7 +112,7 @@ nlohmann::json gallery_json(const std::string& family, const std::vector<Gallery
 
 std::vector<std::filesystem::path> write_gallery(const nlohmann::json& gallery, const std::filesystem::path& dir,
                                                  const std::string& name) {
-  const auto json_path = dir / (name + ".json"), csv_path = dir / (name + ".csv");
+  const auto json_path = file_in(dir, name + ".json", "name"), csv_path = file_in(dir, name + ".csv", "name");
   mesh::write_file_atomically(json_path, gallery.dump(2) + "\n");
   std::ostringstream csv;
   csv << "target,parameter,shape,worst_condition,scaled_jacobian,tangled\n";

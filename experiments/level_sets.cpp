@@ -1,5 +1,6 @@
 #include "experiments/level_sets.hpp"
 
+#include "experiments/file_name.hpp"
 #include "experiments/spec_fields.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
@@ -125,8 +126,7 @@ LevelSetSpec parse_level_set_spec(const nlohmann::json& json) {
   }
   s.name = spec.string("name", "levelset-" + s.configuration + "-" + s.metric);
   spec.string("description", "");  // free text for people; `hexshape run` shows it
-  if (s.name.empty() || s.name.find('/') != std::string::npos || s.name[0] == '.')
-    spec_error("name", "expected a file stem (no '/', not starting with '.')");
+  check_plain_name(s.name, "name");
   spec.finish();
   return s;
 }
@@ -209,7 +209,7 @@ nlohmann::json run_level_set(const nlohmann::json& spec) { return run_level_set(
 
 std::vector<std::filesystem::path> write_level_set(const nlohmann::json& result, const std::filesystem::path& dir) {
   const std::string name = result.at("name").get<std::string>();
-  const auto json_path = dir / (name + ".json"), csv_path = dir / (name + ".csv");
+  const auto json_path = file_in(dir, name + ".json", "name"), csv_path = file_in(dir, name + ".csv", "name");
   mesh::write_file_atomically(json_path, result.dump() + "\n");
   std::ostringstream csv;
   csv << "x,y,F,feasible\n";

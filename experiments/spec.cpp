@@ -1,6 +1,7 @@
 #include "experiments/spec.hpp"
 
 #include "experiments/experiment_types.hpp"
+#include "experiments/file_name.hpp"
 #include "experiments/sweep.hpp"
 #include "mesh/generators.hpp"
 #include "metrics/registry.hpp"
@@ -102,12 +103,13 @@ void read_optimizer(ObjectReader& top, optimizers::OptimizeRequest& request, con
   }
 }
 
-RunSpec read_run(const Json& point, const ErrorNamer& namer, const std::filesystem::path& base_dir,
-                 std::map<std::string, bool>& checked) {
+RunSpec read_run(const Json& point, const std::string& experiment_name, const ErrorNamer& namer,
+                 const std::filesystem::path& base_dir, std::map<std::string, bool>& checked) {
   RunSpec run;
   run.resolved = point;
   ObjectReader top(point, "", namer);
-  top.string("name", "");
+  if (top.string("name", experiment_name) != experiment_name)
+    top.fail("name", "a sweep point cannot rename the experiment (its runs share one output folder)");
   top.string("description", "");
   top.choice("type", "optimize", {"optimize"});
   run.label = top.string("label", "");
@@ -192,8 +194,10 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
   spec.base_dir = base_dir;
   spec.name = name_fallback;
   if (raw.contains("name")) {
-    if (!raw["name"].is_string() || raw["name"].get<std::string>().empty()) plain.fail("name", "expected a non-empty string");
-    spec.name = raw["name"].get<std::string>();
+    if (!raw["name"].is_string()) plain.fail("name", "expected a string");
+    spec.name = check_plain_name(raw["name"].get<std::string>(), "name");
+  } else {
+    check_plain_name(spec.name, "name (not set; taken from the file name)");
   }
   if (raw.contains("description")) {
     if (!raw["description"].is_string()) plain.fail("description", "expected a string");
@@ -253,7 +257,7 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
         set_at(point, reps.seed_path, reps.seeds[rep], "repetitions.seed_path");
       }
       const ErrorNamer namer(prefix, &base, &point);
-      RunSpec run = read_run(point, namer, base_dir, checked);
+      RunSpec run = read_run(point, spec.name, namer, base_dir, checked);
       run.point = static_cast<int>(i);
       run.repetition = rep;
       run.parameters = points[i].parameters;

@@ -1,7 +1,9 @@
 // libFuzzer target: the experiment-spec parser (experiments::parse_experiment) on arbitrary
 // bytes that are valid JSON. A rejected spec must come as one InputError line naming a JSON
-// path; any other exception, a crash or a sanitizer report is a finding. Bytes that are not
-// JSON are skipped: the JSON syntax belongs to nlohmann_json, not to us.
+// path; any other exception, a crash or a sanitizer report is a finding, and so is an accepted
+// spec whose name is not a plain name (it becomes the results folder). Bytes that are not JSON
+// are skipped: the JSON syntax belongs to nlohmann_json, not to us.
+#include "experiments/file_name.hpp"
 #include "experiments/spec.hpp"
 #include "mesh/error.hpp"
 
@@ -15,7 +17,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Json spec = Json::parse(data, data + size, nullptr, /*allow_exceptions=*/false);
   if (spec.is_discarded()) return 0;
   try {
-    (void)hexshape::experiments::parse_experiment(spec, "/nonexistent/fuzz", "fuzz");
+    const auto parsed = hexshape::experiments::parse_experiment(spec, "/nonexistent/fuzz", "fuzz");
+    if (!hexshape::experiments::why_not_plain_name(parsed.name).empty()) {
+      std::fprintf(stderr, "fuzz check failed: accepted a name that is not plain\n");
+      std::abort();
+    }
   } catch (const hexshape::InputError& e) {
     if (std::strchr(e.what(), '\n') != nullptr || e.what()[0] == '\0') {
       std::fprintf(stderr, "fuzz check failed: error message empty or on several lines: %s\n", e.what());

@@ -182,7 +182,7 @@ TEST(Convexity, SpecErrorsNameTheJsonPath) {
   EXPECT_EQ(error_of({{"amplitude", 0.7}}), "amplitude: expected a number in [0, 0.5)");
   EXPECT_EQ(error_of({{"trails", 3}}).rfind("trails: unknown key", 0), 0u);
   EXPECT_EQ(error_of({{"multistart", -2}}), "multistart: expected an integer from 0 to 1000");
-  EXPECT_EQ(error_of({{"name", "../x"}}), "name: expected a file stem (no '/', not starting with '.')");
+  EXPECT_EQ(error_of({{"name", "../x"}}), "name: expected a plain name, not a path (no '/' or '\\') (got \"../x\")");
 
   auto segment_error = [](const json& spec) {
     try {
