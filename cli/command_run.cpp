@@ -27,17 +27,15 @@ int command_run(const Args& argv) {
   if (!args.parse(argv)) return kExitOk;
   if (threads < 0) throw UsageError("run: --threads must be >= 0");
 
-  experiments::RunFileOptions options;
-  if (out.empty()) {
-    const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
-    out = (std::filesystem::path("results") / spec.name).string();
-  }
-  options.out_dir = out;
-  options.threads = threads;
-  options.quiet = quiet;
-  options.interrupt = &interrupt_flag();
-  const experiments::RunFileOutcome outcome = experiments::run_experiment_file(spec_file, options);
-  if (!quiet) std::cerr << "run: " << outcome.status << "; results in " << out << "/results.json\n";
+  // Parsed (and validated) once; the typed spec is what runs.
+  const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
+  experiments::RunContext context;
+  context.out_dir = out.empty() ? std::filesystem::path("results") / spec.name : std::filesystem::path(out);
+  context.threads = threads;
+  context.quiet = quiet;
+  context.interrupt = &interrupt_flag();
+  const experiments::RunOutcome outcome = experiments::record_experiment(spec, context);
+  if (!quiet) std::cerr << "run: " << outcome.status << "; results in " << (context.out_dir / "results.json").string() << "\n";
   return outcome.status == "interrupted" ? kExitInterrupted : kExitOk;
 }
 

@@ -2,7 +2,6 @@
 
 #include "experiments/experiment_types.hpp"
 #include "experiments/provenance.hpp"
-#include "experiments/spec.hpp"
 #include "mesh/atomic_file.hpp"
 
 namespace hexshape::experiments {
@@ -30,6 +29,7 @@ Json ResultsWriter::write(const Json& partial, const std::string& status) {
   } else {
     j["result"] = partial;
   }
+  if (out_dir_.empty()) return j;
   std::filesystem::create_directories(out_dir_);
   mesh::write_file_atomically(out_dir_ / "results.json", j.dump(2) + "\n");
   written_ = true;
@@ -44,24 +44,24 @@ std::string checkpoint_status(const Json& partial) {
   return status == "complete" ? "running" : status;
 }
 
+// Every checkpoint rewrites results.json, then tells the caller's own checkpoint, if any.
+void record_checkpoints(RunContext& context, ResultsWriter& writer) {
+  context.checkpoint = [&writer, next = std::move(context.checkpoint)](const Json& partial) {
+    writer.write(partial, checkpoint_status(partial));
+    if (next) next(partial);
+  };
+}
+
 }  // namespace
 
-RunFileOutcome run_experiment_file(const std::filesystem::path& spec_file, const RunFileOptions& options) {
-  const ExperimentSpec spec = load_experiment(spec_file);  // validates everything
-  const ExperimentType* type = find_experiment_type(spec.type);
-  ResultsWriter writer(options.out_dir, spec, options.threads);
-
-  ExperimentContext context;
-  context.out_dir = options.out_dir;
-  context.spec_dir = spec.base_dir;
-  context.threads = options.threads;
-  context.quiet = options.quiet;
-  context.interrupt = options.interrupt;
-  context.checkpoint = [&](const Json& partial) { writer.write(partial, checkpoint_status(partial)); };
-  std::filesystem::create_directories(options.out_dir);
+RunOutcome record_experiment(const ExperimentSpec& spec, RunContext context) {
+  const ExperimentType type = experiment_types().get(spec.type).value;
+  ResultsWriter writer(context.out_dir, spec, context.threads);
+  record_checkpoints(context, writer);
+  if (!context.out_dir.empty()) std::filesystem::create_directories(context.out_dir);
   Json result;
   try {
-    result = type->run(spec.raw, context);
+    result = type.run(spec, context);
   } catch (const std::exception& e) {
     // The optimize runner's checkpoint has already recorded the failure; other types may not
     // checkpoint, so make sure results.json exists and says what went wrong.
@@ -70,18 +70,21 @@ RunFileOutcome run_experiment_file(const std::filesystem::path& spec_file, const
   }
   const bool interrupted = (result.is_object() && (result.value("status", std::string()) == "interrupted" ||
                                                    result.value("interrupted", false))) ||
-                           (options.interrupt && options.interrupt->load());
-  RunFileOutcome outcome;
+                           (context.interrupt && context.interrupt->load());
+  RunOutcome outcome;
   outcome.status = interrupted ? "interrupted" : "complete";
   outcome.results = writer.write(result, outcome.status);
   return outcome;
 }
 
-ExperimentResult run_and_record(const ExperimentSpec& spec, RunnerOptions options) {
-  if (options.out_dir.empty()) return run_experiment(spec, options);
-  ResultsWriter writer(options.out_dir, spec, options.threads);
-  options.checkpoint = [&](const Json& partial) { writer.write(partial, checkpoint_status(partial)); };
-  ExperimentResult result = run_experiment(spec, options);
+RunOutcome run_experiment_file(const std::filesystem::path& spec_file, const RunContext& context) {
+  return record_experiment(load_experiment(spec_file), context);
+}
+
+ExperimentResult run_and_record(const ExperimentSpec& spec, RunContext context) {
+  ResultsWriter writer(context.out_dir, spec, context.threads);
+  record_checkpoints(context, writer);
+  ExperimentResult result = run_experiment(spec, context);
   writer.write(result_to_json(spec, result), result.status);
   return result;
 }

@@ -1,39 +1,37 @@
 #pragma once
-// `hexshape run` without the command line: reads an experiment file, validates it, dispatches
-// on its "type", and keeps results.json in the output folder up to date (atomically, after
-// every finished run) with the spec, provenance (version, git commit, machine), timings and the
-// result. Other outputs (summary.csv, traces, meshes) are written by the experiment type.
+// `hexshape run` without the command line: runs a parsed experiment through its type and keeps
+// results.json in the output folder up to date (atomically, after every finished run) with the
+// spec, provenance (version, git commit, machine), timings and the result. Other outputs
+// (summary.csv, traces, meshes) are written by the experiment type.
 #include "experiments/json_reader.hpp"
+#include "experiments/run_context.hpp"
 #include "experiments/runner.hpp"
+#include "experiments/spec.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <string>
 
 namespace hexshape::experiments {
 
-struct RunFileOptions {
-  std::filesystem::path out_dir;  // required
-  int threads = 0;
-  bool quiet = false;
-  const std::atomic<bool>* interrupt = nullptr;
-};
-
-struct RunFileOutcome {
+struct RunOutcome {
   std::string status;  // complete | interrupted
   Json results;        // what results.json holds
 };
 
-// Throws InputError for a bad spec (before writing anything) or a failed run (after writing
-// results.json with status "failed" and the finished runs).
-RunFileOutcome run_experiment_file(const std::filesystem::path& spec_file, const RunFileOptions& options);
+// Runs `spec` (any type) with results.json in context.out_dir (none when empty). Throws
+// InputError for a failed run, after writing results.json with status "failed" and what finished.
+RunOutcome record_experiment(const ExperimentSpec& spec, RunContext context);
+// load_experiment (which validates everything, so a bad spec writes nothing), then record_experiment.
+RunOutcome run_experiment_file(const std::filesystem::path& spec_file, const RunContext& context);
 
-// An optimize experiment already parsed (e.g. built in memory by the reproductions), run like
-// `hexshape run` runs a file: results.json beside the runner's outputs in options.out_dir.
-ExperimentResult run_and_record(const ExperimentSpec& spec, RunnerOptions options);
+// An optimize experiment (e.g. built in memory by the reproductions) run like `hexshape run` runs
+// one, returning the records themselves: results.json beside the runner's outputs in
+// context.out_dir.
+ExperimentResult run_and_record(const ExperimentSpec& spec, RunContext context);
 
-// results.json: provenance and spec once, then the partial result at every write.
+// results.json: provenance and spec once, then the partial result at every write. Writes nothing
+// when out_dir is empty.
 class ResultsWriter {
  public:
   ResultsWriter(std::filesystem::path out_dir, const ExperimentSpec& spec, int threads_option);

@@ -1,42 +1,29 @@
 #pragma once
-// What an experiment spec's "type" runs: a table keyed by type name. "optimize" (the default) is
-// the runner of runner.hpp. Other studies ("level-set", "convexity", ...) are functions that take
-// the spec JSON and return their result JSON; add them to the table in experiment_types.cpp (or
-// register one at run time) and `hexshape run` dispatches to them.
-#include "experiments/json_reader.hpp"
+// What an experiment spec's "type" runs: a Registry (mesh/registry.hpp) of types, each with a
+// one-line description (help texts and experiments/README.md list them). A type reads and
+// validates the whole spec once, before anything runs, into the typed ExperimentSpec; `run` gets
+// that typed spec and never reads the JSON again. "optimize" (the default) is the runner of
+// runner.hpp; the studies ("level-set", "convexity", "segment") keep their typed spec in
+// ExperimentSpec::study. Add a type to the table in experiment_types.cpp, or at run time with
+// experiment_types().add(...).
+#include "experiments/run_context.hpp"
+#include "experiments/spec.hpp"
+#include "mesh/registry.hpp"
 
-#include <atomic>
-#include <filesystem>
 #include <functional>
-#include <string>
-#include <vector>
 
 namespace hexshape::experiments {
 
-struct ExperimentContext {
-  std::filesystem::path out_dir;        // where to write files (empty: write nothing)
-  std::filesystem::path spec_dir;       // relative paths in the spec resolve here
-  int threads = 0;                      // 0: all
-  bool quiet = false;                   // no progress on stderr
-  const std::atomic<bool>* interrupt = nullptr;  // set by SIGINT: stop at the next iteration
-  // Writes results.json (atomically) with the partial result so far; types with long runs call
-  // it after each finished piece so an interruption keeps what was done.
-  std::function<void(const Json& partial)> checkpoint;
-};
-
 struct ExperimentType {
-  std::string description;
-  // Throws InputError naming the JSON path; called before anything runs. May be empty.
-  std::function<void(const Json& spec, const std::filesystem::path& spec_dir)> validate;
-  // Returns the result JSON (it becomes "result" in results.json). A result with
-  // "interrupted": true makes `hexshape run` exit 130.
-  std::function<Json(const Json& spec, const ExperimentContext& context)> run;
+  // Fills the type's part of `spec` from the JSON (spec.raw), throwing InputError naming the JSON
+  // path. Called by parse_experiment, after name, description and type are read.
+  std::function<void(ExperimentSpec& spec)> parse;
+  // Runs the parsed spec and returns its result JSON (optimize: merged at the top level of
+  // results.json; the others: under "result"). A result with "interrupted": true makes
+  // `hexshape run` exit 130.
+  std::function<Json(const ExperimentSpec& spec, const RunContext& context)> run;
 };
 
-// nullptr when unknown.
-const ExperimentType* find_experiment_type(const std::string& name);
-// Throws std::invalid_argument when the name is taken.
-void register_experiment_type(const std::string& name, ExperimentType type);
-std::vector<std::string> experiment_type_names();
+Registry<ExperimentType>& experiment_types();
 
 }  // namespace hexshape::experiments

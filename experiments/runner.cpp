@@ -45,7 +45,7 @@ void write_run_mesh(const std::filesystem::path& path, const mesh::CellMesh<K>& 
 
 template <int K>
 void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::OptimizeRequest& request,
-               const RunnerOptions& options, const Outputs& outputs, RunRecord& rec) {
+               const RunContext& context, const Outputs& outputs, RunRecord& rec) {
   const mesh::CellMesh<K> initial = m;
   rec.result = optimizers::optimize(m, request);
   unfloored_objective(initial, m.points, request, rec);
@@ -55,18 +55,18 @@ void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::O
     rec.grid_distance_max = d.size() ? d.maxCoeff() : 0.0;
     rec.grid_distance_rms = d.size() ? std::sqrt(d.squaredNorm() / d.size()) : 0.0;
   }
-  if (!options.out_dir.empty() && outputs.meshes != "none") {
+  if (!context.out_dir.empty() && outputs.meshes != "none") {
     const std::string ext = "." + outputs.format;
     if (outputs.meshes == "initial-and-final") {
       const std::string name = "mesh-" + rec.id + "-initial" + ext;
-      write_run_mesh(options.out_dir / name, initial);
+      write_run_mesh(context.out_dir / name, initial);
       rec.files.push_back(name);
     }
     const std::string name = "mesh-" + rec.id + ext;
-    write_run_mesh(options.out_dir / name, m);
+    write_run_mesh(context.out_dir / name, m);
     rec.files.push_back(name);
   }
-  if (options.keep_meshes) {
+  if (context.keep_meshes) {
     BuiltMesh before;
     before.mesh = initial;
     before.unperturbed = built.unperturbed;
@@ -80,10 +80,10 @@ void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::O
   }
 }
 
-void write_outputs(const ExperimentSpec& spec, const ExperimentResult& result, const RunnerOptions& options) {
-  if (!options.out_dir.empty() && spec.outputs.summary)
-    mesh::write_file_atomically(options.out_dir / "summary.csv", summary_csv(result));
-  if (options.checkpoint) options.checkpoint(result_to_json(spec, result));
+void write_outputs(const ExperimentSpec& spec, const ExperimentResult& result, const RunContext& context) {
+  if (!context.out_dir.empty() && spec.outputs.summary)
+    mesh::write_file_atomically(context.out_dir / "summary.csv", summary_csv(result));
+  if (context.checkpoint) context.checkpoint(result_to_json(spec, result));
 }
 
 std::string csv_field(const std::string& s) {
@@ -105,15 +105,15 @@ std::string csv_optional(const std::optional<double>& v) { return v ? csv_number
 
 }  // namespace
 
-ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& options) {
+ExperimentResult run_experiment(const ExperimentSpec& spec, const RunContext& context) {
   ExperimentResult result;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+  if (!context.out_dir.empty()) std::filesystem::create_directories(context.out_dir);
   const int total = static_cast<int>(spec.runs.size());
-  write_outputs(spec, result, options);  // results.json says "running" from the start
+  write_outputs(spec, result, context);  // results.json says "running" from the start
   for (int index = 0; index < total; ++index) {
-    if (options.interrupt && options.interrupt->load()) {
+    if (context.interrupt && context.interrupt->load()) {
       result.status = "interrupted";
       break;
     }
@@ -123,33 +123,33 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions&
     rec.run = run;
     const auto run_start = std::chrono::steady_clock::now();
     optimizers::OptimizeRequest request = run.request;
-    if (request.problem.threads == 0) request.problem.threads = options.threads;
-    request.options.interrupt = options.interrupt;
-    request.options.progress = !options.quiet;
-    if (!options.quiet)
+    if (request.problem.threads == 0) request.problem.threads = context.threads;
+    request.options.interrupt = context.interrupt;
+    request.options.progress = !context.quiet;
+    if (!context.quiet)
       std::fprintf(stderr, "[%d/%d] run %s: %s%s%s\n", index + 1, total, rec.id.c_str(), run.mesh.describe().c_str(),
                    run.label.empty() ? "" : ", ", run.label.c_str());
     try {
       BuiltMesh built = build_mesh(run.mesh);
       rec.spacing = built.spacing;
       rec.quad = std::holds_alternative<mesh::QuadMesh>(built.mesh);
-      if (auto* hex = std::get_if<mesh::HexMesh>(&built.mesh)) run_cells(*hex, built, request, options, spec.outputs, rec);
-      else run_cells(std::get<mesh::QuadMesh>(built.mesh), built, request, options, spec.outputs, rec);
+      if (auto* hex = std::get_if<mesh::HexMesh>(&built.mesh)) run_cells(*hex, built, request, context, spec.outputs, rec);
+      else run_cells(std::get<mesh::QuadMesh>(built.mesh), built, request, context, spec.outputs, rec);
       rec.interrupted = rec.result.summary.status == optimizers::Status::kInterrupted;
       rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
-      if (!options.out_dir.empty() && spec.outputs.trace) {
+      if (!context.out_dir.empty() && spec.outputs.trace) {
         const std::string name = "trace-" + rec.id + ".csv";
-        optimizers::write_trace_csv(options.out_dir / name, rec.result.summary.trace);
+        optimizers::write_trace_csv(context.out_dir / name, rec.result.summary.trace);
         rec.files.push_back(name);
       }
     } catch (const std::exception& e) {
       result.status = "failed";
       result.error = "run " + rec.id + " (" + run.mesh.describe() + (run.label.empty() ? "" : ", " + run.label) + "): " + e.what();
       result.seconds = elapsed();
-      write_outputs(spec, result, options);
+      write_outputs(spec, result, context);
       throw InputError(result.error);
     }
-    if (!options.quiet) {
+    if (!context.quiet) {
       const auto& r = rec.result;
       std::fprintf(stderr, "[%d/%d] run %s: %s after %d iterations, worst %.4g -> %.4g, %.2f s\n", index + 1, total,
                    rec.id.c_str(), optimizers::to_string(r.summary.status).c_str(), r.summary.iterations,
@@ -159,11 +159,11 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions&
     result.runs.push_back(std::move(rec));
     if (interrupted) result.status = "interrupted";
     result.seconds = elapsed();
-    write_outputs(spec, result, options);
+    write_outputs(spec, result, context);
     if (interrupted) break;
   }
   result.seconds = elapsed();
-  write_outputs(spec, result, options);
+  write_outputs(spec, result, context);
   return result;
 }
 

@@ -6,26 +6,14 @@
 // summary.csv, trace-<run>.csv, meshes. Every file is written atomically and rewritten after each
 // run, so an interruption or a failure leaves complete files describing the finished runs.
 #include "experiments/mesh_source.hpp"
+#include "experiments/run_context.hpp"
 #include "experiments/spec.hpp"
 
-#include <atomic>
-#include <filesystem>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace hexshape::experiments {
-
-struct RunnerOptions {
-  std::filesystem::path out_dir;  // empty: write no files
-  int threads = 0;                // for runs whose spec leaves problem.threads at 0; 0 = all
-  bool quiet = false;
-  const std::atomic<bool>* interrupt = nullptr;
-  bool keep_meshes = false;       // keep initial and final meshes in the records (reproductions)
-  // Called after every run with the runs so far (as in results.json).
-  std::function<void(const Json& partial)> checkpoint;
-};
 
 struct RunRecord {
   std::string id;  // "000", "001", ... (files: trace-<id>.csv, mesh-<id>.vtu)
@@ -39,7 +27,7 @@ struct RunRecord {
   bool quad = false;                       // the mesh built has quads (a file read with kind auto too)
   double seconds = 0;                      // the whole run, mesh building included
   std::vector<std::string> files;
-  std::optional<BuiltMesh> initial_mesh, final_mesh;  // with keep_meshes
+  std::optional<BuiltMesh> initial_mesh, final_mesh;  // with RunContext::keep_meshes
 };
 
 struct ExperimentResult {
@@ -49,8 +37,10 @@ struct ExperimentResult {
   double seconds = 0;
 };
 
-// Throws InputError (after writing what finished, with status "failed") when a run fails.
-ExperimentResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& options);
+// Writes summary.csv, traces and meshes to context.out_dir (none when empty) and calls
+// context.checkpoint after every run. Throws InputError (after writing what finished, with
+// status "failed") when a run fails.
+ExperimentResult run_experiment(const ExperimentSpec& spec, const RunContext& context);
 
 Json run_to_json(const RunRecord& record);
 // {"status", "error", "points", "repetitions", "runs": [...]} (the optimize part of results.json).

@@ -207,19 +207,20 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
     if (!raw["type"].is_string()) plain.fail("type", "expected a string");
     spec.type = raw["type"].get<std::string>();
   }
-  const ExperimentType* type = find_experiment_type(spec.type);
+  const auto type = experiment_types().find(spec.type);
   if (!type) {
-    std::set<std::string> names;
-    for (const auto& n : experiment_type_names()) names.insert(n);
-    const std::string hint = suggestion(spec.type, names);
+    const std::vector<std::string> known = experiment_types().names();
+    const std::string hint = suggestion(spec.type, {known.begin(), known.end()});
     plain.fail("type", "unknown experiment type '" + spec.type + "'" + (hint.empty() ? "" : " (" + hint + ")") +
-                           " (known: " + known_list(experiment_type_names()) + ")");
+                           " (known: " + known_list(known) + ")");
   }
-  if (spec.type != "optimize") {
-    if (type->validate) type->validate(raw, base_dir);
-    return spec;
-  }
+  type->value.parse(spec);
+  return spec;
+}
 
+void parse_optimize(ExperimentSpec& spec) {
+  const Json& raw = spec.raw;
+  ErrorNamer plain;
   // Unknown top-level keys first, so a typo in the base is reported once, by its own name.
   for (const auto& [key, value] : raw.items())
     if (!kTopLevel.count(key)) {
@@ -257,7 +258,7 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
         set_at(point, reps.seed_path, reps.seeds[rep], "repetitions.seed_path");
       }
       const ErrorNamer namer(prefix, &base, &point);
-      RunSpec run = read_run(point, spec.name, namer, base_dir, checked);
+      RunSpec run = read_run(point, spec.name, namer, spec.base_dir, checked);
       run.point = static_cast<int>(i);
       run.repetition = rep;
       run.parameters = points[i].parameters;
@@ -269,7 +270,6 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
       spec.runs.push_back(std::move(run));
     }
   }
-  return spec;
 }
 
 ExperimentSpec load_experiment(const std::filesystem::path& file) {

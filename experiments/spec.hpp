@@ -7,11 +7,13 @@
 //
 // Top level: name, description, type, label, mesh, metric, optimizer, problem, stop, sweep,
 // repetitions, outputs. `type` selects what runs (experiment_types.hpp); "optimize" (the
-// default) is read here, other types read their own keys.
+// default) is read here, other types read their own keys. The spec is parsed once; what runs
+// it gets this typed ExperimentSpec.
 #include "experiments/json_reader.hpp"
 #include "experiments/mesh_source.hpp"
 #include "optimizers/optimize.hpp"
 
+#include <any>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -44,17 +46,23 @@ struct ExperimentSpec {
   Json raw;                           // the spec as written
   std::filesystem::path source;       // the spec file (empty when parsed from memory)
   std::filesystem::path base_dir;     // relative paths resolve here
-  std::vector<RunSpec> runs;          // empty for types other than optimize
+  // optimize:
+  std::vector<RunSpec> runs;
   Outputs outputs;
   int points = 0;
   int repetitions = 1;
+  // Other types: their typed spec (LevelSetSpec, ConvexitySpec, SegmentSpec, ...).
+  std::any study;
 };
 
-// Parses and validates. `base_dir` resolves relative file paths; `name_fallback` names an
-// experiment without "name".
+// Parses and validates, through the type's parse (experiment_types.hpp). `base_dir` resolves
+// relative file paths; `name_fallback` names an experiment without "name".
 ExperimentSpec parse_experiment(const Json& spec, const std::filesystem::path& base_dir,
                                 const std::string& name_fallback = "experiment");
 // Reads the file (a JSON syntax error names the file, line and column) and parses it.
 ExperimentSpec load_experiment(const std::filesystem::path& file);
+
+// The "optimize" type's parse: runs, outputs, points and repetitions from spec.raw.
+void parse_optimize(ExperimentSpec& spec);
 
 }  // namespace hexshape::experiments

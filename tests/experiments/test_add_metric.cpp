@@ -213,7 +213,7 @@ TEST(AddMetric, ComparesWithTheBuiltinsThroughTheRunner) {
   ASSERT_EQ(spec.runs.size(), 2 * optimizers.size());
 
   ScratchDir dir;
-  experiments::RunnerOptions options;
+  experiments::RunContext options;
   options.out_dir = dir.path();
   options.quiet = true;
   options.threads = 1;

@@ -1,6 +1,7 @@
 // The runner and `hexshape run`: the files it writes, determinism for the same seeds, atomic
 // outputs after a failure, interruption, and the one-line errors of the command.
 #include "experiments/experiment_file.hpp"
+#include "experiments/experiment_types.hpp"
 #include "experiments/runner.hpp"
 #include "experiments/spec.hpp"
 #include "tests/support/test_support.hpp"
@@ -87,7 +88,7 @@ std::filesystem::path write_spec(const ScratchDir& dir, const Json& spec, const 
 
 TEST(Runner, WritesEveryOutput) {
   ScratchDir dir;
-  experiments::RunFileOptions options;
+  experiments::RunContext options;
   options.out_dir = dir / "out";
   options.quiet = true;
   const auto outcome = experiments::run_experiment_file(write_spec(dir, small_spec()), options);
@@ -128,7 +129,7 @@ TEST(Runner, WritesEveryOutput) {
 TEST(Runner, SameSeedsGiveTheSameResultsExceptTimings) {
   ScratchDir dir;
   const auto spec = write_spec(dir, small_spec());
-  experiments::RunFileOptions a, b;
+  experiments::RunContext a, b;
   a.out_dir = dir / "a";
   b.out_dir = dir / "b";
   a.quiet = b.quiet = true;
@@ -148,7 +149,7 @@ TEST(Runner, SameSeedsGiveTheSameResultsExceptTimings) {
 
 TEST(Runner, DifferentSeedsGiveDifferentMeshes) {
   const auto spec = experiments::parse_experiment(small_spec(), {});
-  experiments::RunnerOptions options;
+  experiments::RunContext options;
   options.quiet = true;
   const auto result = experiments::run_experiment(spec, options);
   ASSERT_EQ(result.runs.size(), 4u);
@@ -164,7 +165,7 @@ TEST(Runner, AFailedRunLeavesOnlyCompleteFiles) {
   spec["sweep"] = {{"path", "mesh.file"},
                    {"values", {shared_mesh("mesquite/1000hex-block-internal-bias.vtk").string(),
                                shared_mesh("mesquite/hex_5_tangled.vtk").string()}}};
-  experiments::RunFileOptions options;
+  experiments::RunContext options;
   options.out_dir = dir / "out";
   options.quiet = true;
   try {
@@ -194,7 +195,7 @@ TEST(Runner, ReportsTheKindOfCellsOfTheMeshBuilt) {
   spec["sweep"] = {{"patches", Json::array({Json::object(),
                                             {{"mesh", {{"file", nullptr}, {"generator", "box"}, {"cells", 3}}}},
                                             {{"mesh", {{"file", shared_mesh("gmsh/cube_subdiv.vtk").string()}}}}})}};
-  experiments::RunnerOptions options;
+  experiments::RunContext options;
   options.quiet = true;
   const auto result = experiments::run_experiment(experiments::parse_experiment(spec, {}), options);
   ASSERT_EQ(result.runs.size(), 3u);
@@ -207,7 +208,7 @@ TEST(Runner, ABadSpecWritesNothing) {
   ScratchDir dir;
   Json spec = small_spec();
   spec["sweep"]["values"].push_back("worse");
-  experiments::RunFileOptions options;
+  experiments::RunContext options;
   options.out_dir = dir / "out";
   options.quiet = true;
   EXPECT_THROW(experiments::run_experiment_file(write_spec(dir, spec), options), InputError);
@@ -218,7 +219,7 @@ TEST(Runner, InterruptionStopsAndKeepsWhatFinished) {
   ScratchDir dir;
   const auto spec = experiments::parse_experiment(small_spec(), {});
   std::atomic<bool> flag{false};
-  experiments::RunnerOptions options;
+  experiments::RunContext options;
   options.out_dir = dir / "out";
   options.quiet = true;
   options.interrupt = &flag;
@@ -233,12 +234,56 @@ TEST(Runner, InterruptionStopsAndKeepsWhatFinished) {
 
   // A flag already set starts nothing (the SIGINT test below interrupts inside a run).
   std::atomic<bool> early{true};
-  experiments::RunnerOptions none;
+  experiments::RunContext none;
   none.quiet = true;
   none.interrupt = &early;
   const auto nothing = experiments::run_experiment(spec, none);
   EXPECT_EQ(nothing.status, "interrupted");
   EXPECT_TRUE(nothing.runs.empty());
+}
+
+TEST(Runner, AnExperimentIsParsedOnceAndRunFromItsTypedSpec) {
+  // A type registered for this test counts how often its spec is parsed and run.
+  static int parses = 0, runs = 0;
+  experiments::experiment_types().add(
+      "test-counting", "counts parses and runs (test_runner.cpp)",
+      {[](experiments::ExperimentSpec& spec) {
+         ++parses;
+         spec.study = spec.raw.at("value").get<int>() * 2;
+       },
+       [](const experiments::ExperimentSpec& spec, const experiments::RunContext& context) {
+         ++runs;
+         EXPECT_EQ(context.threads, 3);
+         return Json{{"doubled", std::any_cast<int>(spec.study)}};
+       }});
+  ScratchDir dir;
+  experiments::RunContext context;
+  context.out_dir = dir / "out";
+  context.threads = 3;
+  const auto outcome = experiments::run_experiment_file(
+      write_spec(dir, Json{{"name", "counting"}, {"type", "test-counting"}, {"value", 21}}), context);
+  EXPECT_EQ(parses, 1);
+  EXPECT_EQ(runs, 1);
+  EXPECT_EQ(outcome.status, "complete");
+  const Json results = Json::parse(read_text(dir / "out" / "results.json"));
+  EXPECT_EQ(results["result"]["doubled"], 42);
+  EXPECT_EQ(results["threads_option"], 3);
+}
+
+TEST(Runner, ACallersCheckpointIsStillCalledBesideResultsJson) {
+  ScratchDir dir;
+  Json spec = small_spec();
+  spec.erase("repetitions");
+  spec["outputs"]["meshes"] = "none";
+  experiments::RunContext context;
+  context.out_dir = dir / "out";
+  context.quiet = true;
+  std::vector<std::size_t> seen;
+  context.checkpoint = [&](const Json& partial) { seen.push_back(partial["runs"].size()); };
+  const auto result = experiments::run_and_record(experiments::parse_experiment(spec, {}), context);
+  EXPECT_EQ(result.runs.size(), 2u);
+  EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2, 2}));
+  EXPECT_EQ(Json::parse(read_text(dir / "out" / "results.json"))["runs"].size(), 2u);
 }
 
 TEST(RunCommand, RunsAFileAndReportsErrorsInOneLine) {

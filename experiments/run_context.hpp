@@ -1,0 +1,27 @@
+#pragma once
+// What a run of an experiment is given besides its spec: where to write, how many threads, how
+// loud, the Ctrl-C flag, and who is told after each finished piece. One struct for `hexshape run`,
+// the experiment types and the reproductions, passed on as it is.
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+
+namespace hexshape::experiments {
+
+struct RunContext {
+  std::filesystem::path out_dir;  // where files go; empty: write no files
+  int threads = 0;                // for runs whose spec leaves problem.threads at 0; 0 = all
+  bool quiet = false;             // no progress on stderr
+  const std::atomic<bool>* interrupt = nullptr;  // set by SIGINT: stop at the next iteration
+  bool keep_meshes = false;       // optimize: keep initial and final meshes in the records
+  // Called with the partial result after each finished piece (a run of an optimize experiment),
+  // so results.json keeps what was done when the experiment is interrupted or fails.
+  std::function<void(const nlohmann::json& partial)> checkpoint;
+};
+
+// The name reproductions/ knows the context by.
+using RunnerOptions = RunContext;
+
+}  // namespace hexshape::experiments
