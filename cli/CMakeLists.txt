@@ -8,6 +8,7 @@ add_library(hexshape_cli STATIC
   command_quality.cpp
   command_reproduce.cpp
   command_run.cpp
+  help_lists.cpp
   interrupt.cpp
   mesh_input.cpp)
 target_link_libraries(hexshape_cli PUBLIC hexshape_reproductions hexshape_experiments hexshape_optimizers hexshape_metrics hexshape_mesh)

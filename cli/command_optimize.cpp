@@ -1,10 +1,12 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "cli/interrupt.hpp"
 #include "cli/mesh_input.hpp"
 #include "mesh/error.hpp"
 #include "mesh/mesh_file.hpp"
 #include "optimizers/optimize.hpp"
+#include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
 
 #include <cmath>
@@ -66,10 +68,10 @@ int command_optimize(const Args& argv) {
   std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
   std::string untangle = "auto", untangle_method = "auto", untangle_settings;
   optimizers::OptimizeRequest request;
+  std::string preset_name = "fast", optimizer;
   double floor = -1.0;
   bool json = false, quiet = false, no_cull = false, cull = false, in_place = false, to_convergence = false,
        write_partial = false, paper = false;
-  request.optimizer.clear();
   Arguments args("optimize", "IN OUT [options]",
                  "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
                  "nodes flagged `fixed` stay. A tangled input is untangled first (like CUBIT), unless\n"
@@ -79,31 +81,28 @@ int command_optimize(const Args& argv) {
                  "writes the best mesh reached (exit 130; during untangling there is none yet, so only with\n"
                  "--write-partial). Exit 4: the input could not be untangled with its boundary and fixed nodes\n"
                  "where they are (nothing written unless --write-partial).\n\n"
-                 "Two configurations:\n"
-                 "  default   the fast one: worst-cg (the paper's CG on L^q objectives that weigh the worst\n"
-                 "            corners more, q = 1, 2, 4, ...), analytic gradient, floor 0, no culling, all threads;\n"
-                 "            it brings the worst element below P where the paper's method stalls.\n"
-                 "  --paper   the paper's (Section 4): paper-cg, floor P^2 per corner, culling at P; add\n"
-                 "            --gradient numerical for the paper's finite-difference gradient.\n"
-                 "Every option below overrides what the configuration sets.");
+                 "Presets (--preset; optimizers/presets.hpp, the table experiment files use too):\n" +
+                     presets_help() +
+                     "fast (the default) brings the worst element below P where the paper's method stalls; for\n"
+                     "the paper's finite-difference gradient add --gradient numerical to paper. Every option\n"
+                     "below overrides what the preset sets.\n\n"
+                     "Metrics (--metric):\n" + metrics_help() + "\nOptimizers (--optimizer):\n" + optimizers_help());
   args.positional("IN", "input mesh (.vtk, .vtu, .mesh, ...)", &input);
   args.positional("OUT", "output mesh (.vtk or .vtu; .mesh also works)", &output);
-  args.option("--metric", "NAME", "shape metric: condition (default), mean-ratio, modified-winslow, inverse-condition",
-              &request.metric);
-  args.option("--optimizer", "NAME",
-              "worst-cg (default), paper-cg (--paper), lbfgs, laplace, smart-laplace, nlopt:<ALGORITHM>;\n"
-              "untangle, untangle-knupp or untangle-regularized only untangle",
-              &request.optimizer);
+  args.option("--metric", "NAME", "shape metric (default condition; the list above)", &request.metric);
+  args.option("--preset", "NAME", "starting configuration: " + preset_names_help() + " (default fast)", &preset_name);
+  args.flag("--paper", "synonym for --preset paper", &paper);
+  args.option("--optimizer", "NAME", "instead of the preset's optimizer (the list above)", &optimizer);
   args.option("--p", "P", "target: stop when the worst element condition (kappa/n) is below P (default 2)",
               &request.problem.p);
-  args.flag("--paper", "the paper's configuration: paper-cg, floor P^2, culling", &paper);
-  args.option("--floor", "F", "floor on the metric's corner distortion (default 0; --paper: P^2 for condition)", &floor);
+  args.option("--floor", "F", "floor on the metric's corner distortion (fast: 0; paper: the metric's, P^2 for condition)",
+              &floor);
   args.option("--measure", "worst|rms", "element condition driving P, floor and culling (default worst corner)",
               &measure);
-  args.flag("--cull", "cull: move only the nodes of elements at or above P (default with --paper)", &cull);
-  args.flag("--no-cull", "optimize over all elements (the default without --paper)", &no_cull);
+  args.flag("--cull", "cull: move only the nodes of elements at or above P (paper's default)", &cull);
+  args.flag("--no-cull", "optimize over all elements (fast's default)", &no_cull);
   args.flag("--converge", "ignore P as a stopping test and run to the optimizer's own convergence", &to_convergence);
-  args.option("--gradient", "analytic|numerical", "gradient: analytic (default) or finite differences (the paper's)",
+  args.option("--gradient", "analytic|numerical", "gradient (default: the preset's): analytic or finite differences (the paper's)",
               &gradient);
   args.option("--time-limit", "SECONDS", "stop after this much wall time (the paper's q), untangling included",
               &request.options.time_limit);
@@ -127,16 +126,23 @@ int command_optimize(const Args& argv) {
   if (!in_place && std::filesystem::exists(output, ec) && std::filesystem::equivalent(input, output, ec))
     throw UsageError("optimize: OUT is the input file; pass --in-place to overwrite it");
   if (cull && no_cull) throw UsageError("optimize: --cull and --no-cull contradict each other");
-  if (request.optimizer.empty()) request.optimizer = paper ? "paper-cg" : "worst-cg";
+  if (paper) {
+    if (args.given("--preset") && preset_name != "paper")
+      throw UsageError("optimize: --paper and --preset " + preset_name + " contradict each other");
+    preset_name = "paper";
+  }
+  const auto preset = optimizers::presets().find(preset_name);
+  if (!preset) throw UsageError("--preset: unknown preset '" + preset_name + "' (known: " + preset_names_help() + ")");
+  // The preset sets optimizer, floor, culling and gradient; each option given overrides it.
+  optimizers::apply(preset->value, request);
+  if (!optimizer.empty()) request.optimizer = optimizer;
   if (args.given("--floor")) {
     if (floor < 0) throw UsageError("--floor: must be >= 0");
     request.problem.floor = floor;
-  } else if (!paper) {
-    request.problem.floor = 0.0;  // unset with --paper: the Problem's default, P^2 for condition
   }
-  request.problem.cull = cull || (paper && !no_cull);
+  if (cull || no_cull) request.problem.cull = cull;
   request.problem.measure = optimizers::parse_element_measure(measure);
-  request.problem.gradient = optimizers::parse_gradient_mode(gradient);
+  if (args.given("--gradient")) request.problem.gradient = optimizers::parse_gradient_mode(gradient);
   request.options.stop_at_target = !to_convergence;
   request.options.progress = !quiet && !json;
   request.options.interrupt = &interrupt_flag();

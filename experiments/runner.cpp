@@ -3,6 +3,7 @@
 #include "mesh/atomic_file.hpp"
 #include "mesh/mesh_file.hpp"
 #include "metrics/quality.hpp"
+#include "metrics/registry.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -221,7 +222,7 @@ std::string summary_csv(const ExperimentResult& result) {
   for (const auto& rec : result.runs) {
     const auto& r = rec.result;
     const auto& p = rec.run.request.problem;
-    const double floor = p.floor.value_or(rec.run.request.metric == "condition" ? p.p * p.p : 0.0);
+    const double floor = p.floor.value_or(metrics::default_floor(rec.run.request.metric, p.p));
     out << rec.id << ',' << rec.run.point << ',' << rec.run.repetition << ','
         << (rec.run.seed ? std::to_string(*rec.run.seed) : "") << ',' << csv_field(rec.run.label) << ','
         << csv_field(rec.run.mesh.describe()) << ',' << r.before.cells << ',' << r.before.nodes << ','

@@ -3,19 +3,18 @@
 #include "experiments/experiment_types.hpp"
 #include "experiments/file_name.hpp"
 #include "experiments/sweep.hpp"
-#include "mesh/generators.hpp"
 #include "metrics/registry.hpp"
+#include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
 
 #include <fstream>
-#include <map>
 #include <sstream>
 
 namespace hexshape::experiments {
 namespace {
 
-const std::set<std::string> kTopLevel = {"name",    "description", "type",  "label", "mesh",   "metric",
-                                         "optimizer", "problem",   "stop",  "sweep", "repetitions", "outputs"};
+const std::set<std::string> kTopLevel = {"name",      "description", "type", "label", "preset",      "mesh",   "metric",
+                                         "optimizer", "problem",     "stop", "sweep", "repetitions", "outputs"};
 
 std::string known_list(const std::vector<std::string>& names) {
   std::string s;
@@ -23,16 +22,17 @@ std::string known_list(const std::vector<std::string>& names) {
   return s;
 }
 
+// Floor, culling and gradient start from the preset; a key given (not null) overrides it.
 void read_problem(ObjectReader& r, optimizers::ProblemOptions& o) {
   // A removed option is named as such, so an old experiment file does not just read "unknown key".
   if (r.has("free_nodes"))
     r.fail("free_nodes", "no longer an option: after culling, the free nodes are the non-boundary nodes of the "
                          "elements whose condition is >= p, and every element touching one is in the objective");
   o.p = r.number("p", 2.0, 1.0, 1e6);
-  o.floor = r.optional_number("floor", 0.0, std::numeric_limits<double>::infinity());
-  o.cull = r.boolean("cull", true);
+  if (const auto floor = r.optional_number("floor", 0.0, std::numeric_limits<double>::infinity())) o.floor = floor;
+  o.cull = r.boolean("cull", o.cull);
   o.measure = optimizers::parse_element_measure(r.choice("measure", "worst", {"worst", "rms"}));
-  o.gradient = optimizers::parse_gradient_mode(r.choice("gradient", "analytic", {"analytic", "numerical"}));
+  o.gradient = optimizers::parse_gradient_mode(r.choice("gradient", optimizers::to_string(o.gradient), {"analytic", "numerical"}));
   o.fd_step = r.number("fd_step", 1e-6, 1e-12, 0.1);
   o.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
 }
@@ -46,37 +46,12 @@ void read_stop(ObjectReader& r, optimizers::OptimizerOptions& o) {
   o.objective_tolerance = r.number("objective_tolerance", 0.0, 0.0, 1.0);
 }
 
-// Lets the optimizer read its settings on a tiny problem (one free node), so a bad setting is
-// reported before the first run instead of in the middle of a sweep.
-void check_optimizer_settings(const std::string& name, const Json& settings, const ErrorNamer& namer,
-                              std::map<std::string, bool>& checked) {
-  const std::string key = name + "\n" + settings.dump();
-  if (checked.count(key)) return;
-  checked[key] = true;
-  mesh::HexMesh m = mesh::structured_box(2, 2, 2);
-  optimizers::OptimizeRequest request;
-  request.optimizer = name;
-  request.problem.cull = false;
-  request.problem.floor = 0.0;
-  request.problem.threads = 1;
-  request.options.max_iterations = 1;
-  request.options.settings = settings;
-  try {
-    optimizers::optimize(m, request);
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    const std::string where = namer.name("optimizer.settings");
-    if (message.rfind("settings.", 0) == 0) throw InputError(where + message.substr(8));
-    if (message.rfind("settings", 0) == 0) throw InputError(where + message.substr(8));
-    throw InputError(where + ": " + message);
-  }
-}
-
+// The preset's optimizer unless "optimizer" names one; its settings are checked here, without a
+// mesh, so a bad setting is reported before the first run instead of in the middle of a sweep.
 void read_optimizer(ObjectReader& top, optimizers::OptimizeRequest& request, const ErrorNamer& namer) {
   const Json* v = top.take("optimizer");
   std::string where = "optimizer";
   if (!v) {
-    request.optimizer = "paper-cg";
   } else if (v->is_string()) {
     request.optimizer = v->get<std::string>();
   } else if (v->is_object()) {
@@ -101,10 +76,30 @@ void read_optimizer(ObjectReader& top, optimizers::OptimizeRequest& request, con
   } catch (const InputError& e) {
     namer.fail(where, e.what());
   }
+  try {
+    optimizers::validate_settings(request.optimizer, request.options.settings);
+  } catch (const InputError& e) {
+    // validate_settings names the key under "settings" ("settings.armijo: ..."); the JSON path
+    // of that object is optimizer.settings.
+    throw InputError(namer.name("optimizer") + "." + e.what());
+  }
+}
+
+// The preset every point starts from: optimizer, floor, culling and gradient.
+void read_preset(ObjectReader& top, optimizers::OptimizeRequest& request) {
+  const std::string name = top.string("preset", kDefaultPreset);
+  const auto preset = optimizers::presets().find(name);
+  if (!preset) {
+    const std::vector<std::string> known = optimizers::presets().names();
+    const std::string hint = suggestion(name, {known.begin(), known.end()});
+    top.fail("preset", "unknown preset '" + name + "'" + (hint.empty() ? "" : " (" + hint + ")") + " (known: " +
+                           known_list(known) + ")");
+  }
+  optimizers::apply(preset->value, request);
 }
 
 RunSpec read_run(const Json& point, const std::string& experiment_name, const ErrorNamer& namer,
-                 const std::filesystem::path& base_dir, std::map<std::string, bool>& checked) {
+                 const std::filesystem::path& base_dir) {
   RunSpec run;
   run.resolved = point;
   ObjectReader top(point, "", namer);
@@ -121,11 +116,11 @@ RunSpec read_run(const Json& point, const std::string& experiment_name, const Er
   run.request.metric = top.string("metric", "condition");
   if (!metrics::has_metric(run.request.metric))
     top.fail("metric", "unknown metric '" + run.request.metric + "' (known: " + known_list(metrics::metric_names()) + ")");
+  read_preset(top, run.request);
   read_optimizer(top, run.request, namer);
   top.object("problem", [&](ObjectReader& r) { read_problem(r, run.request.problem); });
   top.object("stop", [&](ObjectReader& r) { read_stop(r, run.request.options); });
   top.finish();
-  check_optimizer_settings(run.request.optimizer, run.request.options.settings, namer, checked);
   return run;
 }
 
@@ -240,7 +235,6 @@ void parse_optimize(ExperimentSpec& spec) {
   spec.points = static_cast<int>(points.size());
   spec.repetitions = reps.seeds.empty() ? 1 : static_cast<int>(reps.seeds.size());
 
-  std::map<std::string, bool> checked;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::string prefix = sweep ? index_path("sweep", static_cast<int>(i)) : "";
     const int count = spec.repetitions;
@@ -258,7 +252,7 @@ void parse_optimize(ExperimentSpec& spec) {
         set_at(point, reps.seed_path, reps.seeds[rep], "repetitions.seed_path");
       }
       const ErrorNamer namer(prefix, &base, &point);
-      RunSpec run = read_run(point, spec.name, namer, spec.base_dir, checked);
+      RunSpec run = read_run(point, spec.name, namer, spec.base_dir);
       run.point = static_cast<int>(i);
       run.repetition = rep;
       run.parameters = points[i].parameters;

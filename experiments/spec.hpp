@@ -5,8 +5,10 @@
 // unknown metric or optimizer names, optimizer settings the optimizer rejects), each error a
 // one-line InputError naming the JSON path.
 //
-// Top level: name, description, type, label, mesh, metric, optimizer, problem, stop, sweep,
-// repetitions, outputs. `type` selects what runs (experiment_types.hpp); "optimize" (the
+// Top level: name, description, type, label, preset, mesh, metric, optimizer, problem, stop,
+// sweep, repetitions, outputs. A run starts from its preset (optimizers/presets.hpp: optimizer,
+// floor, culling, gradient); "optimizer" and the problem's "floor", "cull" and "gradient"
+// override it. `type` selects what runs (experiment_types.hpp); "optimize" (the
 // default) is read here, other types read their own keys. The spec is parsed once; what runs
 // it gets this typed ExperimentSpec.
 #include "experiments/json_reader.hpp"
@@ -19,6 +21,11 @@
 #include <vector>
 
 namespace hexshape::experiments {
+
+// The preset of a spec without "preset": "paper" (paper-cg, the metric's floor, culling, analytic
+// gradient) is what every spec got before presets existed, so the experiment files keep giving
+// the same numbers. The CLI's `hexshape optimize` starts from "fast" instead.
+inline constexpr const char* kDefaultPreset = "paper";
 
 struct Outputs {
   bool summary = true;               // summary.csv

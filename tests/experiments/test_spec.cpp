@@ -1,6 +1,7 @@
 // Spec validation: every bad spec is refused before anything runs with one line naming the JSON
 // path; good specs read the values they give and the defaults they leave out.
 #include "experiments/spec.hpp"
+#include "optimizers/presets.hpp"
 #include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -149,6 +150,77 @@ TEST(Spec, UnknownNamesAndMissingFiles) {
 TEST(Spec, OptimizerSettingsAreCheckedBeforeAnyRun) {
   expect_error({{"optimizer", {{"settings", {{"armjo", 0.1}}}}}}, "optimizer.settings.armjo: unknown setting for paper-cg");
   expect_error({{"optimizer", {{"settings", {{"armijo", 2.0}}}}}}, "optimizer.settings.armijo: expected a number in");
+}
+
+// A spec without "preset" gets "paper", whose settings are what such a spec got before presets
+// existed (the values DefaultsForWhatIsLeftOut checks), so existing files give the same numbers.
+TEST(Spec, ASpecWithoutPresetGetsThePaperPreset) {
+  EXPECT_STREQ(experiments::kDefaultPreset, "paper");
+  const Json bare = Json::parse(R"({"mesh": {"generator": "box", "cells": 2}})");
+  Json paper = bare;
+  paper["preset"] = "paper";
+  const auto& a = experiments::parse_experiment(bare, {}).runs[0].request;
+  const auto& b = experiments::parse_experiment(paper, {}).runs[0].request;
+  EXPECT_EQ(a.optimizer, b.optimizer);
+  EXPECT_EQ(a.problem.floor, b.problem.floor);
+  EXPECT_EQ(a.problem.cull, b.problem.cull);
+  EXPECT_EQ(a.problem.gradient, b.problem.gradient);
+  EXPECT_EQ(b.optimizer, "paper-cg");
+  EXPECT_FALSE(b.problem.floor.has_value());
+  EXPECT_TRUE(b.problem.cull);
+  EXPECT_EQ(b.problem.gradient, optimizers::GradientMode::kAnalytic);
+}
+
+TEST(Spec, ThePresetSetsOptimizerFloorCullingAndGradient) {
+  const auto spec = experiments::parse_experiment(
+      Json::parse(R"({"mesh": {"generator": "box", "cells": 2}, "preset": "fast"})"), {});
+  const auto& r = spec.runs[0].request;
+  const optimizers::Preset fast = optimizers::preset("fast");
+  EXPECT_EQ(r.optimizer, fast.optimizer);
+  EXPECT_EQ(r.problem.floor, fast.floor);
+  EXPECT_EQ(r.problem.cull, fast.cull);
+  EXPECT_EQ(r.problem.gradient, fast.gradient);
+  EXPECT_EQ(r.optimizer, "worst-cg");
+  EXPECT_EQ(r.problem.floor, std::optional<double>(0.0));
+  EXPECT_FALSE(r.problem.cull);
+}
+
+TEST(Spec, KeysGivenOverrideThePreset) {
+  Json spec = Json::parse(R"({"mesh": {"generator": "box", "cells": 2}, "preset": "fast", "optimizer": "lbfgs",
+                              "problem": {"floor": 4, "cull": true, "gradient": "numerical"}})");
+  const auto& r = experiments::parse_experiment(spec, {}).runs[0].request;
+  EXPECT_EQ(r.optimizer, "lbfgs");
+  EXPECT_EQ(r.problem.floor, std::optional<double>(4.0));
+  EXPECT_TRUE(r.problem.cull);
+  EXPECT_EQ(r.problem.gradient, optimizers::GradientMode::kNumerical);
+  // null, like a missing key, leaves the preset's value.
+  spec["problem"] = Json::parse(R"({"floor": null, "cull": null, "gradient": null})");
+  spec.erase("optimizer");
+  const auto& n = experiments::parse_experiment(spec, {}).runs[0].request;
+  EXPECT_EQ(n.optimizer, "worst-cg");
+  EXPECT_EQ(n.problem.floor, std::optional<double>(0.0));
+  EXPECT_FALSE(n.problem.cull);
+  EXPECT_EQ(n.problem.gradient, optimizers::GradientMode::kAnalytic);
+}
+
+TEST(Spec, APresetCanBeSwept) {
+  const auto spec = experiments::parse_experiment(
+      Json::parse(R"({"mesh": {"generator": "box", "cells": 2}, "sweep": {"path": "preset", "values": ["fast", "paper"]}})"), {});
+  ASSERT_EQ(spec.runs.size(), 2u);
+  EXPECT_EQ(spec.runs[0].request.optimizer, "worst-cg");
+  EXPECT_EQ(spec.runs[1].request.optimizer, "paper-cg");
+  EXPECT_EQ(spec.runs[0].label, "preset=fast");
+}
+
+TEST(Spec, PresetErrorsNameTheJsonPath) {
+  expect_error({{"preset", "fats"}}, "preset: unknown preset 'fats' (did you mean 'fast'?) (known: fast, paper)");
+  expect_error({{"preset", 3}}, "preset: expected a string, got an integer");
+  expect_error({{"sweep", {{{"label", "a"}}, {{"preset", "slow"}}}}}, "sweep[1].preset: unknown preset 'slow'");
+  // The preset's optimizer's settings are checked like any other.
+  expect_error({{"preset", "fast"}, {"optimizer", {{"name", "worst-cg"}, {"settings", {{"armijo", nullptr}, {"stage_iteratons", 5}}}}}},
+               "optimizer.settings.stage_iteratons: unknown setting for worst-cg");
+  expect_error({{"sweep", {{{"label", "a"}}, {{"optimizer", {{"name", "paper-cg"}, {"settings", {{"armijo", 7}}}}}}}}},
+               "sweep[1].optimizer.settings.armijo: expected a number in");
 }
 
 TEST(Spec, FileMeshResolvesSharedAndRelativePaths) {
