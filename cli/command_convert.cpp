@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "cli/mesh_input.hpp"
 #include "mesh/mesh_file.hpp"
 #include "mesh/openmesh_bridge.hpp"
@@ -12,9 +13,9 @@ int command_convert(const Args& argv) {
   std::string input, output, kind = "auto";
   bool ascii = false, quiet = false;
   Arguments args("convert", "IN OUT [options]",
-                 "Converts a mesh between formats, chosen by extension: .vtk, .vtu, .mesh for hexes and\n"
-                 "quads; .obj, .off, .ply, .stl (through OpenMesh) for quads. Node numbering and the\n"
-                 "`fixed` flags are kept (OpenMesh formats carry no flags).");
+                 "Converts a mesh between formats, chosen by extension (below). Node numbering and the\n"
+                 "`fixed` flags are kept where the format can carry them (OpenMesh formats carry no flags)." +
+                     help_section("File formats", file_formats_help()));
   args.positional("IN", "input mesh", &input);
   args.positional("OUT", "output mesh", &output);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
@@ -35,8 +36,8 @@ int command_surface(const Args& argv) {
   bool quiet = false;
   Arguments args("surface", "HEXMESH OUT [options]",
                  "Extracts the boundary surface of a hex mesh (faces used by one hex, oriented outward) as\n"
-                 "a quad surface mesh through OpenMesh; OUT's extension picks the format (.obj, .off, .ply,\n"
-                 ".stl, or .vtk/.vtu/.mesh).");
+                 "a quad surface mesh; OUT's extension picks the format (below)." +
+                     help_section("File formats", file_formats_help()));
   args.positional("HEXMESH", "input hex mesh", &input);
   args.positional("OUT", "output surface mesh", &output);
   args.flag("--quiet", "print nothing", &quiet);

@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/mesh_file.hpp"
 
@@ -16,8 +17,9 @@ int command_generate(const Args& argv) {
                  "Writes a structured hex box (or quad rectangle) mesh, optionally with its interior nodes\n"
                  "randomly perturbed. The perturbation moves each interior node by a uniform offset in\n"
                  "[-a h, a h] per coordinate (h: its shortest edge) and redraws any offset that would tangle\n"
-                 "an element, so the result is never tangled. The format follows OUT's extension.");
-  args.positional("OUT", "output mesh (.vtk, .vtu, .mesh; quads also .obj/.off/.ply)", &output);
+                 "an element, so the result is never tangled. The format follows OUT's extension (below)." +
+                     help_section("File formats", file_formats_help()));
+  args.positional("OUT", "output mesh (a format below)", &output);
   args.option("--cells", "N|NX,NY[,NZ]", "cells per direction (default 10)", &cells);
   args.option("--lo", "X,Y[,Z]", "lower corner (default 0)", &lo_text);
   args.option("--hi", "X,Y[,Z]", "upper corner (default 1)", &hi_text);

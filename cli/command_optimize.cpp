@@ -75,20 +75,22 @@ int command_optimize(const Args& argv) {
   Arguments args("optimize", "IN OUT [options]",
                  "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
                  "nodes flagged `fixed` stay. A tangled input is untangled first (like CUBIT), unless\n"
-                 "--untangle never. Writes OUT as .vtk or .vtu (by extension) with per-cell quality arrays,\n"
+                 "--untangle never. Writes OUT in the format of its extension with per-cell quality arrays,\n"
                  "through a temporary file, so OUT is never left half-written. Progress goes to stderr, a\n"
                  "summary at the end (or one JSON object with --json). Ctrl-C stops at the next iteration and\n"
                  "writes the best mesh reached (exit 130; during untangling there is none yet, so only with\n"
                  "--write-partial). Exit 4: the input could not be untangled with its boundary and fixed nodes\n"
                  "where they are (nothing written unless --write-partial).\n\n"
-                 "Presets (--preset; optimizers/presets.hpp, the table experiment files use too):\n" +
-                     presets_help() +
-                     "fast (the default) brings the worst element below P where the paper's method stalls; for\n"
-                     "the paper's finite-difference gradient add --gradient numerical to paper. Every option\n"
-                     "below overrides what the preset sets.\n\n"
-                     "Metrics (--metric):\n" + metrics_help() + "\nOptimizers (--optimizer):\n" + optimizers_help());
-  args.positional("IN", "input mesh (.vtk, .vtu, .mesh, ...)", &input);
-  args.positional("OUT", "output mesh (.vtk or .vtu; .mesh also works)", &output);
+                 "A preset (optimizers/presets.hpp, the table experiment files use too) sets the optimizer,\n"
+                 "floor, culling and gradient; every option below overrides what it sets. fast, the default,\n"
+                 "brings the worst element below P where the paper's method stalls; for the paper's\n"
+                 "finite-difference gradient add --gradient numerical to paper." +
+                     help_section("Presets (--preset)", presets_help()) +
+                     help_section("Metrics (--metric)", metrics_help()) +
+                     help_section("Optimizers (--optimizer)", optimizers_help()) +
+                     help_section("File formats (IN, OUT)", file_formats_help()));
+  args.positional("IN", "input mesh (a format below)", &input);
+  args.positional("OUT", "output mesh (a format below)", &output);
   args.option("--metric", "NAME", "shape metric (default condition; the list above)", &request.metric);
   args.option("--preset", "NAME", "starting configuration: " + preset_names_help() + " (default fast)", &preset_name);
   args.flag("--paper", "synonym for --preset paper", &paper);

@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "cli/mesh_input.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/mesh_file.hpp"
@@ -76,8 +77,8 @@ int command_quality(const Args& argv) {
   Arguments args("quality", "MESH [options]",
                  "Reports the shape quality of the hexahedra (or quadrilaterals) of a mesh: cell, node and\n"
                  "tangled counts; min/mean/max of worst-corner kappa/3, RMS-corner kappa/3, shape f and\n"
-                 "scaled Jacobian; the paper's objective F; a histogram of worst-corner kappa/3.\n"
-                 "Reads .vtk (legacy ASCII/binary), .vtu, .mesh (MEDIT), and .obj/.off/.ply/.stl quads.");
+                 "scaled Jacobian; the paper's objective F; a histogram of worst-corner kappa/3." +
+                     help_section("File formats", file_formats_help()));
   args.positional("MESH", "the mesh file", &input);
   args.flag("--json", "print one JSON object instead of the table", &json);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);

@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "cli/interrupt.hpp"
 #include "experiments/experiment_file.hpp"
 #include "experiments/spec.hpp"
@@ -19,7 +20,12 @@ int command_run(const Args& argv) {
                  "results.json (spec, version, git commit, machine, timings, every run's summary with quality\n"
                  "before and after), summary.csv (one row per run), trace-<run>.csv and the meshes the spec asks\n"
                  "for, each atomically. Ctrl-C stops the current run at its next iteration, keeps what has\n"
-                 "finished (marked interrupted) and exits 130.");
+                 "finished (marked interrupted) and exits 130. A spec's \"type\" selects what runs; an optimize\n"
+                 "spec starts from its \"preset\" (default paper)." +
+                     help_section("Experiment types (\"type\")", experiment_types_help()) +
+                     help_section("Presets (\"preset\")", presets_help()) +
+                     help_section("Metrics (\"metric\")", metrics_help()) +
+                     help_section("Optimizers (\"optimizer\")", optimizers_help()));
   args.positional("EXP.json", "the experiment file", &spec_file);
   args.option("--out", "DIR", "output folder (default results/<experiment name>)", &out);
   args.option("--threads", "N", "threads for runs whose spec leaves problem.threads at 0 (default: all)", &threads);

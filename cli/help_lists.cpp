@@ -50,17 +50,29 @@ Rows format_rows() {
           {".stl", "STL, quad surfaces (read, write; OpenMesh)"}};
 }
 
+Rows experiment_type_rows(bool studies_only) {
+  Rows rows = rows_of(experiments::experiment_types().entries());
+  if (studies_only) std::erase_if(rows, [](const auto& row) { return row.first == "optimize"; });
+  return rows;
+}
+
 }  // namespace
 
 std::string metrics_help() { return table(rows_of(metrics::metric_entries())); }
 std::string optimizers_help() { return table(rows_of(optimizers::optimizer_entries())); }
 std::string presets_help() { return table(rows_of(optimizers::presets().entries())); }
-std::string experiment_types_help() { return table(rows_of(experiments::experiment_types().entries())); }
+std::string experiment_types_help(bool studies_only) { return table(experiment_type_rows(studies_only)); }
 std::string file_formats_help() { return table(format_rows()); }
+
+std::string help_section(const std::string& title, const std::string& table) {
+  std::string text = "\n\n" + title + ":\n" + table;
+  if (text.back() == '\n') text.pop_back();
+  return text;
+}
 
 std::string metric_names_help() { return list(rows_of(metrics::metric_entries())); }
 std::string optimizer_names_help() { return list(rows_of(optimizers::optimizer_entries())); }
 std::string preset_names_help() { return list(rows_of(optimizers::presets().entries())); }
-std::string experiment_type_names_help() { return list(rows_of(experiments::experiment_types().entries())); }
+std::string experiment_type_names_help(bool studies_only) { return list(experiment_type_rows(studies_only)); }
 
 }  // namespace hexshape::cli

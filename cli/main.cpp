@@ -1,6 +1,7 @@
 // hexshape: shape optimization of hexahedral and quadrilateral meshes (Knupp 2003 and beyond).
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "mesh/error.hpp"
 
 #include <iostream>
@@ -20,17 +21,23 @@ constexpr Command kCommands[] = {
     {"reproduce", "reproduce the paper's results and write report.md (exit 1 if a check fails)", hexshape::cli::command_reproduce},
     {"quality", "report the shape quality of a mesh (table or --json)", hexshape::cli::command_quality},
     {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
-    {"convert", "convert a mesh between formats (.vtk .vtu .mesh .obj .off .ply .stl)", hexshape::cli::command_convert},
+    {"convert", "convert a mesh between formats (the file formats below)", hexshape::cli::command_convert},
     {"surface", "extract the boundary quad surface of a hex mesh (OpenMesh)", hexshape::cli::command_surface},
-    {"levelset", "run a level-set / convexity / segment spec (paper Figs. 2-3)", hexshape::cli::command_levelset},
+    {"levelset", "run a study spec: every experiment type but optimize (paper Figs. 2-3)", hexshape::cli::command_levelset},
     {"gallery", "write hexes of prescribed shape f (paper Fig. 1 / Table II)", hexshape::cli::command_gallery},
 };
 
 void print_help() {
+  using namespace hexshape::cli;
   std::cout << "usage: hexshape COMMAND [options]\n\n"
-               "Shape optimization of hexahedral and quadrilateral meshes by node movement.\n\ncommands:\n";
-  for (const auto& c : kCommands) std::cout << "  " << c.name << std::string(12 - std::string(c.name).size(), ' ') << c.summary << '\n';
-  std::cout << "\n`hexshape COMMAND --help` describes each command's options.\n";
+               "Shape optimization of hexahedral and quadrilateral meshes by node movement.\n\ncommands:";
+  for (const auto& c : kCommands) std::cout << "\n  " << c.name << std::string(12 - std::string(c.name).size(), ' ') << c.summary;
+  std::cout << help_section("metrics (--metric, \"metric\")", metrics_help())
+            << help_section("optimizers (--optimizer, \"optimizer\")", optimizers_help())
+            << help_section("presets (--preset, \"preset\")", presets_help())
+            << help_section("experiment types (\"type\" in `hexshape run` files)", experiment_types_help())
+            << help_section("file formats (by extension)", file_formats_help()) << "\n"
+            << "\n`hexshape COMMAND --help` describes each command's options.\n";
 }
 
 }  // namespace

@@ -14,13 +14,17 @@ Json run_optimize(const ExperimentSpec& spec, const RunContext& context) {
 }
 
 // A study: parsed once into its typed spec (kept in ExperimentSpec::study), run from it, its own
-// JSON/CSV files written beside results.json (the plot scripts read them).
+// JSON/CSV files written beside results.json (the plot scripts read them) and listed in the
+// result's "files".
 template <class Spec, class Run, class Write>
 ExperimentType study(Spec (*parse)(const Json&), Run run, Write write) {
   return {[parse](ExperimentSpec& spec) { spec.study = parse(spec.raw); },
           [run, write](const ExperimentSpec& spec, const RunContext& context) {
             Json result = run(std::any_cast<const Spec&>(spec.study));
-            if (!context.out_dir.empty()) write(result, context.out_dir);
+            if (context.out_dir.empty()) return result;
+            Json files = Json::array();
+            for (const auto& path : write(result, context.out_dir)) files.push_back(path.filename().string());
+            result["files"] = std::move(files);
             return result;
           }};
 }

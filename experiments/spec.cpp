@@ -266,7 +266,7 @@ void parse_optimize(ExperimentSpec& spec) {
   }
 }
 
-ExperimentSpec load_experiment(const std::filesystem::path& file) {
+Json read_experiment_json(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot read the experiment file");
   std::stringstream text;
@@ -290,7 +290,11 @@ ExperimentSpec load_experiment(const std::filesystem::path& file) {
     throw InputError(file.string() + ":" + std::to_string(line) + ":" + std::to_string(at - line_start + 1) +
                      ": not valid JSON: " + what);
   }
-  ExperimentSpec spec = parse_experiment(raw, file.parent_path(), file.stem().string());
+  return raw;
+}
+
+ExperimentSpec load_experiment(const std::filesystem::path& file) {
+  ExperimentSpec spec = parse_experiment(read_experiment_json(file), file.parent_path(), file.stem().string());
   spec.source = file;
   return spec;
 }

@@ -66,7 +66,10 @@ struct ExperimentSpec {
 // relative file paths; `name_fallback` names an experiment without "name".
 ExperimentSpec parse_experiment(const Json& spec, const std::filesystem::path& base_dir,
                                 const std::string& name_fallback = "experiment");
-// Reads the file (a JSON syntax error names the file, line and column) and parses it.
+// The file's JSON; a syntax error names the file, line and column.
+Json read_experiment_json(const std::filesystem::path& file);
+// read_experiment_json, then parse_experiment (relative paths against the file's folder, the
+// file name for a missing "name").
 ExperimentSpec load_experiment(const std::filesystem::path& file);
 
 // The "optimize" type's parse: runs, outputs, points and repetitions from spec.raw.

@@ -34,7 +34,7 @@ endfunction()
 hexshape_tests(mesh "unit" hexshape_mesh)
 hexshape_tests(metrics "unit" hexshape_metrics)
 hexshape_tests(optimizers "unit" hexshape_optimizers)
-hexshape_tests(cli "unit;cli" hexshape_metrics)
+hexshape_tests(cli "unit;cli" hexshape_experiments)
 hexshape_tests(experiments "unit" hexshape_experiments)
 hexshape_tests(reproductions "reproduction" hexshape_reproductions)
 
