@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/help_lists.hpp"
 #include "cli/interrupt.hpp"
 #include "experiments/experiment_file.hpp"
 #include "experiments/spec.hpp"
@@ -19,7 +20,12 @@ int command_run(const Args& argv) {
                  "results.json (spec, version, git commit, machine, timings, every run's summary with quality\n"
                  "before and after), summary.csv (one row per run), trace-<run>.csv and the meshes the spec asks\n"
                  "for, each atomically. Ctrl-C stops the current run at its next iteration, keeps what has\n"
-                 "finished (marked interrupted) and exits 130.");
+                 "finished (marked interrupted) and exits 130. A spec's \"type\" selects what runs; an optimize\n"
+                 "spec starts from its \"preset\" (default paper)." +
+                     help_section("Experiment types (\"type\")", experiment_types_help()) +
+                     help_section("Presets (\"preset\")", presets_help()) +
+                     help_section("Metrics (\"metric\")", metrics_help()) +
+                     help_section("Optimizers (\"optimizer\")", optimizers_help()));
   args.positional("EXP.json", "the experiment file", &spec_file);
   args.option("--out", "DIR", "output folder (default results/<experiment name>)", &out);
   args.option("--threads", "N", "threads for runs whose spec leaves problem.threads at 0 (default: all)", &threads);
@@ -27,17 +33,15 @@ int command_run(const Args& argv) {
   if (!args.parse(argv)) return kExitOk;
   if (threads < 0) throw UsageError("run: --threads must be >= 0");
 
-  experiments::RunFileOptions options;
-  if (out.empty()) {
-    const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
-    out = (std::filesystem::path("results") / spec.name).string();
-  }
-  options.out_dir = out;
-  options.threads = threads;
-  options.quiet = quiet;
-  options.interrupt = &interrupt_flag();
-  const experiments::RunFileOutcome outcome = experiments::run_experiment_file(spec_file, options);
-  if (!quiet) std::cerr << "run: " << outcome.status << "; results in " << out << "/results.json\n";
+  // Parsed (and validated) once; the typed spec is what runs.
+  const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
+  experiments::RunContext context;
+  context.out_dir = out.empty() ? std::filesystem::path("results") / spec.name : std::filesystem::path(out);
+  context.threads = threads;
+  context.quiet = quiet;
+  context.interrupt = &interrupt_flag();
+  const experiments::RunOutcome outcome = experiments::record_experiment(spec, context);
+  if (!quiet) std::cerr << "run: " << outcome.status << "; results in " << (context.out_dir / "results.json").string() << "\n";
   return outcome.status == "interrupted" ? kExitInterrupted : kExitOk;
 }
 

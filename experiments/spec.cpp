@@ -1,20 +1,20 @@
 #include "experiments/spec.hpp"
 
 #include "experiments/experiment_types.hpp"
+#include "experiments/file_name.hpp"
 #include "experiments/sweep.hpp"
-#include "mesh/generators.hpp"
 #include "metrics/registry.hpp"
+#include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
 
 #include <fstream>
-#include <map>
 #include <sstream>
 
 namespace hexshape::experiments {
 namespace {
 
-const std::set<std::string> kTopLevel = {"name",    "description", "type",  "label", "mesh",   "metric",
-                                         "optimizer", "problem",   "stop",  "sweep", "repetitions", "outputs"};
+const std::set<std::string> kTopLevel = {"name",      "description", "type", "label", "preset",      "mesh",   "metric",
+                                         "optimizer", "problem",     "stop", "sweep", "repetitions", "outputs"};
 
 std::string known_list(const std::vector<std::string>& names) {
   std::string s;
@@ -22,16 +22,17 @@ std::string known_list(const std::vector<std::string>& names) {
   return s;
 }
 
+// Floor, culling and gradient start from the preset; a key given (not null) overrides it.
 void read_problem(ObjectReader& r, optimizers::ProblemOptions& o) {
   // A removed option is named as such, so an old experiment file does not just read "unknown key".
   if (r.has("free_nodes"))
     r.fail("free_nodes", "no longer an option: after culling, the free nodes are the non-boundary nodes of the "
                          "elements whose condition is >= p, and every element touching one is in the objective");
   o.p = r.number("p", 2.0, 1.0, 1e6);
-  o.floor = r.optional_number("floor", 0.0, std::numeric_limits<double>::infinity());
-  o.cull = r.boolean("cull", true);
+  if (const auto floor = r.optional_number("floor", 0.0, std::numeric_limits<double>::infinity())) o.floor = floor;
+  o.cull = r.boolean("cull", o.cull);
   o.measure = optimizers::parse_element_measure(r.choice("measure", "worst", {"worst", "rms"}));
-  o.gradient = optimizers::parse_gradient_mode(r.choice("gradient", "analytic", {"analytic", "numerical"}));
+  o.gradient = optimizers::parse_gradient_mode(r.choice("gradient", optimizers::to_string(o.gradient), {"analytic", "numerical"}));
   o.fd_step = r.number("fd_step", 1e-6, 1e-12, 0.1);
   o.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
 }
@@ -45,37 +46,12 @@ void read_stop(ObjectReader& r, optimizers::OptimizerOptions& o) {
   o.objective_tolerance = r.number("objective_tolerance", 0.0, 0.0, 1.0);
 }
 
-// Lets the optimizer read its settings on a tiny problem (one free node), so a bad setting is
-// reported before the first run instead of in the middle of a sweep.
-void check_optimizer_settings(const std::string& name, const Json& settings, const ErrorNamer& namer,
-                              std::map<std::string, bool>& checked) {
-  const std::string key = name + "\n" + settings.dump();
-  if (checked.count(key)) return;
-  checked[key] = true;
-  mesh::HexMesh m = mesh::structured_box(2, 2, 2);
-  optimizers::OptimizeRequest request;
-  request.optimizer = name;
-  request.problem.cull = false;
-  request.problem.floor = 0.0;
-  request.problem.threads = 1;
-  request.options.max_iterations = 1;
-  request.options.settings = settings;
-  try {
-    optimizers::optimize(m, request);
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    const std::string where = namer.name("optimizer.settings");
-    if (message.rfind("settings.", 0) == 0) throw InputError(where + message.substr(8));
-    if (message.rfind("settings", 0) == 0) throw InputError(where + message.substr(8));
-    throw InputError(where + ": " + message);
-  }
-}
-
+// The preset's optimizer unless "optimizer" names one; its settings are checked here, without a
+// mesh, so a bad setting is reported before the first run instead of in the middle of a sweep.
 void read_optimizer(ObjectReader& top, optimizers::OptimizeRequest& request, const ErrorNamer& namer) {
   const Json* v = top.take("optimizer");
   std::string where = "optimizer";
   if (!v) {
-    request.optimizer = "paper-cg";
   } else if (v->is_string()) {
     request.optimizer = v->get<std::string>();
   } else if (v->is_object()) {
@@ -100,14 +76,35 @@ void read_optimizer(ObjectReader& top, optimizers::OptimizeRequest& request, con
   } catch (const InputError& e) {
     namer.fail(where, e.what());
   }
+  try {
+    optimizers::validate_settings(request.optimizer, request.options.settings);
+  } catch (const InputError& e) {
+    // validate_settings names the key under "settings" ("settings.armijo: ..."); the JSON path
+    // of that object is optimizer.settings.
+    throw InputError(namer.name("optimizer") + "." + e.what());
+  }
 }
 
-RunSpec read_run(const Json& point, const ErrorNamer& namer, const std::filesystem::path& base_dir,
-                 std::map<std::string, bool>& checked) {
+// The preset every point starts from: optimizer, floor, culling and gradient.
+void read_preset(ObjectReader& top, optimizers::OptimizeRequest& request) {
+  const std::string name = top.string("preset", kDefaultPreset);
+  const auto preset = optimizers::presets().find(name);
+  if (!preset) {
+    const std::vector<std::string> known = optimizers::presets().names();
+    const std::string hint = suggestion(name, {known.begin(), known.end()});
+    top.fail("preset", "unknown preset '" + name + "'" + (hint.empty() ? "" : " (" + hint + ")") + " (known: " +
+                           known_list(known) + ")");
+  }
+  optimizers::apply(preset->value, request);
+}
+
+RunSpec read_run(const Json& point, const std::string& experiment_name, const ErrorNamer& namer,
+                 const std::filesystem::path& base_dir) {
   RunSpec run;
   run.resolved = point;
   ObjectReader top(point, "", namer);
-  top.string("name", "");
+  if (top.string("name", experiment_name) != experiment_name)
+    top.fail("name", "a sweep point cannot rename the experiment (its runs share one output folder)");
   top.string("description", "");
   top.choice("type", "optimize", {"optimize"});
   run.label = top.string("label", "");
@@ -119,11 +116,11 @@ RunSpec read_run(const Json& point, const ErrorNamer& namer, const std::filesyst
   run.request.metric = top.string("metric", "condition");
   if (!metrics::has_metric(run.request.metric))
     top.fail("metric", "unknown metric '" + run.request.metric + "' (known: " + known_list(metrics::metric_names()) + ")");
+  read_preset(top, run.request);
   read_optimizer(top, run.request, namer);
   top.object("problem", [&](ObjectReader& r) { read_problem(r, run.request.problem); });
   top.object("stop", [&](ObjectReader& r) { read_stop(r, run.request.options); });
   top.finish();
-  check_optimizer_settings(run.request.optimizer, run.request.options.settings, namer, checked);
   return run;
 }
 
@@ -192,8 +189,10 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
   spec.base_dir = base_dir;
   spec.name = name_fallback;
   if (raw.contains("name")) {
-    if (!raw["name"].is_string() || raw["name"].get<std::string>().empty()) plain.fail("name", "expected a non-empty string");
-    spec.name = raw["name"].get<std::string>();
+    if (!raw["name"].is_string()) plain.fail("name", "expected a string");
+    spec.name = check_plain_name(raw["name"].get<std::string>(), "name");
+  } else {
+    check_plain_name(spec.name, "name (not set; taken from the file name)");
   }
   if (raw.contains("description")) {
     if (!raw["description"].is_string()) plain.fail("description", "expected a string");
@@ -203,19 +202,20 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
     if (!raw["type"].is_string()) plain.fail("type", "expected a string");
     spec.type = raw["type"].get<std::string>();
   }
-  const ExperimentType* type = find_experiment_type(spec.type);
+  const auto type = experiment_types().find(spec.type);
   if (!type) {
-    std::set<std::string> names;
-    for (const auto& n : experiment_type_names()) names.insert(n);
-    const std::string hint = suggestion(spec.type, names);
+    const std::vector<std::string> known = experiment_types().names();
+    const std::string hint = suggestion(spec.type, {known.begin(), known.end()});
     plain.fail("type", "unknown experiment type '" + spec.type + "'" + (hint.empty() ? "" : " (" + hint + ")") +
-                           " (known: " + known_list(experiment_type_names()) + ")");
+                           " (known: " + known_list(known) + ")");
   }
-  if (spec.type != "optimize") {
-    if (type->validate) type->validate(raw, base_dir);
-    return spec;
-  }
+  type->value.parse(spec);
+  return spec;
+}
 
+void parse_optimize(ExperimentSpec& spec) {
+  const Json& raw = spec.raw;
+  ErrorNamer plain;
   // Unknown top-level keys first, so a typo in the base is reported once, by its own name.
   for (const auto& [key, value] : raw.items())
     if (!kTopLevel.count(key)) {
@@ -235,7 +235,6 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
   spec.points = static_cast<int>(points.size());
   spec.repetitions = reps.seeds.empty() ? 1 : static_cast<int>(reps.seeds.size());
 
-  std::map<std::string, bool> checked;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::string prefix = sweep ? index_path("sweep", static_cast<int>(i)) : "";
     const int count = spec.repetitions;
@@ -253,7 +252,7 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
         set_at(point, reps.seed_path, reps.seeds[rep], "repetitions.seed_path");
       }
       const ErrorNamer namer(prefix, &base, &point);
-      RunSpec run = read_run(point, namer, base_dir, checked);
+      RunSpec run = read_run(point, spec.name, namer, spec.base_dir);
       run.point = static_cast<int>(i);
       run.repetition = rep;
       run.parameters = points[i].parameters;
@@ -265,10 +264,9 @@ ExperimentSpec parse_experiment(const Json& raw, const std::filesystem::path& ba
       spec.runs.push_back(std::move(run));
     }
   }
-  return spec;
 }
 
-ExperimentSpec load_experiment(const std::filesystem::path& file) {
+Json read_experiment_json(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot read the experiment file");
   std::stringstream text;
@@ -292,7 +290,11 @@ ExperimentSpec load_experiment(const std::filesystem::path& file) {
     throw InputError(file.string() + ":" + std::to_string(line) + ":" + std::to_string(at - line_start + 1) +
                      ": not valid JSON: " + what);
   }
-  ExperimentSpec spec = parse_experiment(raw, file.parent_path(), file.stem().string());
+  return raw;
+}
+
+ExperimentSpec load_experiment(const std::filesystem::path& file) {
+  ExperimentSpec spec = parse_experiment(read_experiment_json(file), file.parent_path(), file.stem().string());
   spec.source = file;
   return spec;
 }
