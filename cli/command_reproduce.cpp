@@ -20,7 +20,9 @@ int command_reproduce(const Args& argv) {
                  "130 if interrupted (Ctrl-C; what finished is reported).");
   args.option("--out", "DIR", "output folder (default results)", &out);
   args.flag("--quick", "every reproduction at reduced size (what CI runs; a minute or two)", &quick);
-  args.option("--only", "IDS", "comma-separated reproductions to run: section5, table4, table3 (default: all)", &only_text);
+  std::string names;
+  for (const auto& name : reproductions::reproductions().names()) names += (names.empty() ? "" : ", ") + name;
+  args.option("--only", "IDS", "comma-separated reproductions to run: " + names + " (default: all)", &only_text);
   args.option("--threads", "N", "threads for the configurations that use all threads (default: all)", &threads);
   args.flag("--quiet", "no progress on stderr", &quiet);
   if (!args.parse(argv)) return kExitOk;

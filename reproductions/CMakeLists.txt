@@ -1,5 +1,7 @@
-# The paper's numbers, the known failures and the experiment files the reproductions run are
-# compiled in (embedded_files.cpp is regenerated whenever one of them changes).
+# The paper's numbers, the known failures, each reproduction's experiments.json and report.md
+# template, and the experiment files the reproductions run are compiled in (embedded_files.cpp is
+# regenerated whenever one of them changes), so the binary runs from any folder.
+set(reproduction_ids section5 table3 table4)
 set(embedded
   reproductions/paper/laplace.json
   reproductions/paper/peers.json
@@ -18,6 +20,9 @@ set(embedded
   experiments/table4-amplitudes.json
   experiments/table4-fast.json
   experiments/table4-paper.json)
+foreach(id ${reproduction_ids})
+  list(APPEND embedded reproductions/${id}/experiments.json reproductions/${id}/report.md)
+endforeach()
 set(embedded_paths)
 foreach(file ${embedded})
   list(APPEND embedded_paths "${PROJECT_SOURCE_DIR}/${file}")
@@ -34,13 +39,20 @@ add_custom_command(OUTPUT "${generated}"
 add_library(hexshape_reproductions
   check.cpp
   embedded.cpp
+  experiment_set.cpp
   report.cpp
   reproduction.cpp
-  section5.cpp
   shared_meshes.cpp
-  table3.cpp
-  table3_checks.cpp
+  template.cpp
   table4_fit.cpp
-  table4.cpp
+  section5/section5.cpp
+  table3/checks.cpp
+  table3/facts.cpp
+  table3/findings.cpp
+  table3/runs.cpp
+  table3/table3.cpp
+  table4/checks.cpp
+  table4/past.cpp
+  table4/table4.cpp
   "${generated}")
 target_link_libraries(hexshape_reproductions PUBLIC hexshape_experiments)

@@ -45,24 +45,17 @@ std::map<std::string, std::string> known_failures() {
 
 Report run_reproductions(const ReproduceOptions& options, const std::vector<std::string>& only) {
   const auto start = std::chrono::steady_clock::now();
-  for (const auto& id : only) {
-    const auto& list = reproductions();
-    if (std::none_of(list.begin(), list.end(), [&](const Reproduction& r) { return r.id == id; })) {
-      std::string known;
-      for (const auto& r : list) known += (known.empty() ? "" : ", ") + r.id;
-      throw InputError("unknown reproduction '" + id + "' (known: " + known + ")");
-    }
-  }
+  for (const auto& id : only) reproductions().get(id);  // throws "unknown reproduction ..." with the known ones
   Report report;
-  for (const Reproduction& r : reproductions()) {
-    if (!only.empty() && std::find(only.begin(), only.end(), r.id) == only.end()) continue;
+  for (const auto& r : reproductions().entries()) {
+    if (!only.empty() && std::find(only.begin(), only.end(), r.name) == only.end()) continue;
     if (options.interrupt && options.interrupt->load()) {
       report.interrupted = true;
       break;
     }
-    if (!options.quiet) std::fprintf(stderr, "reproduce: %s\n", r.title.c_str());
-    ReproductionResult result = r.run(options);
-    if (!options.quiet) std::fprintf(stderr, "reproduce: %s done in %.1f s\n", r.id.c_str(), result.seconds);
+    if (!options.quiet) std::fprintf(stderr, "reproduce: %s\n", r.description.c_str());
+    ReproductionResult result = run_reproduction(r.name, options);
+    if (!options.quiet) std::fprintf(stderr, "reproduce: %s done in %.1f s\n", r.name.c_str(), result.seconds);
     report.interrupted = report.interrupted || result.interrupted;
     report.results.push_back(std::move(result));
     if (report.interrupted) break;

@@ -1,15 +1,25 @@
 #pragma once
-// The reproductions of the paper's results, each an experiment file (experiments/*.json, run
-// here with the same runner as `hexshape run`) plus checks against the paper's numbers
-// (reproductions/paper/*.json). The quick mode runs every reproduction at reduced size for CI;
-// what it leaves out is said in the report.
+// The reproductions of the paper's results. Each is data plus one C++ function:
+//   reproductions/<id>/experiments.json  the experiment files it runs (experiments/*.json, run with
+//                                        the same runner as `hexshape run`), each with the patch
+//                                        the quick mode merges over it, and its settings
+//   reproductions/<id>/report.md         the prose: its section of report.md, its findings and
+//                                        interpretations, filled from the measured values
+//   a checks table                       id, claim, criterion, why, measured (templates) and a
+//                                        predicate on the measured values
+//   measure()                            runs the experiments and computes the measured values
+// and one line in the registry (reproduction.cpp). The quick mode runs every reproduction at
+// reduced size for CI; what it leaves out is said in the report.
 #include "experiments/runner.hpp"
+#include "mesh/registry.hpp"
 #include "reproductions/check.hpp"
+#include "reproductions/template.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,28 +61,72 @@ struct ReproductionResult {
   bool interrupted = false;
 };
 
-struct Reproduction {
-  std::string id;     // section5 | table4 | table3
-  std::string title;
-  ReproductionResult (*run)(const ReproduceOptions&);
+// The experiments of one reproduction (reproductions/<id>/experiments.json) in one mode.
+class Experiments {
+ public:
+  Experiments(const std::string& id, const ReproduceOptions& options);
+  bool quick() const { return options_.quick; }
+  const ReproduceOptions& options() const { return options_; }
+  // The manifest's "settings", with their "quick" patch merged over them in the quick mode.
+  const nlohmann::json& settings() const { return settings_; }
+  // Whether `key` runs in this mode (its "modes", default both).
+  bool runs(const std::string& key) const;
+  // The experiment file of `key` with this mode's patch merged over it.
+  nlohmann::json spec(const std::string& key) const;
+  // Runs spec(key), or `spec` (an edited spec(key)); remembers whether a run was interrupted.
+  experiments::ExperimentResult run(const std::string& key);
+  experiments::ExperimentResult run(const std::string& key, const nlohmann::json& spec);
+  bool interrupted() const { return interrupted_; }
+  // "table3-meshes/trace-000.csv" when there is an output folder, else "".
+  std::string output_link(const nlohmann::json& spec, const std::string& file) const;
+
+ private:
+  const nlohmann::json& entry(const std::string& key) const;
+  std::string where_;
+  ReproduceOptions options_;
+  nlohmann::json manifest_, settings_;
+  bool interrupted_ = false;
 };
-const std::vector<Reproduction>& reproductions();
 
-ReproductionResult reproduce_section5(const ReproduceOptions& options);
-ReproductionResult reproduce_table4(const ReproduceOptions& options);
-ReproductionResult reproduce_table3(const ReproduceOptions& options);
+// RFC 7386 merge patch, and an object whose keys are indices ("1") patches those elements of an
+// array, so a patch can shorten one axis of a sweep without restating the others.
+void merge_patch(nlohmann::json& target, const nlohmann::json& patch, const std::string& where);
 
-// Parses an experiment JSON (built from an embedded file) and runs it with results.json,
-// summary.csv and traces in out_dir/<name>/.
-experiments::ExperimentResult run_spec(const nlohmann::json& spec, const ReproduceOptions& options,
-                                       bool keep_meshes = false);
-// Keeps the first `count` values of a sweep given as {"path"/"paths", "values"}, or the first
-// `count` patches of a list sweep.
-void truncate_sweep(nlohmann::json& spec, std::size_t count);
-// The run's final worst-corner kappa/3 etc. are in record.result; these are shorthands.
+// One row of a checks table. The texts are templates rendered in the check's scope (the measured
+// values, and with `each` one element of the array of that name). `decide` gives the outcome
+// and may replace the measured text; its note is a template too.
+struct Verdict {
+  Outcome outcome = Outcome::kFail;
+  std::string note;
+  std::optional<std::string> measured;
+};
+struct CheckRule {
+  std::string id, each, claim, criterion, why, measured;
+  Verdict (*decide)(const Scope& scope) = nullptr;
+  std::string data;  // path of the check's data in its scope; empty: none
+};
+inline Verdict verdict(bool pass, std::string note = "") { return {pass ? Outcome::kPass : Outcome::kFail, std::move(note), {}}; }
+
+// Evaluates a checks table on measured values. Consecutive rules with the same `each` are made
+// element by element (every check of the first mesh, then of the second).
+std::vector<Check> evaluate_checks(const std::vector<CheckRule>& rules, const nlohmann::json& values, const std::string& where);
+
+struct Reproduction {
+  nlohmann::json (*measure)(Experiments& experiments);  // the measured values
+  const std::vector<CheckRule>& (*checks)();
+};
+// Every reproduction, by id; the description is its title in the report.
+const Registry<Reproduction>& reproductions();
+
+// Measures, checks and renders reproductions/<id>/report.md.
+ReproductionResult run_reproduction(const std::string& id, const ReproduceOptions& options);
+
+// Shorthands for the run's final worst-corner kappa/3 etc. (record.result).
 double worst_before(const experiments::RunRecord& r);
 double worst_after(const experiments::RunRecord& r);
-// "table3-meshes/trace-000.csv" when the file was written.
-std::string output_link(const ReproduceOptions& options, const nlohmann::json& spec, const std::string& file);
+// A figure that may be missing: the number, or null.
+nlohmann::json number_or_null(double v);
+// A paper file's "claims" [{id, text}] as {id: text}.
+nlohmann::json claims_by_id(const nlohmann::json& paper);
 
 }  // namespace hexshape::reproductions
