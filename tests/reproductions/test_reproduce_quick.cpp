@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "experiments/spec.hpp"
+
+#include <algorithm>
 #include <cstdio>
 #include <set>
 
@@ -163,7 +166,7 @@ TEST(ReproductionData, KnownFailuresAreRealCheckIds) {
   // Every id in known_failures.json must name a reproduction and a kind of check it makes (a typo
   // would silently allow nothing), with a reason.
   std::set<std::string> reproduction_ids;
-  for (const auto& r : reproductions::reproductions()) reproduction_ids.insert(r.id);
+  for (const auto& name : reproductions::reproductions().names()) reproduction_ids.insert(name);
   const std::set<std::string> suffixes = {"cutoff", "laplace", "untangled", "objective", "mean", "scaled-jacobian",
                                           "numerical-gradient", "setup", "culled", "free-nodes", "paper", "fast",
                                           "exponent", "large", "uniform-halts", "uniform-still", "perturbed-converges"};
@@ -190,6 +193,44 @@ TEST(ReproductionData, PeersCarryTheirSourceAndFigures) {
   EXPECT_THROW(reproductions::peer_run("no-such-run"), std::logic_error);
 }
 
+// Every experiment of every reproduction parses in both modes, and a quick patch only shortens the
+// sweep: the values and patches it keeps are among the full run's (an edit to the experiment file
+// that the patch does not follow fails here).
+void expect_subset(const nlohmann::json& quick, const nlohmann::json& full, const std::string& where) {
+  const auto axis = [](const nlohmann::json& a) { return a.is_object() && (a.contains("values") || a.contains("patches")); };
+  if (quick.is_array() && full.is_array() && quick.size() == full.size() && std::all_of(full.begin(), full.end(), axis)) {
+    for (std::size_t i = 0; i < quick.size(); ++i) expect_subset(quick[i], full[i], where + "." + std::to_string(i));  // product axes
+  } else if (quick.is_array() && full.is_array()) {
+    for (const auto& q : quick) EXPECT_TRUE(std::find(full.begin(), full.end(), q) != full.end()) << where << ": " << q.dump();
+  } else if (quick.is_object() && full.is_object()) {
+    for (const auto& [key, value] : quick.items())
+      if (full.contains(key)) expect_subset(value, full[key], where + "." + key);
+  }
+}
+
+TEST(ReproductionData, QuickPatchesOnlyShortenTheSweeps) {
+  for (const auto& name : reproductions::reproductions().names()) {
+    reproductions::ReproduceOptions full_options, quick_options;
+    quick_options.quick = true;
+    const reproductions::Experiments full(name, full_options), quick(name, quick_options);
+    const nlohmann::json manifest = reproductions::embedded_json("reproductions/" + name + "/experiments.json");
+    for (const auto& [key, entry] : manifest["experiments"].items()) {
+      const std::string where = name + "/" + key;
+      EXPECT_NO_THROW(experiments::parse_experiment(full.spec(key), {}, where)) << where;
+      EXPECT_NO_THROW(experiments::parse_experiment(quick.spec(key), {}, where)) << where;
+      if (quick.spec(key)["sweep"].is_array() == full.spec(key)["sweep"].is_array())
+        expect_subset(quick.spec(key)["sweep"], full.spec(key)["sweep"], where + ": sweep");
+    }
+  }
+  // The quick run's numerical-gradient run is as long as the rows its check compares.
+  reproductions::ReproduceOptions quick_options;
+  quick_options.quick = true;
+  const reproductions::Experiments table3("table3", quick_options);
+  EXPECT_EQ(table3.spec("numerical")["stop"]["max_iterations"], table3.settings()["agreement_rows"]);
+  EXPECT_TRUE(table3.runs("numerical"));
+  EXPECT_FALSE(table3.runs("converged"));
+}
+
 TEST(ReproduceCommand, WritesTheReportAndExitsByTheChecks) {
   ScratchDir dir;
   const RunResult r = run_hexshape({"reproduce", "--quick", "--only", "section5", "--out", dir.path().string(), "--quiet"});
@@ -200,7 +241,7 @@ TEST(ReproduceCommand, WritesTheReportAndExitsByTheChecks) {
   EXPECT_TRUE(std::filesystem::exists(dir / "section5-perturbed" / "summary.csv"));
   const RunResult bad = run_hexshape({"reproduce", "--only", "table5", "--out", dir.path().string()});
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.err.find("unknown reproduction 'table5' (known: section5, table4, table3)"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("unknown reproduction 'table5' (known: section5, table3, table4)"), std::string::npos) << bad.err;
 }
 
 }  // namespace
