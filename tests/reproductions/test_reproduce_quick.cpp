@@ -165,11 +165,13 @@ TEST(ReproductionData, PaperNumbersCarryTheirSource) {
 TEST(ReproductionData, KnownFailuresAreRealCheckIds) {
   // Every id in known_failures.json must name a reproduction and a kind of check it makes (a typo
   // would silently allow nothing), with a reason.
-  std::set<std::string> reproduction_ids;
-  for (const auto& name : reproductions::reproductions().names()) reproduction_ids.insert(name);
-  const std::set<std::string> suffixes = {"cutoff", "laplace", "untangled", "objective", "mean", "scaled-jacobian",
-                                          "numerical-gradient", "setup", "culled", "free-nodes", "paper", "fast",
-                                          "exponent", "large", "uniform-halts", "uniform-still", "perturbed-converges"};
+  // The kinds of check are the last parts of the ids in the reproductions' checks tables.
+  std::set<std::string> reproduction_ids, suffixes;
+  for (const auto& r : reproductions::reproductions().entries()) {
+    reproduction_ids.insert(r.name);
+    for (const auto& rule : r.value.checks()) suffixes.insert(rule.id.substr(rule.id.rfind('.') + 1));
+  }
+  EXPECT_TRUE(suffixes.count("cutoff") && suffixes.count("exponent") && suffixes.count("uniform-halts"));
   for (const auto& [id, reason] : reproductions::known_failures()) {
     EXPECT_TRUE(reproduction_ids.count(id.substr(0, id.find('.')))) << id;
     EXPECT_TRUE(suffixes.count(id.substr(id.rfind('.') + 1))) << id;
@@ -229,6 +231,17 @@ TEST(ReproductionData, QuickPatchesOnlyShortenTheSweeps) {
   EXPECT_EQ(table3.spec("numerical")["stop"]["max_iterations"], table3.settings()["agreement_rows"]);
   EXPECT_TRUE(table3.runs("numerical"));
   EXPECT_FALSE(table3.runs("converged"));
+}
+
+TEST(ReproductionData, TheReadmeAndTheHelpListEveryRegisteredReproduction) {
+  const std::string readme = read_text(std::filesystem::path(HEXSHAPE_SOURCE_DIR) / "reproductions" / "README.md");
+  const RunResult help = run_hexshape({"reproduce", "--help"});
+  std::string names;
+  for (const auto& name : reproductions::reproductions().names()) {
+    EXPECT_NE(readme.find("| `" + name + "` |"), std::string::npos) << name << " is not in reproductions/README.md";
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  EXPECT_NE((help.out + help.err).find("reproductions to run: " + names), std::string::npos) << help.out << help.err;
 }
 
 TEST(ReproduceCommand, WritesTheReportAndExitsByTheChecks) {
