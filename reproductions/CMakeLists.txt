@@ -9,6 +9,7 @@ set(embedded
   reproductions/paper/table3.json
   reproductions/paper/table4.json
   reproductions/known_failures.json
+  reproductions/report.md
   experiments/section5-perturbed.json
   experiments/section5-uniform.json
   experiments/table3-converged.json

@@ -87,7 +87,8 @@ std::vector<Node> parse(const std::string& text, const std::string& where) {
 bool truthy(const json* v) {
   if (!v || v->is_null()) return false;
   if (v->is_boolean()) return v->get<bool>();
-  if (v->is_string() || v->is_array()) return !v->empty();
+  if (v->is_string()) return !v->get_ref<const std::string&>().empty();  // json::empty() is false for any string
+  if (v->is_array()) return !v->empty();
   return true;
 }
 

@@ -15,7 +15,7 @@ using reproductions::render;
 
 const json kValues = {{"x", 2.39961}, {"n", 64000}, {"p", 2.4}, {"s", "text"}, {"none", nullptr}, {"yes", true}, {"no", false},
                       {"big", 1e6}, {"runs", {{{"label", "a"}, {"v", 1.5}}, {{"label", "b"}, {"v", 2.5}}}}, {"empty", json::array()},
-                      {"obj", {{"inner", {{"deep", 7}}}, {"label", "o"}}}, {"cells", {10, 10, 10}}, {"pipe", "a|b"}};
+                      {"obj", {{"inner", {{"deep", 7}}}, {"label", "o"}}}, {"cells", {10, 10, 10}}, {"pipe", "a|b"}, {"blank", ""}};
 
 TEST(Template, ValuesAndTheirFormats) {
   EXPECT_EQ(render("{{x}} {{n}} {{s}} {{none}} {{big}}", kValues, "t"), "2.4 64000 text – 1e+06");
@@ -24,7 +24,7 @@ TEST(Template, ValuesAndTheirFormats) {
 }
 
 TEST(Template, SectionsAndLoops) {
-  EXPECT_EQ(render("{{#yes}}Y{{/yes}}{{#no}}N{{/no}}{{^no}}n{{/no}}{{#missing}}M{{/missing}}{{^empty}}E{{/empty}}", kValues, "t"), "YnE");
+  EXPECT_EQ(render("{{#yes}}Y{{/yes}}{{#no}}N{{/no}}{{^no}}n{{/no}}{{#missing}}M{{/missing}}{{^empty}}E{{/empty}}{{#blank}}B{{/blank}}{{^blank}}b{{/blank}}{{#s}}S{{/s}}", kValues, "t"), "YnEbS");
   EXPECT_EQ(render("{{#runs}}{{^@first}}, {{/@first}}{{label}}={{v}}{{#@last}}.{{/@last}}{{/runs}}", kValues, "t"), "a=1.5, b=2.5.");
   // An object's section looks names up in it first, then outside.
   EXPECT_EQ(render("{{#obj}}{{label}} {{s}}{{/obj}}", kValues, "t"), "o text");
