@@ -70,18 +70,18 @@ const std::vector<CheckRule>& checks() {
        "the experiment files use the paper's cell counts and the unit cube exactly",
        "a setup fact, not a measurement: it either matches or the experiment is not the paper's",
        "cells {{setup.cells:json}} on [0,1]^3",
-       [](const Scope& s) { return verdict(s.flag("setup.paper_cells") && s.flag("setup.unit_cube")); }},
+       [](const Scope& s) { return verdict(s.flag("setup.paper_cells") && s.flag("setup.unit_cube")); }, ""},
       {"section5.uniform-halts", "", "{{claims.uniform-halts}}", "0 iterations in every configuration",
        "the uniform grid is the exact minimizer (every corner has kappa/3 = 1, F = 0), so the stopping tests hold before "
        "any step; one iteration would already be a failure, so no tolerance",
        "{{#uniform}}{{^@first}}; {{/@first}}{{label}}: {{iterations}} iterations ({{status}}){{/uniform}}",
-       [](const Scope& s) { return verdict(all_of(s.at("uniform"), [](const json& r) { return r["iterations"] == 0; })); }},
+       [](const Scope& s) { return verdict(all_of(s.at("uniform"), [](const json& r) { return r["iterations"] == 0; })); }, ""},
       {"section5.uniform-still", "", "Nothing moves on the uniform grid.", "max node displacement exactly 0",
        "no step may be accepted at a minimizer, so the positions must be bit-identical; any tolerance would hide a step",
        "{{#uniform}}{{^@first}}; {{/@first}}{{label}}: {{max_displacement}}{{/uniform}}",
        [](const Scope& s) {
          return verdict(all_of(s.at("uniform"), [](const json& r) { return r["max_displacement"].get<double>() == 0.0; }));
-       }},
+       }, ""},
       {"section5.perturbed-converges", "", "{{claims.perturbed-converges}}",
        "max node distance to the uniform position <= {{tolerance}} h for every seed (h = grid spacing), run to convergence "
        "(no stop at target, floor 0, no culling)",
@@ -94,7 +94,7 @@ const std::vector<CheckRule>& checks() {
          bool ok = !s.at("perturbed").empty();
          for (const json& r : s.at("perturbed")) ok = ok && r["distance_after"].is_number() && r["distance_after"].get<double>() <= tolerance;
          return verdict(ok);
-       }},
+       }, ""},
   };
   return rules;
 }

@@ -11,8 +11,6 @@ namespace {
 using experiments::RunRecord;
 using nlohmann::json;
 
-json null_if_nan(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 double final_floored_objective(const RunRecord& r, double p) {
   if (!r.final_mesh) return std::nan("");
   return floored_objective(std::get<mesh::HexMesh>(r.final_mesh->mesh), p);
@@ -33,9 +31,9 @@ void paper_method_cutoff(const experiments::ExperimentResult& primary, const exp
                          {"worst_floored", f_worst}});
     data["meshes"].push_back({{"mesh", r.run.label}, {"paper_cg_worst", worst_after(r)},
                               {"paper_cg_status", optimizers::to_string(r.result.summary.status)},
-                              {"paper_cg_floored_objective", null_if_nan(f_paper)},
+                              {"paper_cg_floored_objective", number_or_null(f_paper)},
                               {"worst_cg_worst", w ? json(worst_after(*w)) : json(nullptr)},
-                              {"worst_cg_floored_objective", null_if_nan(f_worst)}});
+                              {"worst_cg_floored_objective", number_or_null(f_worst)}});
   }
   for (const RunRecord& w : worst.runs) f["worst_reached"] = f["worst_reached"].get<int>() + (worst_after(w) < cutoff);
   f["all_reached"] = f["reached"] == f["mesh_count"];
@@ -66,7 +64,7 @@ void average_and_worst(const experiments::ExperimentResult& converged, json& v) 
   f["laplace_ratio"] = l.is_null() ? std::nan("") : l["worst_after"].get<double>() / best;
   auto at = [](const json& r) { return r.is_null() ? json(nullptr) : r["worst_after"]; };
   f["data"] = {{"paper_cg", cg["worst_after"]}, {"worst_cg", at(w)}, {"average_converged", at(average)},
-               {"worst_cg_completion", at(completion)}, {"laplace", at(l)}, {"mesquite", null_if_nan(mesquite)},
+               {"worst_cg_completion", at(completion)}, {"laplace", at(l)}, {"mesquite", number_or_null(mesquite)},
                {"mesquite_laplace", peers_here ? v["mesquite_laplace"]["worst_condition"] : json(nullptr)}};
   v["findings"]["table3.average-and-worst"] = f;
 }

@@ -49,7 +49,7 @@ const std::vector<CheckRule>& table4_checks() {
          bool ok = !s.at("rows").empty();
          for (const json& r : s.at("rows")) ok = ok && !r["paper"].is_null();
          return verdict(ok);
-       }},
+       }, ""},
       {"table4.culled", "", "Hexes not culled (Table IV, third column).",
        "|hexes kept - paper| <= 1% of the hexes at every size",
        "the paper's perturbation is unknown; ours is random, and changing only the seed moves the kept count by several "
@@ -60,7 +60,7 @@ const std::vector<CheckRule>& table4_checks() {
          return verdict(every_matched(s, [](const json& r) {
            return std::abs(r["kept"].get<int>() - r["paper"]["kept"].get<int>()) <= 0.01 * r["paper"]["hexes"].get<int>();
          }));
-       }},
+       }, ""},
       {"table4.free-nodes", "", "Number of nodes after culling (Table IV, fourth column).",
        "|free nodes - paper| <= 3% of the paper's count at every size",
        "the free nodes are the non-boundary nodes of the elements above p, so their count follows the number of bad "
@@ -72,15 +72,15 @@ const std::vector<CheckRule>& table4_checks() {
          return verdict(every_matched(s, [](const json& r) {
            return std::abs(r["free_nodes"].get<int>() - r["paper"]["nodes"].get<int>()) <= 0.03 * r["paper"]["nodes"].get<int>();
          }));
-       }},
+       }, ""},
       {"table4.target.paper", "", "Every mesh improved until the worst condition number is below 2.",
        "paper-faithful configuration: stops at the target, worst corner kappa/3 < 2, untangled, at every size",
        "the stopping rule itself: no tolerance", runs_measured("target_paper"),
-       [](const Scope& s) { return verdict(all_reached(s.at("target_paper"), s.number("target"))); }},
+       [](const Scope& s) { return verdict(all_reached(s.at("target_paper"), s.number("target"))); }, ""},
       {"table4.target.fast", "", "Every mesh improved until the worst condition number is below 2.",
        "fast configuration: stops at the target, worst corner kappa/3 < 2, untangled, at every size of the paper",
        "the stopping rule itself: no tolerance", runs_measured("target_fast"),
-       [](const Scope& s) { return verdict(all_reached(s.at("target_fast"), s.number("target"))); }},
+       [](const Scope& s) { return verdict(all_reached(s.at("target_fast"), s.number("target"))); }, ""},
       {"table4.exponent", "", "CPU = 0.01 N^1.2 gives a very good fit to the data (Table IV).",
        "our paper-faithful fit's exponent a within 0.3 of the paper's",
        "the exponent is set by how the iteration count grows with N, which does not depend on the machine (the constant c "
@@ -92,7 +92,7 @@ const std::vector<CheckRule>& table4_checks() {
          if (s.flag("quick"))
            return Verdict{Outcome::kSkip, "quick run: three sizes on a shared CI machine are too few and too short to fit an exponent", ""};
          return verdict(std::abs(s.number("fits.faithful.a") - s.number("fits.paper_stated.a")) <= 0.3);
-       }},
+       }, ""},
       {"table4.large", "", "(beyond the paper) The fast configuration reaches the target on 40^3 and 100^3 hexes.",
        "stops at the target, worst corner kappa/3 < 2, untangled{{#quick}} (quick run: 40^3 only){{/quick}}",
        "the stopping rule itself: no tolerance", runs_measured("large"),
@@ -100,7 +100,7 @@ const std::vector<CheckRule>& table4_checks() {
          if (!s.at("missing_large").is_null())
            return verdict(false, "experiments/table4-fast.json: sweep: no run with {{missing_large}} hexes");
          return verdict(all_reached(s.at("large"), s.number("target")));
-       }},
+       }, ""},
   };
   return rules;
 }
