@@ -11,5 +11,5 @@ add_library(hexshape_mesh
   topology.cpp
   vtk_legacy.cpp
   vtu.cpp)
-target_link_libraries(hexshape_mesh PUBLIC Eigen3::Eigen OpenMeshCore)
+target_link_libraries(hexshape_mesh PUBLIC Eigen3::Eigen OpenMeshCore OpenMP::OpenMP_CXX)
 target_compile_definitions(hexshape_mesh PUBLIC _USE_MATH_DEFINES)

@@ -17,33 +17,53 @@ constexpr std::array<int, 256> kTable = make_table();
 }  // namespace
 
 void base64_encode(std::string_view bytes, std::string& out) {
+  const std::size_t at = out.size();
+  out.resize(at + (bytes.size() + 2) / 3 * 4);
+  char* o = out.data() + at;
+  const auto byte = [&](std::size_t i) { return std::uint32_t(static_cast<unsigned char>(bytes[i])); };
   std::size_t i = 0;
-  for (; i + 3 <= bytes.size(); i += 3) {
-    const std::uint32_t v = (std::uint32_t(static_cast<unsigned char>(bytes[i])) << 16) |
-                            (std::uint32_t(static_cast<unsigned char>(bytes[i + 1])) << 8) |
-                            std::uint32_t(static_cast<unsigned char>(bytes[i + 2]));
-    out.push_back(kAlphabet[(v >> 18) & 63]);
-    out.push_back(kAlphabet[(v >> 12) & 63]);
-    out.push_back(kAlphabet[(v >> 6) & 63]);
-    out.push_back(kAlphabet[v & 63]);
+  for (; i + 3 <= bytes.size(); i += 3, o += 4) {
+    const std::uint32_t v = (byte(i) << 16) | (byte(i + 1) << 8) | byte(i + 2);
+    o[0] = kAlphabet[(v >> 18) & 63];
+    o[1] = kAlphabet[(v >> 12) & 63];
+    o[2] = kAlphabet[(v >> 6) & 63];
+    o[3] = kAlphabet[v & 63];
   }
   const std::size_t rest = bytes.size() - i;
   if (rest == 0) return;
-  std::uint32_t v = std::uint32_t(static_cast<unsigned char>(bytes[i])) << 16;
-  if (rest == 2) v |= std::uint32_t(static_cast<unsigned char>(bytes[i + 1])) << 8;
-  out.push_back(kAlphabet[(v >> 18) & 63]);
-  out.push_back(kAlphabet[(v >> 12) & 63]);
-  out.push_back(rest == 2 ? kAlphabet[(v >> 6) & 63] : '=');
-  out.push_back('=');
+  std::uint32_t v = byte(i) << 16;
+  if (rest == 2) v |= byte(i + 1) << 8;
+  o[0] = kAlphabet[(v >> 18) & 63];
+  o[1] = kAlphabet[(v >> 12) & 63];
+  o[2] = rest == 2 ? kAlphabet[(v >> 6) & 63] : '=';
+  o[3] = '=';
 }
 
+// Character by character: whitespace skipped, '=' ends a block, each character adds 6 bits and
+// every 8 bits make a byte. Whenever the bits left over are none (after every whole group of four
+// characters), runs of four valid characters are decoded as a group of three bytes at once.
 std::optional<std::string> base64_decode(std::string_view text) {
-  std::string out;
-  out.reserve(text.size() / 4 * 3);
+  std::string out(text.size() / 4 * 3 + 3, '\0');  // every 4 characters give at most 3 bytes
+  char* o = out.data();
+  const auto* s = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
   std::uint32_t buffer = 0;
   int bits = 0;
   int padding = 0;
-  for (char c : text) {
+  std::size_t i = 0;
+  while (i < n) {
+    if (bits == 0 && padding == 0) {
+      for (; i + 4 <= n; i += 4, o += 3) {
+        const int a = kTable[s[i]], b = kTable[s[i + 1]], c = kTable[s[i + 2]], d = kTable[s[i + 3]];
+        if ((a | b | c | d) < 0) break;
+        const auto v = static_cast<std::uint32_t>((a << 18) | (b << 12) | (c << 6) | d);
+        o[0] = static_cast<char>(v >> 16);
+        o[1] = static_cast<char>((v >> 8) & 0xFF);
+        o[2] = static_cast<char>(v & 0xFF);
+      }
+      if (i >= n) break;
+    }
+    const unsigned char c = s[i++];
     if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
     if (c == '=') {
       ++padding;
@@ -55,15 +75,16 @@ std::optional<std::string> base64_decode(std::string_view text) {
       bits = 0;
       buffer = 0;
     }
-    const int v = kTable[static_cast<unsigned char>(c)];
+    const int v = kTable[c];
     if (v < 0) return std::nullopt;
     buffer = (buffer << 6) | static_cast<std::uint32_t>(v);
     bits += 6;
     if (bits >= 8) {
       bits -= 8;
-      out.push_back(static_cast<char>((buffer >> bits) & 0xFF));
+      *o++ = static_cast<char>((buffer >> bits) & 0xFF);
     }
   }
+  out.resize(static_cast<std::size_t>(o - out.data()));
   return out;
 }
 

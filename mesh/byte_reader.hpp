@@ -37,6 +37,24 @@ class ByteReader {
   template <class T>
   T little_endian();
   void skip_bytes(std::size_t n);
+  // Skips `count` tokens, failing like token() when the file ends first.
+  void skip_tokens(std::size_t count);
+
+  // Fast paths for long runs of numbers: the next `count` tokens, parsed in parallel blocks into
+  // out[0, count), the cursor moved past them. Only tokens that begin before `end` count; with
+  // `exact`, nothing but whitespace may follow them before `end`. A token is taken exactly as
+  // real() / integer() would take it, and must also pass the check: reals finite (and, with
+  // `integral`, whole numbers in (-2^63, 2^63)); integers within [lo, hi]. Returns false, with
+  // the cursor left where it was, when any of this fails: the caller then reads the values one
+  // by one and so raises the error (and names the place) that the file deserves.
+  bool parse_reals(std::size_t count, double* out, bool integral = false, std::size_t end = SIZE_MAX,
+                   bool exact = false);
+  template <class Int>  // int or long long
+  bool parse_integers(std::size_t count, Int* out, long long lo, long long hi, std::size_t end = SIZE_MAX,
+                      bool exact = false);
+  // Where the token `index` tokens after the one at (or after) `from` begins, for errors found
+  // after a fast read about a value inside it.
+  std::size_t token_position(std::size_t from, std::size_t index) const;
   std::size_t remaining() const { return data_.size() - pos_; }
   std::size_t position() const { return pos_; }
   // Moves the cursor, keeping the line count right.
@@ -93,6 +111,9 @@ T ByteReader::little_endian() {
   binary_seen_ = true;
   return value;
 }
+
+// The blanks token() and skip_whitespace() separate tokens with (std::isspace in the C locale).
+constexpr bool is_blank(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 bool iequals(std::string_view a, std::string_view b);
 

@@ -1,15 +1,50 @@
 #pragma once
-// Shortest text that reads back to the same double (std::to_chars), for exact ASCII round trips.
+// Shortest text that reads back to the same double (std::to_chars), for exact ASCII round trips,
+// and the block writer the mesh writers format large arrays with: blocks of items formatted in
+// parallel, written in order.
+#include <omp.h>
+
+#include <algorithm>
 #include <charconv>
+#include <ostream>
 #include <string>
 
 namespace hexshape::mesh {
 
-inline void append_real(std::string& out, double value, char separator) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
-  out.push_back(separator);
+// Formats into the string's own storage (no temporary buffer to copy from).
+template <class T>
+void append_number(std::string& out, T value, char separator) {
+  const std::size_t at = out.size();
+  out.resize(at + 32);  // the longest double is 24 characters, the longest long long 20
+  char* end = std::to_chars(out.data() + at, out.data() + out.size(), value).ptr;
+  *end++ = separator;
+  out.resize(static_cast<std::size_t>(end - out.data()));
+}
+
+inline void append_real(std::string& out, double value, char separator) { append_number(out, value, separator); }
+
+inline void append_integer(std::string& out, long long value, char separator) { append_number(out, value, separator); }
+
+// Writes items [0, count) to `out`: format_block(first, last, text) appends the text (or bytes)
+// of items [first, last) to `text`. Blocks of `block` items are formatted in parallel, each
+// thread into its own buffer, and written in order as soon as their turn comes, so formatting
+// overlaps writing and the memory held is one block per thread. The output is the same as
+// formatting every item in one pass.
+template <class FormatBlock>
+void write_in_blocks(std::ostream& out, std::size_t count, std::size_t block, const FormatBlock& format_block) {
+  const std::size_t blocks = (count + block - 1) / block;
+  const int threads = blocks > 1 ? std::max(1, omp_get_max_threads()) : 1;
+#pragma omp parallel num_threads(threads)
+  {
+    std::string text;
+#pragma omp for ordered schedule(dynamic, 1)
+    for (std::size_t b = 0; b < blocks; ++b) {
+      text.clear();
+      format_block(b * block, std::min(count, (b + 1) * block), text);
+#pragma omp ordered
+      out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    }
+  }
 }
 
 }  // namespace hexshape::mesh

@@ -5,12 +5,14 @@
 #include "mesh/reader_checks.hpp"
 #include "mesh/text_format.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <cstdint>
 #include <span>
 #include <string>
+#include <type_traits>
 
 namespace hexshape::mesh {
 namespace {
@@ -46,6 +48,20 @@ std::size_t scalar_bytes(Scalar s) {
     default: return 8;
   }
 }
+
+// A big-endian value of type T at p.
+template <class T>
+T load_big_endian(const char* p) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, p, sizeof(T));
+  if constexpr (std::endian::native == std::endian::little) std::reverse(bytes, bytes + sizeof(T));
+  T value;
+  std::memcpy(&value, bytes, sizeof(T));
+  return value;
+}
+
+// Runs shorter than this are converted by one thread.
+constexpr std::size_t kParallelValues = 1 << 16;
 
 class Parser {
  public:
@@ -164,11 +180,12 @@ class Parser {
       if (binary_) {
         in_.skip_bytes(n * scalar_bytes(s));  // require() bounds the product by the bytes left
       } else {
-        for (std::size_t i = 0; i < n; ++i) in_.token();
+        in_.skip_tokens(n);
       }
       return;
     }
     keep->resize(n);
+    if (s != Scalar::kBit && fast_reals(n, s, keep->data())) return;
     for (std::size_t i = 0; i < n; ++i) {
       (*keep)[i] = s == Scalar::kBit ? static_cast<double>(in_.integer()) : read_real(s);
       if (!std::isfinite((*keep)[i])) in_.fail(std::string(what) + ": value " + std::to_string(i) + " is not a finite number");
@@ -224,6 +241,63 @@ class Parser {
     in_.fail("unknown section '" + printable(keyword) + "'");
   }
 
+  // Fast paths. Each reads a whole run of values or nothing: false leaves the cursor where it was,
+  // and the caller then reads the run value by value, which raises the error the file deserves.
+
+  // `count` big-endian values of type T at the cursor, each handed to store(i, value), which
+  // refuses it by returning false.
+  template <class T, class Store>
+  bool binary_run(std::size_t count, const Store& store) {
+    if (!in_.has_room(count, sizeof(T))) return false;
+    const char* p = in_.data().data() + in_.position();
+    const auto n = static_cast<std::ptrdiff_t>(count);
+    bool ok = true;
+#pragma omp parallel for reduction(&& : ok) if (count > kParallelValues)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      if (!store(static_cast<std::size_t>(i), load_big_endian<T>(p + i * static_cast<std::ptrdiff_t>(sizeof(T)))))
+        ok = false;
+    if (ok) in_.skip_bytes(count * sizeof(T));
+    return ok;
+  }
+
+  // What read_real(s) would give for each of `count` values, every one finite.
+  bool fast_reals(std::size_t count, Scalar s, double* out) {
+    if (!binary_) return in_.parse_reals(count, out);
+    auto store = [out](std::size_t i, auto v) {
+      out[i] = static_cast<double>(v);
+      return std::isfinite(out[i]);
+    };
+    switch (s) {
+      case Scalar::kDouble: return binary_run<double>(count, store);
+      case Scalar::kFloat: return binary_run<float>(count, store);
+      case Scalar::kInt32: return binary_run<std::int32_t>(count, store);
+      case Scalar::kInt64: return binary_run<std::int64_t>(count, store);
+      default: return false;
+    }
+  }
+
+  // What read_integer(s) would give for each of `count` values, every one within [lo, hi].
+  template <class Int>
+  bool fast_integers(std::size_t count, Scalar s, Int* out, long long lo, long long hi) {
+    if (!binary_) {
+      if (s == Scalar::kFloat || s == Scalar::kDouble || s == Scalar::kBit) return false;
+      return in_.parse_integers(count, out, lo, hi);
+    }
+    auto store = [out, lo, hi](std::size_t i, auto v) {
+      if (static_cast<long long>(v) < lo || static_cast<long long>(v) > hi) return false;
+      out[i] = static_cast<Int>(v);
+      return true;
+    };
+    switch (s) {
+      case Scalar::kInt32: return binary_run<std::int32_t>(count, store);
+      case Scalar::kInt64: return binary_run<std::int64_t>(count, store);
+      default: return false;
+    }
+  }
+
+  // Back to an earlier place after a fast path read a run that then failed a check.
+  void rewind(std::size_t position) { in_.seek(position); }
+
   void points() {
     if (have_points_) in_.fail("a second POINTS section");
     const std::size_t n = count("POINTS");
@@ -232,6 +306,10 @@ class Parser {
     if (n > static_cast<std::size_t>(INT32_MAX)) fail_header("too many points");
     require(3 * n, s, "POINTS");
     file_.points.resize(3, static_cast<Eigen::Index>(n));
+    if (fast_reals(3 * n, s, file_.points.data())) {
+      have_points_ = true;
+      return;
+    }
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) file_.points(d, static_cast<Eigen::Index>(i)) = checked_coordinate(in_, read_real(s));
     have_points_ = true;
@@ -252,12 +330,16 @@ class Parser {
     if (iequals(in_.peek_token(), "OFFSETS")) return cells_v5(n, size);
     if (size < n) fail_header("CELLS size is smaller than the number of cells");
     require(size, Scalar::kInt32, "CELLS");
-    cell_offsets_.resize(n + 1);
-    cell_offsets_[0] = 0;
-    cell_starts_.resize(n);
+    cells_at_ = value_position();
+    if (fast_cells(n, size)) {
+      have_cells_ = true;
+      return;
+    }
+    rewind(cells_at_);
+    cell_offsets_.assign(n + 1, 0);
+    connectivity_.clear();
     connectivity_.reserve(size - n);
     for (std::size_t c = 0; c < n; ++c) {
-      cell_starts_[c] = value_position();
       const long long npts = read_integer(Scalar::kInt32);
       if (npts < 0 || static_cast<std::size_t>(npts) > size) in_.fail("cell " + std::to_string(c) + ": bad node count");
       if (connectivity_.size() + n + static_cast<std::size_t>(npts) > size)
@@ -270,6 +352,39 @@ class Parser {
     have_cells_ = true;
   }
 
+  // The legacy cell list (a node count, then the nodes, per cell) read whole, then checked as
+  // cells() checks it while reading.
+  bool fast_cells(std::size_t n, std::size_t size) {
+    std::vector<int> list(size);
+    if (!fast_integers(size, Scalar::kInt32, list.data(), INT32_MIN, INT32_MAX)) return false;
+    cell_offsets_.assign(n + 1, 0);
+    std::size_t k = 0;  // where cell c's entry starts in `list`
+    for (std::size_t c = 0; c < n; ++c) {
+      const long long npts = list[k];
+      if (npts < 0 || cell_offsets_[c] + n + static_cast<std::size_t>(npts) > size) return false;
+      // The nodes move down over the counts before them: connectivity only, in place.
+      std::copy_n(list.begin() + static_cast<std::ptrdiff_t>(k + 1), npts,
+                  list.begin() + static_cast<std::ptrdiff_t>(cell_offsets_[c]));
+      cell_offsets_[c + 1] = cell_offsets_[c] + static_cast<std::size_t>(npts);
+      k += 1 + static_cast<std::size_t>(npts);
+    }
+    if (cell_offsets_[n] + n != size) return false;
+    list.resize(size - n);
+    if (!all_nodes_in_range(list)) return false;
+    connectivity_ = std::move(list);
+    return true;
+  }
+
+  bool all_nodes_in_range(const std::vector<int>& ids) const {
+    const long long points = file_.points.cols();
+    const auto n = static_cast<std::ptrdiff_t>(ids.size());
+    bool ok = true;
+#pragma omp parallel for reduction(&& : ok) if (ids.size() > kParallelValues)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      if (ids[i] < 0 || ids[i] >= points) ok = false;
+    return ok;
+  }
+
   // VTK 5.1: CELLS <number of offsets> <connectivity size>, then the two arrays.
   void cells_v5(std::size_t num_offsets, std::size_t num_connectivity) {
     if (num_offsets == 0) fail_header("CELLS: no offsets");
@@ -280,7 +395,10 @@ class Parser {
     end_keyword_line();
     require(num_offsets, s, "OFFSETS");
     cell_offsets_.resize(num_offsets);
-    for (std::size_t i = 0; i < num_offsets; ++i) {
+    const std::size_t offsets_at = in_.position();
+    const bool fast = fast_offsets(num_offsets, num_connectivity, s);
+    if (!fast) rewind(offsets_at);
+    for (std::size_t i = fast ? num_offsets : 0; i < num_offsets; ++i) {
       const long long v = read_integer(s);
       if (v < 0 || static_cast<std::size_t>(v) > num_connectivity ||
           (i > 0 && static_cast<std::size_t>(v) < cell_offsets_[i - 1]))
@@ -296,14 +414,56 @@ class Parser {
     end_keyword_line();
     require(num_connectivity, s, "CONNECTIVITY");
     connectivity_.resize(num_connectivity);
-    cell_starts_.assign(num_offsets - 1, in_.position());
-    std::size_t next_cell = 0;
-    for (std::size_t i = 0; i < num_connectivity; ++i) {
-      const std::size_t at = value_position();
-      for (; next_cell < cell_starts_.size() && cell_offsets_[next_cell] == i; ++next_cell) cell_starts_[next_cell] = at;
-      connectivity_[i] = checked_index(in_, read_integer(s), file_.points.cols());
-    }
+    v5_ = true;
+    cells_at_ = in_.position();
+    connectivity_bytes_ = scalar_bytes(s);
+    if (!fast_integers(num_connectivity, s, connectivity_.data(), 0, file_.points.cols() - 1))
+      for (std::size_t i = 0; i < num_connectivity; ++i)
+        connectivity_[i] = checked_index(in_, read_integer(s), file_.points.cols());
     have_cells_ = true;
+  }
+
+  // The 5.1 offsets, read whole and then checked as cells_v5() checks them while reading.
+  bool fast_offsets(std::size_t num_offsets, std::size_t num_connectivity, Scalar s) {
+    std::vector<long long> offsets(num_offsets);
+    if (!fast_integers(num_offsets, s, offsets.data(), 0, static_cast<long long>(num_connectivity))) return false;
+    for (std::size_t i = 0; i < num_offsets; ++i) {
+      if (i > 0 && offsets[i] < offsets[i - 1]) return false;
+      cell_offsets_[i] = static_cast<std::size_t>(offsets[i]);
+    }
+    return true;
+  }
+
+  // Where cell c's entry begins in the file (the slow paths used to record this for every cell;
+  // it is needed only for an error message).
+  std::size_t cell_start(std::size_t c) const {
+    const std::size_t index = v5_ ? cell_offsets_[c] : cell_offsets_[c] + c;
+    if (binary_) return cells_at_ + index * (v5_ ? connectivity_bytes_ : 4);
+    return in_.token_position(cells_at_, index);
+  }
+
+  // Cell types read whole, then checked as cell_types() checks them while reading.
+  bool fast_cell_types(std::size_t n) {
+    const std::size_t at = in_.position();
+    types_.resize(n);
+    if (!fast_integers(n, Scalar::kInt32, types_.data(), INT32_MIN, INT32_MAX)) return false;
+    const auto cells = static_cast<std::ptrdiff_t>(n);
+    bool ok = true;
+#pragma omp parallel for reduction(&& : ok) if (n > kParallelValues / 8)
+    for (std::ptrdiff_t c = 0; c < cells; ++c) {
+      const int type = types_[c];
+      const std::size_t npts = cell_offsets_[c + 1] - cell_offsets_[c];
+      const int* ids = connectivity_.data() + cell_offsets_[c];
+      if (type == kVtkHex) {
+        ok = ok && npts == 8 && repeated_node(std::span<const int, 8>(ids, 8)) < 0;
+      } else if (type == kVtkQuad) {
+        ok = ok && npts == 4 && repeated_node(std::span<const int, 4>(ids, 4)) < 0;
+      } else {
+        types_[c] = 0;
+      }
+    }
+    if (!ok) rewind(at);
+    return ok;
   }
 
   void cell_types() {
@@ -314,6 +474,10 @@ class Parser {
     if (n != num_cells())
       fail_header("CELL_TYPES " + std::to_string(n) + " does not match CELLS " + std::to_string(num_cells()));
     require(n, Scalar::kInt32, "CELL_TYPES");
+    if (fast_cell_types(n)) {
+      have_types_ = true;
+      return;
+    }
     types_.resize(n);
     for (std::size_t c = 0; c < n; ++c) {
       const long long type = read_integer(Scalar::kInt32);
@@ -326,7 +490,7 @@ class Parser {
         const int* ids = connectivity_.data() + cell_offsets_[c];
         const int node = type == kVtkHex ? repeated_node(std::span<const int, 8>(ids, 8))
                                          : repeated_node(std::span<const int, 4>(ids, 4));
-        if (node >= 0) in_.fail_at(cell_starts_[c], repeated_node_message(static_cast<long long>(c), node));
+        if (node >= 0) in_.fail_at(cell_start(c), repeated_node_message(static_cast<long long>(c), node));
       }
     }
     have_types_ = true;
@@ -414,6 +578,9 @@ class Parser {
   }
 
   void assemble() {
+    const auto hexes = static_cast<std::size_t>(std::count(types_.begin(), types_.end(), kVtkHex));
+    file_.hexes.reserve(hexes);
+    file_.quads.reserve(static_cast<std::size_t>(std::count(types_.begin(), types_.end(), kVtkQuad)));
     for (std::size_t c = 0; c < types_.size(); ++c) {
       const int* ids = connectivity_.data() + cell_offsets_[c];
       if (types_[c] == kVtkHex) {
@@ -441,19 +608,29 @@ class Parser {
   std::size_t header_at_ = 0;  // where the keyword line being read starts
   std::size_t fixed_at_ = 0;   // where the fixed array's keyword line starts
   std::vector<std::size_t> cell_offsets_;
-  std::vector<std::size_t> cell_starts_;  // where each cell's entry begins in the file
+  std::size_t cells_at_ = 0;  // where the cell list (5.1: the connectivity) begins
+  bool v5_ = false;
+  std::size_t connectivity_bytes_ = 0;  // 5.1 binary: bytes per connectivity value
   std::vector<int> connectivity_;
   std::vector<int> types_;  // kVtkHex, kVtkQuad, or 0 for any other kind
 };
 
-template <class T>
-void put_big_endian(std::ostream& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  if constexpr (std::endian::native == std::endian::little)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(bytes[i], bytes[sizeof(T) - 1 - i]);
-  out.write(bytes, sizeof(T));
+// Appends `n` values, value(i) for i in [first, first + n), as big-endian T.
+template <class T, class Value>
+void append_big_endian(std::string& out, std::size_t first, std::size_t n, const Value& value) {
+  const std::size_t at = out.size();
+  out.resize(at + n * sizeof(T));
+  char* p = out.data() + at;
+  for (std::size_t i = 0; i < n; ++i, p += sizeof(T)) {
+    const T v = static_cast<T>(value(first + i));
+    char bytes[sizeof(T)];
+    std::memcpy(bytes, &v, sizeof(T));
+    if constexpr (std::endian::native == std::endian::little) std::reverse(bytes, bytes + sizeof(T));
+    std::memcpy(p, bytes, sizeof(T));
+  }
 }
+
+constexpr std::size_t kBlock = 1 << 16;  // items per block handed to a thread
 
 }  // namespace
 
@@ -473,66 +650,46 @@ void write_vtk_legacy(const std::filesystem::path& path, const CellMesh<K>& mesh
   const bool bin = options.binary;
   const int n = mesh.num_points();
   const int m = mesh.num_cells();
+  const int type = K == 8 ? kVtkHex : kVtkQuad;
+  // n values, value(i), as big-endian T (binary) or text, `per_line` to a line (ASCII).
+  auto write_values = [&]<class T>(std::type_identity<T>, std::size_t count, int per_line, const auto& value) {
+    write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& text) {
+      if (bin) return append_big_endian<T>(text, first, last - first, value);
+      for (std::size_t i = first; i < last; ++i) {
+        const char separator = (i + 1) % per_line == 0 ? '\n' : ' ';
+        if constexpr (std::is_floating_point_v<T>) append_real(text, value(i), separator);
+        else append_integer(text, value(i), separator);
+      }
+    });
+    if (bin) out << '\n';
+  };
   out << "# vtk DataFile Version 3.0\nhexshape\n" << (bin ? "BINARY" : "ASCII")
       << "\nDATASET UNSTRUCTURED_GRID\nPOINTS " << n << " double\n";
-  std::string text;
-  for (int i = 0; i < n; ++i) {
-    if (bin) {
-      for (int d = 0; d < 3; ++d) put_big_endian(out, mesh.points(d, i));
-    } else {
-      text.clear();
-      for (int d = 0; d < 3; ++d) append_real(text, mesh.points(d, i), d == 2 ? '\n' : ' ');
-      out << text;
-    }
-  }
-  out << (bin ? "\n" : "") << "CELLS " << m << ' ' << static_cast<long long>(m) * (K + 1) << '\n';
-  for (const auto& cell : mesh.cells) {
-    if (bin) {
-      put_big_endian<std::int32_t>(out, K);
-      for (int v : cell) put_big_endian<std::int32_t>(out, v);
-    } else {
-      out << K;
-      for (int v : cell) out << ' ' << v;
-      out << '\n';
-    }
-  }
-  out << (bin ? "\n" : "") << "CELL_TYPES " << m << '\n';
-  for (int c = 0; c < m; ++c) {
-    if (bin) put_big_endian<std::int32_t>(out, K == 8 ? kVtkHex : kVtkQuad);
-    else out << (K == 8 ? kVtkHex : kVtkQuad) << '\n';
-  }
-  if (bin) out << '\n';
-  auto write_fields = [&](const std::vector<Field>& fields, int size) {
+  const double* points = mesh.points.data();
+  write_values(std::type_identity<double>{}, 3 * static_cast<std::size_t>(n), 3, [&](std::size_t i) { return points[i]; });
+  out << "CELLS " << m << ' ' << static_cast<long long>(m) * (K + 1) << '\n';
+  write_values(std::type_identity<std::int32_t>{}, static_cast<std::size_t>(m) * (K + 1), K + 1,
+      [&](std::size_t i) { return i % (K + 1) == 0 ? K : mesh.cells[i / (K + 1)][i % (K + 1) - 1]; });
+  out << "CELL_TYPES " << m << '\n';
+  write_values(std::type_identity<std::int32_t>{}, static_cast<std::size_t>(m), 1, [&](std::size_t) { return type; });
+  auto write_fields = [&](const std::vector<Field>& fields) {
     for (const Field& f : fields) {
       out << "SCALARS " << f.name << " double " << f.components << "\nLOOKUP_TABLE default\n";
-      for (std::size_t i = 0; i < f.values.size(); ++i) {
-        if (bin) {
-          put_big_endian(out, f.values[i]);
-        } else {
-          text.clear();
-          append_real(text, f.values[i], '\n');
-          out << text;
-        }
-      }
-      if (bin) out << '\n';
+      write_values(std::type_identity<double>{}, f.values.size(), 1, [&](std::size_t i) { return f.values[i]; });
     }
-    (void)size;
   };
   if (mesh.has_fixed() || !options.point_fields.empty()) {
     out << "POINT_DATA " << n << '\n';
     if (mesh.has_fixed()) {
       out << "SCALARS fixed int 1\nLOOKUP_TABLE default\n";
-      for (int i = 0; i < n; ++i) {
-        if (bin) put_big_endian<std::int32_t>(out, mesh.fixed[i]);
-        else out << int(mesh.fixed[i]) << '\n';
-      }
-      if (bin) out << '\n';
+      write_values(std::type_identity<std::int32_t>{}, static_cast<std::size_t>(n), 1,
+                                                     [&](std::size_t i) { return mesh.fixed[i]; });
     }
-    write_fields(options.point_fields, n);
+    write_fields(options.point_fields);
   }
   if (!options.cell_fields.empty()) {
     out << "CELL_DATA " << m << '\n';
-    write_fields(options.cell_fields, m);
+    write_fields(options.cell_fields);
   }
   file.commit();
 }

@@ -6,6 +6,8 @@
 #include "mesh/reader_checks.hpp"
 #include "mesh/text_format.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -16,6 +18,7 @@ namespace {
 
 constexpr int kVtkQuad = 9;
 constexpr int kVtkHex = 12;
+constexpr long long kExact = 1LL << 53;  // integers up to this are exact as doubles
 
 template <class T>
 void append_raw(std::string& bytes, T value) {
@@ -23,6 +26,10 @@ void append_raw(std::string& bytes, T value) {
   std::memcpy(raw, &value, sizeof(T));
   bytes.append(raw, sizeof(T));
 }
+
+// Items per block handed to a thread; a multiple of 3, so that every block but the last encodes
+// to whole base64 groups and the blocks' base64 joined is the base64 of the whole array.
+constexpr std::size_t kBlock = 3 << 14;
 
 // One <DataArray> element; `values` are converted to T.
 template <class T, class Values>
@@ -32,35 +39,39 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
   if (!name.empty()) out << " Name=\"" << name << "\"";
   out << " NumberOfComponents=\"" << components << "\" format=\"" << (binary ? "binary" : "ascii")
       << "\">\n";
-  std::string text;
   if (binary) {
-    std::string bytes;
-    bytes.reserve(count * sizeof(T));
-    for (std::size_t i = 0; i < count; ++i) append_raw<T>(bytes, static_cast<T>(values(i)));
-    std::string header;
-    append_raw<std::uint64_t>(header, bytes.size());
+    std::string header, text;
+    append_raw<std::uint64_t>(header, count * sizeof(T));
     base64_encode(header, text);
-    base64_encode(bytes, text);
-    out << text << '\n';
-  } else {
-    for (std::size_t i = 0; i < count; ++i) {
-      if constexpr (std::is_floating_point_v<T>) {
-        append_real(text, static_cast<double>(values(i)), (i + 1) % 6 == 0 ? '\n' : ' ');
-      } else {
-        text += std::to_string(static_cast<long long>(values(i)));
-        text.push_back((i + 1) % 12 == 0 ? '\n' : ' ');
+    out << text;
+    write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& block) {
+      std::string bytes((last - first) * sizeof(T), '\0');
+      for (std::size_t i = first; i < last; ++i) {
+        const T v = static_cast<T>(values(i));
+        std::memcpy(bytes.data() + (i - first) * sizeof(T), &v, sizeof(T));
       }
-    }
-    out << text << '\n';
+      base64_encode(bytes, block);
+    });
+  } else {
+    write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& block) {
+      for (std::size_t i = first; i < last; ++i) {
+        if constexpr (std::is_floating_point_v<T>) {
+          append_real(block, static_cast<double>(values(i)), (i + 1) % 6 == 0 ? '\n' : ' ');
+        } else {
+          append_integer(block, static_cast<long long>(values(i)), (i + 1) % 12 == 0 ? '\n' : ' ');
+        }
+      }
+    });
   }
-  out << "        </DataArray>\n";
+  out << "\n        </DataArray>\n";
 }
 
 struct Array {
   std::string type, name, format;
   int components = 1;
   std::size_t at = 0;  // where its <DataArray> starts, for errors about its values
-  std::vector<double> values;
+  std::vector<double> values;         // Check::kFinite
+  std::vector<long long> integers;  // Check::kInteger
 };
 
 // What every value of an array must be.
@@ -102,29 +113,29 @@ class Parser {
     file.source = in_.label();
     const Element points_section = section("Points");
     const Array points = array_in(points_section, "Points", "", np, 3, Check::kFinite);
-    file.points.resize(3, np);
-    for (long long i = 0; i < np; ++i)
-      for (int k = 0; k < 3; ++k) file.points(k, i) = points.values[3 * i + k];
+    file.points = Eigen::Map<const Eigen::Matrix3Xd>(points.values.data(), 3, np);
     // Values of these three were checked to be integers, so the conversions below are exact.
     const Element cells_section = section("Cells");
     const Array offsets = array_in(cells_section, "Cells", "offsets", nc, 1, Check::kInteger);
     const Array types = array_in(cells_section, "Cells", "types", nc, 1, Check::kInteger);
-    const long long nconn = nc == 0 ? 0 : static_cast<long long>(offsets.values.back());
+    const long long nconn = nc == 0 ? 0 : offsets.integers.back();
     if (nconn < 0) in_.fail_at(offsets.at, "negative cell offset " + std::to_string(nconn));
     const Array conn = array_in(cells_section, "Cells", "connectivity", nconn, 1, Check::kInteger);
+    file.hexes.reserve(static_cast<std::size_t>(std::count(types.integers.begin(), types.integers.end(), kVtkHex)));
+    file.quads.reserve(static_cast<std::size_t>(std::count(types.integers.begin(), types.integers.end(), kVtkQuad)));
     long long previous = 0;
     for (long long c = 0; c < nc; ++c) {
-      const auto end = static_cast<long long>(offsets.values[c]);
+      const long long end = offsets.integers[c];
       if (end < previous || end > nconn)
         in_.fail_at(offsets.at, "cell offset " + std::to_string(end) + " out of order (cell " + std::to_string(c) + ")");
-      const auto type = static_cast<long long>(types.values[c]);
+      const long long type = types.integers[c];
       const long long size = end - previous;
       auto take = [&](auto& cell) {
         if (size != static_cast<long long>(cell.size()))
           in_.fail_at(offsets.at, "cell " + std::to_string(c) + " of type " + std::to_string(type) + " has " +
                                       std::to_string(size) + " nodes");
         for (std::size_t k = 0; k < cell.size(); ++k) {
-          const auto id = static_cast<long long>(conn.values[previous + k]);
+          const long long id = conn.integers[previous + k];
           if (id < 0 || id >= np)
             in_.fail_at(conn.at, "cell " + std::to_string(c) + ": node index " + std::to_string(id) + " out of range [0, " +
                                      std::to_string(np) + ")");
@@ -306,14 +317,27 @@ class Parser {
       if (check == Check::kInteger || !type->real) checked_integral(at, v, what);
       return v;
     };
+    // Called only once `count` is known to fit the data (so hostile counts allocate nothing).
+    const auto allocate = [&] {
+      if (check == Check::kInteger) a.integers.resize(count);
+      else a.values.resize(count);
+    };
     if (a.format == "ascii") {
+      // Integers within 2^53 are what the double the value-by-value loop reads would hold.
+      if (count <= (end - begin + 1) / 2) {
+        allocate();
+        in_.seek(begin);
+        if (check == Check::kInteger ? in_.parse_integers(count, a.integers.data(), -kExact, kExact, end, true)
+                                     : in_.parse_reals(count, a.values.data(), !type->real, end, true))
+          return;
+      }
       ByteReader body(in_.label(), d.substr(begin, end - begin), in_.line_number());
       body.require_tokens(count, what);
-      a.values.resize(count);
+      allocate();
       for (std::size_t i = 0; i < count; ++i) {
         if (body.at_end())
           body.fail(what + " holds " + std::to_string(i) + " values, expected " + std::to_string(count));
-        a.values[i] = checked(body, body.real());
+        store(a, i, checked(body, body.real()), check);
       }
       if (!body.at_end()) body.fail("more values than expected in DataArray " + a.name);
       return;
@@ -331,7 +355,8 @@ class Parser {
       in_.fail("binary DataArray " + a.name + " holds " + std::to_string(held) + " bytes (header says " +
                std::to_string(announced) + "), expected " + std::to_string(count) + " values of " +
                std::to_string(type->bytes) + " bytes");
-    a.values.resize(count);
+    allocate();
+    if (fast_binary(a, bytes->data() + header, count, *type, check)) return;
     const char* p = bytes->data() + header;
     for (std::size_t i = 0; i < count; ++i, p += type->bytes) {
       double v = 0;
@@ -347,7 +372,56 @@ class Parser {
         // An (U)Int64 beyond 2^63 rounds to 2^63 or more: not an index, and not convertible back.
         if (!(v < 0x1p63)) in_.fail("DataArray " + a.name + ": integer out of range");
       }
-      a.values[i] = checked(in_, v);
+      store(a, i, checked(in_, v), check);
+    }
+  }
+
+  // A checked value; integers were checked to be whole numbers in [-2^63, 2^63).
+  static void store(Array& a, std::size_t i, double v, Check check) {
+    if (check == Check::kInteger) a.integers[i] = static_cast<long long>(v);
+    else a.values[i] = v;
+  }
+
+  // The binary values of type T converted as the loop in read_values converts them, provided
+  // that every one passes its checks (and, as an integer, lies within 2^53, where the double the
+  // loop reads it as is exact); false otherwise, and the loop then names the fault.
+  template <class T>
+  static bool fast_binary_as(Array& a, const char* p, std::size_t count, Check check) {
+    const auto n = static_cast<std::ptrdiff_t>(count);
+    bool ok = true;
+#pragma omp parallel for reduction(&& : ok) if (count > (1 << 16))
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      T v;
+      std::memcpy(&v, p + i * static_cast<std::ptrdiff_t>(sizeof(T)), sizeof(T));
+      if constexpr (std::is_floating_point_v<T>) {
+        const double x = v;
+        if (check == Check::kInteger || !std::isfinite(x)) ok = false;  // reals as integers: the loop
+        else a.values[i] = x;
+      } else {
+        if (static_cast<double>(v) > kExact || static_cast<double>(v) < -kExact) {
+          ok = false;
+        } else if (check == Check::kInteger) {
+          a.integers[i] = static_cast<long long>(v);
+        } else {
+          a.values[i] = static_cast<double>(v);
+        }
+      }
+    }
+    return ok;
+  }
+
+  template <class Type>
+  bool fast_binary(Array& a, const char* p, std::size_t count, const Type& type, Check check) {
+    if (type.real) return type.bytes == 4 ? fast_binary_as<float>(a, p, count, check) : fast_binary_as<double>(a, p, count, check);
+    switch (type.bytes * (type.is_signed ? 1 : -1)) {
+      case 1: return fast_binary_as<std::int8_t>(a, p, count, check);
+      case -1: return fast_binary_as<std::uint8_t>(a, p, count, check);
+      case 2: return fast_binary_as<std::int16_t>(a, p, count, check);
+      case -2: return fast_binary_as<std::uint16_t>(a, p, count, check);
+      case 4: return fast_binary_as<std::int32_t>(a, p, count, check);
+      case -4: return fast_binary_as<std::uint32_t>(a, p, count, check);
+      case 8: return fast_binary_as<std::int64_t>(a, p, count, check);
+      default: return fast_binary_as<std::uint64_t>(a, p, count, check);
     }
   }
 
