@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <chrono>
 
 namespace hexshape::testing {
@@ -385,6 +386,147 @@ TEST(VtkLegacy, HugeCountsFailFast) {
   reject(replaced(b.str(), "POINT_DATA 12", "POINT_DATA 1000000000000"));
   reject(b.str() + "LOOKUP_TABLE t 1000000000000\n");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
+// A mesh large enough that every array is cut into several blocks (points over 1 MB of text):
+// 28^3 perturbed hexes, every fifth node fixed, a cell field and a 3-component point field.
+struct LargeCase {
+  mesh::HexMesh mesh;
+  mesh::WriteOptions options;
+};
+
+LargeCase large_case() {
+  LargeCase c;
+  c.mesh = mesh::structured_box(28, 28, 28);
+  mesh::PerturbOptions perturb;
+  perturb.amplitude = 0.35;
+  mesh::perturb_free_nodes(c.mesh, perturb);
+  c.mesh.fixed.resize(static_cast<std::size_t>(c.mesh.num_points()));
+  for (std::size_t i = 0; i < c.mesh.fixed.size(); ++i) c.mesh.fixed[i] = i % 5 == 0;
+  std::vector<double> quality(static_cast<std::size_t>(c.mesh.num_cells()));
+  for (std::size_t i = 0; i < quality.size(); ++i) quality[i] = 1.0 / (1.0 + static_cast<double>(i));
+  c.options.cell_fields.push_back({"quality", quality, 1});
+  c.options.point_fields.push_back({"velocity", std::vector<double>(c.mesh.points.data(), c.mesh.points.data() + c.mesh.points.size()), 3});
+  return c;
+}
+
+// The legacy file as the writer has always formatted it, one value at a time: shortest
+// round-trip text (or big-endian bytes), one point, cell or value per line.
+std::string reference_vtk(const mesh::HexMesh& m, const mesh::WriteOptions& o) {
+  const bool bin = o.binary;
+  BigEndian b;
+  auto real = [&](double v, char separator) {
+    char buffer[32];
+    if (bin) return void(b.put(v));
+    char* end = std::to_chars(buffer, buffer + 31, v).ptr;
+    *end++ = separator;
+    b.text(std::string(buffer, end));
+  };
+  auto integer = [&](int v, const char* separator) {
+    if (bin) return void(b.put(std::int32_t{v}));
+    b.text(std::to_string(v) + separator);
+  };
+  const std::string n = std::to_string(m.num_points()), cells = std::to_string(m.num_cells());
+  b.text(std::string("# vtk DataFile Version 3.0\nhexshape\n") + (bin ? "BINARY" : "ASCII") +
+         "\nDATASET UNSTRUCTURED_GRID\nPOINTS " + n + " double\n");
+  for (int i = 0; i < m.num_points(); ++i)
+    for (int d = 0; d < 3; ++d) real(m.points(d, i), d == 2 ? '\n' : ' ');
+  b.text(std::string(bin ? "\n" : "") + "CELLS " + cells + " " + std::to_string(9 * m.num_cells()) + "\n");
+  for (const auto& cell : m.cells) {
+    integer(8, " ");
+    for (int k = 0; k < 8; ++k) integer(cell[k], k == 7 ? "\n" : " ");
+  }
+  b.text(std::string(bin ? "\n" : "") + "CELL_TYPES " + cells + "\n");
+  for (int c = 0; c < m.num_cells(); ++c) integer(12, "\n");
+  if (bin) b.text("\n");
+  auto fields = [&](const std::vector<mesh::Field>& fs) {
+    for (const auto& f : fs) {
+      b.text("SCALARS " + f.name + " double " + std::to_string(f.components) + "\nLOOKUP_TABLE default\n");
+      for (double v : f.values) real(v, '\n');
+      if (bin) b.text("\n");
+    }
+  };
+  b.text("POINT_DATA " + n + "\nSCALARS fixed int 1\nLOOKUP_TABLE default\n");
+  for (auto f : m.fixed) integer(f, "\n");
+  if (bin) b.text("\n");
+  fields(o.point_fields);
+  b.text("CELL_DATA " + cells + "\n");
+  fields(o.cell_fields);
+  return b.str();
+}
+
+TEST(VtkLegacy, LargeFilesAreWrittenAsAlwaysAndReadBackExactly) {
+  ScratchDir dir;
+  LargeCase c = large_case();
+  for (const bool binary : {false, true}) {
+    c.options.binary = binary;
+    const auto out = dir / (binary ? "large.bin.vtk" : "large.txt.vtk");
+    mesh::write_vtk_legacy(out, c.mesh, c.options);
+    const std::string written = read_text(out);
+    if (!binary) {
+      ASSERT_GT(written.find("CELLS"), 1u << 20);
+    }
+    EXPECT_TRUE(written == reference_vtk(c.mesh, c.options)) << out;
+    expect_same_mesh(c.mesh, mesh::read_vtk_legacy(out), true, out.string());
+  }
+}
+
+// Where line `line` (1-based) of `text` begins.
+std::size_t line_start(const std::string& text, int line) {
+  std::size_t at = 0;
+  for (int l = 1; l < line; ++l) at = text.find('\n', at) + 1;
+  return at;
+}
+
+// Errors deep inside a large file (past the first blocks of a run) name the same line, or byte,
+// as the value-by-value reader always did.
+TEST(VtkLegacy, ErrorsDeepInALargeFileNameTheirPlace) {
+  LargeCase c = large_case();
+  c.options.binary = false;
+  ScratchDir dir;
+  mesh::write_vtk_legacy(dir / "large.vtk", c.mesh, c.options);
+  const std::string text = read_text(dir / "large.vtk");
+  const int points = c.mesh.num_points(), cells = c.mesh.num_cells();
+  const int point_line = 6 + points - 40, cells_line = 6 + points, types_line = cells_line + cells + 1;
+  auto with_line = [&](int line, const std::string& replacement) {
+    const std::size_t at = line_start(text, line);
+    return std::string(text).replace(at, text.find('\n', at) - at, replacement);
+  };
+  expect_error_at(with_line(point_line, "0.5 nan 0.5"), point_line, "coordinate is not a finite number");
+  expect_error_at(with_line(point_line, "0.5 0.5x 0.5"), point_line, "expected a number, found '0.5x'");
+  const int cell = cells - 300;
+  const auto& ids = c.mesh.cells[cell];
+  auto cell_text = [&](int last) {
+    std::string t = "8";
+    for (int k = 0; k < 7; ++k) (t += ' ') += std::to_string(ids[k]);
+    return (t += ' ') += std::to_string(last);
+  };
+  expect_error_at(with_line(cells_line + 1 + cell, cell_text(points)), cells_line + 1 + cell, "out of range");
+  expect_error_at(with_line(cells_line + 1 + cell, cell_text(ids[2])), cells_line + 1 + cell,
+                  "cell " + std::to_string(cell) + " uses node " + std::to_string(ids[2]) + " twice");
+  expect_error_at(with_line(types_line + 1 + cell, "9"), types_line + 1 + cell,
+                  "cell " + std::to_string(cell) + " of type 9 has 8 nodes");
+  expect_error_at(with_line(types_line + 1 + cell, "12x"), types_line + 1 + cell, "expected an integer");
+
+  // Binary: the byte offset, exactly.
+  c.options.binary = true;
+  mesh::write_vtk_legacy(dir / "large.bin.vtk", c.mesh, c.options);
+  const std::string binary = read_text(dir / "large.bin.vtk");
+  const std::size_t points_at = binary.find(" double\n") + 8;
+  const std::size_t cells_at = binary.find('\n', binary.find("\nCELLS ") + 1) + 1;
+  auto expect_byte = [&](std::string data, std::size_t at, const std::string& bytes, std::size_t byte, const std::string& what) {
+    data.replace(at, bytes.size(), bytes);
+    const std::string m = expect_input_error([&] { parse(data); }, kLabel, Place::kByte);
+    EXPECT_EQ(m, kLabel + ": byte " + std::to_string(byte) + ": " + what);
+  };
+  const std::size_t coordinate = 3 * static_cast<std::size_t>(points - 40) + 1;
+  expect_byte(binary, points_at + 8 * coordinate, BigEndian().put(std::numeric_limits<double>::infinity()).str(),
+              points_at + 8 * (coordinate + 1), "coordinate is not a finite number");
+  const std::size_t entry = cells_at + 4 * (9 * static_cast<std::size_t>(cell));
+  expect_byte(binary, entry + 4 * 8, BigEndian().put(std::int32_t{ids[2]}).str(), entry,
+              "cell " + std::to_string(cell) + " uses node " + std::to_string(ids[2]) + " twice");
+  expect_byte(binary, entry + 4 * 8, BigEndian().put(std::int32_t{points}).str(), entry + 4 * 9,
+              "node index " + std::to_string(points) + " out of range [0, " + std::to_string(points) + ")");
 }
 
 TEST(VtkLegacy, UnknownAndRepeatedSections) {

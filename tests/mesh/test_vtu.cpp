@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <chrono>
 
 namespace hexshape::testing {
@@ -325,6 +326,119 @@ TEST(Vtu, ManyBrokenTagsAreFast) {
   reject(replaced(kTwoHexes, "      <Points>\n", "      <Points>\n" + many + ">\n"), "unterminated tag");
   reject(replaced(kTwoHexes, "<Piece NumberOfPoints", "<Piece <Piece NumberOfPoints"), "unterminated tag");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
+// 28^3 perturbed hexes (every array cut into several blocks), every fifth node fixed, a cell field.
+mesh::HexMesh large_mesh() {
+  mesh::HexMesh m = mesh::structured_box(28, 28, 28);
+  mesh::PerturbOptions perturb;
+  perturb.amplitude = 0.35;
+  mesh::perturb_free_nodes(m, perturb);
+  m.fixed.resize(static_cast<std::size_t>(m.num_points()));
+  for (std::size_t i = 0; i < m.fixed.size(); ++i) m.fixed[i] = i % 5 == 0;
+  return m;
+}
+
+// One DataArray as the writer has always formatted it, value by value: base64 of the byte count
+// and then of all the bytes, or text six reals (twelve integers) to a line.
+template <class T, class Value>
+std::string reference_array(const char* type, const std::string& name, int components, std::size_t n, bool binary,
+                            const Value& value) {
+  std::string s = std::string("        <DataArray type=\"") + type + "\" Name=\"" + name + "\" NumberOfComponents=\"" +
+                  std::to_string(components) + "\" format=\"" + (binary ? "binary" : "ascii") + "\">\n";
+  if (binary) {
+    std::vector<T> values(n);
+    for (std::size_t i = 0; i < n; ++i) values[i] = static_cast<T>(value(i));
+    s += base64_block<std::uint64_t>(raw_bytes(values));
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      char buffer[32];
+      char* end = std::is_floating_point_v<T> ? std::to_chars(buffer, buffer + 31, static_cast<double>(value(i))).ptr
+                                              : std::to_chars(buffer, buffer + 31, static_cast<long long>(value(i))).ptr;
+      *end++ = (i + 1) % (std::is_floating_point_v<T> ? 6 : 12) == 0 ? '\n' : ' ';
+      s.append(buffer, end);
+    }
+  }
+  return s + "\n        </DataArray>\n";
+}
+
+std::string reference_vtu(const mesh::HexMesh& m, const std::vector<double>& quality, bool binary) {
+  const std::size_t n = static_cast<std::size_t>(m.num_points()), c = static_cast<std::size_t>(m.num_cells());
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" + std::to_string(n) +
+         "\" NumberOfCells=\"" + std::to_string(c) + "\">\n      <PointData Scalars=\"fixed\">\n" +
+         reference_array<std::int32_t>("Int32", "fixed", 1, n, binary, [&](std::size_t i) { return m.fixed[i]; }) +
+         "      </PointData>\n      <CellData Scalars=\"quality\">\n" +
+         reference_array<double>("Float64", "quality", 1, c, binary, [&](std::size_t i) { return quality[i]; }) +
+         "      </CellData>\n      <Points>\n" +
+         reference_array<double>("Float64", "Points", 3, 3 * n, binary, [&](std::size_t i) { return m.points.data()[i]; }) +
+         "      </Points>\n      <Cells>\n" +
+         reference_array<std::int64_t>("Int64", "connectivity", 1, 8 * c, binary, [&](std::size_t i) { return m.cells[i / 8][i % 8]; }) +
+         reference_array<std::int64_t>("Int64", "offsets", 1, c, binary, [&](std::size_t i) { return 8 * (i + 1); }) +
+         reference_array<std::uint8_t>("UInt8", "types", 1, c, binary, [&](std::size_t) { return 12; }) +
+         "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+}
+
+TEST(Vtu, LargeFilesAreWrittenAsAlwaysAndReadBackExactly) {
+  ScratchDir dir;
+  const mesh::HexMesh m = large_mesh();
+  std::vector<double> quality(static_cast<std::size_t>(m.num_cells()));
+  for (std::size_t i = 0; i < quality.size(); ++i) quality[i] = 1.0 / (3.0 + static_cast<double>(i));
+  for (const bool binary : {false, true}) {
+    mesh::WriteOptions options;
+    options.binary = binary;
+    options.cell_fields.push_back({"quality", quality, 1});
+    const auto out = dir / (binary ? "large.bin.vtu" : "large.txt.vtu");
+    mesh::write_vtu(out, m, options);
+    EXPECT_TRUE(read_text(out) == reference_vtu(m, quality, binary)) << out;
+    expect_same_mesh(m, mesh::read_vtu(out), true, out.string());
+  }
+}
+
+// Where byte `at` of `text` is: its line (1-based).
+int line_of(const std::string& text, std::size_t at) {
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+// Errors deep inside a large file's arrays (past the first blocks) name the line the
+// value-by-value reader always named.
+TEST(Vtu, ErrorsDeepInALargeFileNameTheirLine) {
+  ScratchDir dir;
+  const mesh::HexMesh m = large_mesh();
+  mesh::WriteOptions options;
+  options.binary = false;
+  mesh::write_vtu(dir / "large.vtu", m, options);
+  const std::string text = read_text(dir / "large.vtu");
+  const std::size_t points_at = text.find("Name=\"Points\"");
+  // A coordinate late in the points: the line it is on.
+  const std::size_t late = text.rfind('\n', text.find("</DataArray>", points_at) - 200) + 1;
+  std::string bad = text;
+  bad.replace(late, 1, "nan ");
+  expect_error_at(bad, line_of(text, late), "not a finite number");
+  bad = text;
+  bad.replace(late, 1, "1..");
+  expect_error_at(bad, line_of(text, late), "expected a number");
+  // A node index out of range late in the connectivity: the line of its <DataArray>.
+  const std::size_t conn_at = text.find("Name=\"connectivity\"");
+  const std::size_t conn_late = text.rfind('\n', text.find("</DataArray>", conn_at) - 100) + 1;
+  bad = text;
+  bad.replace(conn_late, 0, std::to_string(m.num_points()) + " ");
+  std::string moved = text;  // the same count, one index changed
+  const std::size_t token_end = moved.find_first_of(" \n", conn_late);
+  moved.replace(conn_late, token_end - conn_late, std::to_string(m.num_points()));
+  expect_error_at(moved, line_of(text, text.rfind('<', conn_at)), "out of range");
+  // One value too many: the line where the values left over are (the array's last line).
+  const std::size_t bad_end = bad.find("</DataArray>", bad.find("Name=\"connectivity\""));
+  expect_error_at(bad, line_of(bad, bad.find_last_not_of(" \n", bad_end - 1)), "more values than expected");
+  // Binary: a NaN in the points names the line of their <DataArray> (where the base64 begins).
+  options.binary = true;
+  mesh::write_vtu(dir / "large.bin.vtu", m, options);
+  std::string binary = read_text(dir / "large.bin.vtu");
+  const std::size_t body = binary.find('\n', binary.find("Name=\"Points\"")) + 1;
+  std::vector<double> coordinates(m.points.data(), m.points.data() + m.points.size());
+  coordinates[coordinates.size() - 7] = std::numeric_limits<double>::quiet_NaN();
+  binary.replace(body, binary.find('\n', body) - body, base64_block<std::uint64_t>(raw_bytes(coordinates)));
+  expect_error_at(binary, line_of(binary, binary.rfind('<', body)), "not a finite number");
 }
 
 // Inputs found by fuzz/fuzz_vtu (see fuzz/README.md), reduced by hand.
