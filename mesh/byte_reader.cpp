@@ -95,9 +95,12 @@ bool parse_run(ByteReader& in, std::size_t count, T* out, std::size_t end, bool 
     while (pos < limit && is_blank(base[pos])) ++pos;
     if (pos >= limit) return false;
     const std::size_t want = count - done;
-    std::size_t bytes = limit - pos;
-    if (done > 0) bytes = std::min(bytes, (pos - start) / done * want + want / 8 + 4096);
-    bytes = std::min(bytes, slots * kBlockBytes);
+    // A first guess of 32 bytes a token, then what the tokens so far took, with 5% to spare; a
+    // round that falls short is followed by another.
+    const double per_token = done > 0 ? 1.05 * static_cast<double>(pos - start) / static_cast<double>(done) : 32.0;
+    const double guess = per_token * static_cast<double>(want) + 4096.0;
+    std::size_t bytes = std::min(limit - pos, slots * kBlockBytes);
+    if (guess < static_cast<double>(bytes)) bytes = static_cast<std::size_t>(guess);
     if (bytes <= kBlockBytes || threads == 1) {
       const Block b = parse_block(base, pos, pos + bytes, limit, want, out + done, one);
       if (b.bad) return false;
@@ -186,8 +189,11 @@ ByteReader::ByteReader(std::string label, std::string data, int first_line)
 void ByteReader::seek(std::size_t pos) {
   pos = std::min(pos, data_.size());
   const auto newlines = [&](std::size_t a, std::size_t b) {
-    return static_cast<int>(std::count(data_.begin() + static_cast<std::ptrdiff_t>(a),
-                                       data_.begin() + static_cast<std::ptrdiff_t>(b), '\n'));
+    const char* p = data_.data();
+    int n = 0;
+#pragma omp simd reduction(+ : n)
+    for (std::size_t i = a; i < b; ++i) n += p[i] == '\n';
+    return n;
   };
   if (pos >= pos_) {
     line_ += newlines(pos_, pos);

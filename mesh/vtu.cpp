@@ -91,7 +91,7 @@ class Parser {
   MeshFile parse() {
     const std::string& d = in_.data();
     if (d.find("<VTKFile") == std::string::npos) in_.fail("not a VTK XML file (no <VTKFile>)");
-    if (d.find("</VTKFile>") == std::string::npos) {
+    if (d.rfind("</VTKFile>") == std::string::npos) {  // from the end, where it is
       in_.seek(d.size());
       in_.fail("the file ends before </VTKFile> (truncated?)");
     }
@@ -258,8 +258,10 @@ class Parser {
   std::optional<std::size_t> find_array(const Element& sec, const std::string& name) {
     if (sec.empty) return std::nullopt;
     const std::string& d = in_.data();
+    // The next <DataArray after one at `at` cannot begin before the first '<' after its tag, so
+    // the search resumes there (not inside a long body, searched once).
     for (std::size_t at = d.find("<DataArray", sec.close); at != std::string::npos && at < sec.end;
-         at = d.find("<DataArray", at + 1)) {
+         at = d.find("<DataArray", std::min(next_tag(tag_end(at)), d.size()))) {
       const std::size_t close = tag_end(at);
       if (name.empty() || parse_attributes(at + 10, close)["Name"] == name) return at;
     }
@@ -285,7 +287,8 @@ class Parser {
       in_.fail("DataArray " + a.name + ": expected " + std::to_string(components) + " components");
     a.components = components;
     if (d[close - 1] == '/') in_.fail("DataArray " + a.name + " has no data");
-    const std::size_t body_end = d.find("</DataArray>", close);
+    const std::size_t next = next_tag(close);
+    const std::size_t body_end = d.compare(std::min(next, d.size()), 12, "</DataArray>") == 0 ? next : d.find("</DataArray>", close);
     if (body_end == std::string::npos || body_end > sec.end) in_.fail("unterminated <DataArray>");
     in_.seek(close + 1);
     read_values(a, close + 1, body_end,
@@ -425,8 +428,16 @@ class Parser {
     }
   }
 
+  // The first '<' after the tag that ends at `close` (npos when none), each found once.
+  std::size_t next_tag(std::size_t close) {
+    const auto [it, inserted] = next_tag_.try_emplace(close, 0);
+    if (inserted) it->second = in_.data().find('<', close + 1);
+    return it->second;
+  }
+
   ByteReader in_;
   bool header64_ = false;
+  std::map<std::size_t, std::size_t> next_tag_;
 };
 
 }  // namespace

@@ -70,10 +70,16 @@ std::optional<std::string> decode_char_by_char(std::string_view text) {
 
 TEST(Base64, LongTextsWithWhitespaceAndBlocksAgreeWithCharByChar) {
   mesh::SplitMix64 rng(4);
-  std::string bytes(300001, '\0');
+  std::string bytes(1000001, '\0');  // over 2^17 groups of four: decoded in parallel pieces
   for (char& c : bytes) c = static_cast<char>(rng.next());
   const std::string plain = encoded(bytes);
   EXPECT_EQ(mesh::base64_decode(plain), std::optional<std::string>(bytes));
+  // One line break late in the run, inside a group: the pieces after it are redone.
+  for (std::size_t at : {plain.size() * 3 / 4 + 1, plain.size() / 5 + 2, plain.size() - 3}) {
+    std::string broken = plain;
+    broken.insert(at, "\n");
+    EXPECT_EQ(mesh::base64_decode(broken), std::optional<std::string>(bytes)) << at;
+  }
   // Line breaks and blanks at random places (some inside groups of four), a header block before.
   std::string text = encoded("12345678");
   for (std::size_t i = 0; i < plain.size(); ++i) {
