@@ -186,21 +186,23 @@ void ByteReader::skip_tokens(std::size_t count) {
 ByteReader::ByteReader(std::string label, std::string data, int first_line)
     : label_(std::move(label)), data_(std::move(data)), line_(first_line), first_line_(first_line) {}
 
+// line_at_ <= pos_ always: it only ever takes the cursor's value, or 0.
+void ByteReader::sync_line() const {
+  const char* p = data_.data();
+  int n = 0;
+#pragma omp simd reduction(+ : n)
+  for (std::size_t i = line_at_; i < pos_; ++i) n += p[i] == '\n';
+  line_ += n;
+  line_at_ = pos_;
+}
+
+// Forward, the newlines passed are counted later with the rest; back, the line is counted from
+// the start again (so binary data before the cursor then counts as text, as it always did).
 void ByteReader::seek(std::size_t pos) {
   pos = std::min(pos, data_.size());
-  const auto newlines = [&](std::size_t a, std::size_t b) {
-    const char* p = data_.data();
-    int n = 0;
-#pragma omp simd reduction(+ : n)
-    for (std::size_t i = a; i < b; ++i) n += p[i] == '\n';
-    return n;
-  };
-  if (pos >= pos_) {
-    line_ += newlines(pos_, pos);
-  } else if (pos_ - pos < pos) {
-    line_ -= newlines(pos, pos_);
-  } else {
-    line_ = first_line_ + newlines(0, pos);
+  if (pos < pos_) {
+    line_at_ = 0;
+    line_ = first_line_;
   }
   pos_ = pos;
 }
@@ -243,6 +245,7 @@ ByteReader ByteReader::from_file(const std::filesystem::path& path) {
 }
 
 void ByteReader::skip_whitespace() {
+  sync_line();
   while (pos_ < data_.size()) {
     const char c = data_[pos_];
     if (c == '\n') {
@@ -252,6 +255,7 @@ void ByteReader::skip_whitespace() {
     }
     ++pos_;
   }
+  line_at_ = pos_;
 }
 
 bool ByteReader::at_end() {
@@ -260,6 +264,7 @@ bool ByteReader::at_end() {
 }
 
 std::string_view ByteReader::line() {
+  sync_line();
   const std::size_t begin = pos_;
   while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
   std::size_t end = pos_;
@@ -267,6 +272,7 @@ std::string_view ByteReader::line() {
     ++pos_;
     ++line_;
   }
+  line_at_ = pos_;
   while (end > begin && (data_[end - 1] == '\r' || data_[end - 1] == ' ')) --end;
   return std::string_view(data_).substr(begin, end - begin);
 }
@@ -280,12 +286,13 @@ std::string_view ByteReader::token() {
 }
 
 std::string_view ByteReader::peek_token() {
-  const std::size_t saved_pos = pos_;
+  const std::size_t saved_pos = pos_, saved_line_at = line_at_;
   const int saved_line = line_;
   skip_whitespace();
   std::string_view result;
   if (pos_ < data_.size()) result = token();
   pos_ = saved_pos;
+  line_at_ = saved_line_at;
   line_ = saved_line;
   return result;
 }
@@ -318,7 +325,9 @@ long long ByteReader::integer() {
 
 void ByteReader::skip_bytes(std::size_t n) {
   if (remaining() < n) fail("unexpected end of file in binary data");
+  sync_line();
   pos_ += n;
+  line_at_ = pos_;
   binary_seen_ = true;
 }
 
@@ -349,7 +358,7 @@ void ByteReader::fail_at(std::size_t position, std::string_view what) const {
 
 std::string ByteReader::where() const {
   if (binary_seen_) return label_ + ": byte " + std::to_string(pos_);
-  return label_ + ":" + std::to_string(line_);
+  return label_ + ":" + std::to_string(line_number());
 }
 
 void ByteReader::fail(std::string_view what) const {

@@ -57,9 +57,13 @@ class ByteReader {
   std::size_t token_position(std::size_t from, std::size_t index) const;
   std::size_t remaining() const { return data_.size() - pos_; }
   std::size_t position() const { return pos_; }
-  // Moves the cursor, keeping the line count right.
+  // Moves the cursor, keeping the line count right (counted when next needed: a reader that
+  // seeks over long bodies and never fails counts nothing).
   void seek(std::size_t pos);
-  int line_number() const { return line_; }
+  int line_number() const {
+    sync_line();
+    return line_;
+  }
   const std::string& data() const { return data_; }
   const std::string& label() const { return label_; }
 
@@ -83,8 +87,12 @@ class ByteReader {
  private:
   std::string label_;
   std::string data_;
+  // The text newlines up to `line_at_` put the cursor on line `line_`; sync_line() brings that up
+  // to the cursor. Binary reads move both (newline bytes in binary data are no text lines).
+  void sync_line() const;
   std::size_t pos_ = 0;
-  int line_ = 1;
+  mutable std::size_t line_at_ = 0;
+  mutable int line_ = 1;
   int first_line_ = 1;
   bool binary_seen_ = false;
 };
@@ -92,10 +100,12 @@ class ByteReader {
 template <class T>
 T ByteReader::big_endian() {
   if (remaining() < sizeof(T)) fail("unexpected end of file in binary data");
+  sync_line();
   unsigned char bytes[sizeof(T)];
   for (std::size_t i = 0; i < sizeof(T); ++i)
     bytes[i] = static_cast<unsigned char>(data_[pos_ + sizeof(T) - 1 - i]);
   pos_ += sizeof(T);
+  line_at_ = pos_;
   binary_seen_ = true;
   T value;
   std::memcpy(&value, bytes, sizeof(T));
@@ -105,9 +115,11 @@ T ByteReader::big_endian() {
 template <class T>
 T ByteReader::little_endian() {
   if (remaining() < sizeof(T)) fail("unexpected end of file in binary data");
+  sync_line();
   T value;
   std::memcpy(&value, data_.data() + pos_, sizeof(T));
   pos_ += sizeof(T);
+  line_at_ = pos_;
   binary_seen_ = true;
   return value;
 }

@@ -90,7 +90,8 @@ class Parser {
 
   MeshFile parse() {
     const std::string& d = in_.data();
-    if (d.find("<VTKFile") == std::string::npos) in_.fail("not a VTK XML file (no <VTKFile>)");
+    index_tags();
+    if (find_tag("<VTKFile") == std::string::npos) in_.fail("not a VTK XML file (no <VTKFile>)");
     if (d.rfind("</VTKFile>") == std::string::npos) {  // from the end, where it is
       in_.seek(d.size());
       in_.fail("the file ends before </VTKFile> (truncated?)");
@@ -103,11 +104,11 @@ class Parser {
     if (vtk.count("header_type") && vtk["header_type"] != "UInt64" && vtk["header_type"] != "UInt32")
       in_.fail("header_type must be UInt32 or UInt64");
     header64_ = vtk.count("header_type") && vtk["header_type"] == "UInt64";
-    if (d.find("<AppendedData") != std::string::npos) in_.fail("appended VTU data is not supported");
+    if (find_tag("<AppendedData") != std::string::npos) in_.fail("appended VTU data is not supported");
     auto piece = attributes_of("Piece");
     const long long np = to_count(piece["NumberOfPoints"], "NumberOfPoints");
     const long long nc = to_count(piece["NumberOfCells"], "NumberOfCells");
-    if (d.find("<Piece", d.find("<Piece") + 1) != std::string::npos) in_.fail("more than one Piece");
+    if (find_tag("<Piece", find_tag("<Piece") + 1) != std::string::npos) in_.fail("more than one Piece");
 
     MeshFile file;
     file.source = in_.label();
@@ -213,8 +214,7 @@ class Parser {
   }
 
   std::map<std::string, std::string> attributes_of(const char* tag) {
-    const std::string& d = in_.data();
-    const std::size_t at = d.find(std::string("<") + tag);
+    const std::size_t at = find_tag(std::string("<") + tag);
     if (at == std::string::npos) in_.fail(std::string("no <") + tag + "> element");
     in_.seek(at);
     return parse_attributes(at + std::strlen(tag) + 1, tag_end(at));
@@ -224,7 +224,7 @@ class Parser {
   std::optional<Element> optional_section(const std::string& tag) {
     const std::string& d = in_.data();
     const std::string open = "<" + tag;
-    for (std::size_t at = d.find(open); at != std::string::npos; at = d.find(open, at + 1)) {
+    for (std::size_t at = find_tag(open); at != std::string::npos; at = find_tag(open, at + 1)) {
       const std::size_t after = at + open.size();
       if (after < d.size() && d[after] != '>' && d[after] != '/' && !std::isspace(static_cast<unsigned char>(d[after])))
         continue;
@@ -235,7 +235,7 @@ class Parser {
       if (e.empty) {
         e.end = e.close + 1;
       } else {
-        const std::size_t closing = d.find("</" + tag, e.close);
+        const std::size_t closing = find_tag("</" + tag, e.close);
         if (closing == std::string::npos) {
           in_.seek(at);
           in_.fail("<" + tag + "> is not closed");
@@ -257,11 +257,8 @@ class Parser {
   // its '<'.
   std::optional<std::size_t> find_array(const Element& sec, const std::string& name) {
     if (sec.empty) return std::nullopt;
-    const std::string& d = in_.data();
-    // The next <DataArray after one at `at` cannot begin before the first '<' after its tag, so
-    // the search resumes there (not inside a long body, searched once).
-    for (std::size_t at = d.find("<DataArray", sec.close); at != std::string::npos && at < sec.end;
-         at = d.find("<DataArray", std::min(next_tag(tag_end(at)), d.size()))) {
+    for (std::size_t at = find_tag("<DataArray", sec.close); at != std::string::npos && at < sec.end;
+         at = find_tag("<DataArray", at + 1)) {
       const std::size_t close = tag_end(at);
       if (name.empty() || parse_attributes(at + 10, close)["Name"] == name) return at;
     }
@@ -287,8 +284,7 @@ class Parser {
       in_.fail("DataArray " + a.name + ": expected " + std::to_string(components) + " components");
     a.components = components;
     if (d[close - 1] == '/') in_.fail("DataArray " + a.name + " has no data");
-    const std::size_t next = next_tag(close);
-    const std::size_t body_end = d.compare(std::min(next, d.size()), 12, "</DataArray>") == 0 ? next : d.find("</DataArray>", close);
+    const std::size_t body_end = find_tag("</DataArray>", close);
     if (body_end == std::string::npos || body_end > sec.end) in_.fail("unterminated <DataArray>");
     in_.seek(close + 1);
     read_values(a, close + 1, body_end,
@@ -428,16 +424,35 @@ class Parser {
     }
   }
 
-  // The first '<' after the tag that ends at `close` (npos when none), each found once.
-  std::size_t next_tag(std::size_t close) {
-    const auto [it, inserted] = next_tag_.try_emplace(close, 0);
-    if (inserted) it->second = in_.data().find('<', close + 1);
-    return it->second;
+  // Where every '<' of the file is, so that finding a tag skips long array bodies instead of
+  // searching them again for each tag. A file with very many '<' is searched as text instead.
+  void index_tags() {
+    const std::string& d = in_.data();
+    const std::size_t most = d.size() / 64 + 4096;
+    for (const char* p = d.data(); (p = static_cast<const char*>(std::memchr(p, '<', d.size() - static_cast<std::size_t>(p - d.data())))); ++p) {
+      if (tags_.size() == most) {
+        tags_.clear();
+        return;
+      }
+      tags_.push_back(static_cast<std::size_t>(p - d.data()));
+    }
+    indexed_ = true;
+  }
+
+  // The first occurrence of `pattern` (which begins with '<') at or after `from`, as
+  // std::string::find would find it.
+  std::size_t find_tag(std::string_view pattern, std::size_t from = 0) const {
+    const std::string& d = in_.data();
+    if (!indexed_) return d.find(pattern, from);
+    for (auto it = std::lower_bound(tags_.begin(), tags_.end(), from); it != tags_.end(); ++it)
+      if (d.compare(*it, pattern.size(), pattern) == 0) return *it;
+    return std::string::npos;
   }
 
   ByteReader in_;
   bool header64_ = false;
-  std::map<std::size_t, std::size_t> next_tag_;
+  std::vector<std::size_t> tags_;  // where each '<' is, when indexed_
+  bool indexed_ = false;
 };
 
 }  // namespace
