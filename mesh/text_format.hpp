@@ -25,6 +25,27 @@ inline void append_real(std::string& out, double value, char separator) { append
 
 inline void append_integer(std::string& out, long long value, char separator) { append_number(out, value, separator); }
 
+// For formatting many numbers into a buffer sized beforehand: each takes at most this many
+// characters with its separator.
+constexpr std::size_t kNumberRoom = 32;
+
+template <class T>
+char* put_number(char* p, T value, char separator) {
+  p = std::to_chars(p, p + kNumberRoom - 1, value).ptr;
+  *p++ = separator;
+  return p;
+}
+
+// Appends `n` numbers to `out` through put(p) -> p, which writes one and returns its end.
+template <class Put>
+void append_numbers(std::string& out, std::size_t n, const Put& put) {
+  const std::size_t at = out.size();
+  out.resize(at + n * kNumberRoom);
+  char* p = out.data() + at;
+  for (std::size_t i = 0; i < n; ++i) p = put(p, i);
+  out.resize(static_cast<std::size_t>(p - out.data()));
+}
+
 // Writes items [0, count) to `out`: format_block(first, last, text) appends the text (or bytes)
 // of items [first, last) to `text`. Blocks of `block` items are formatted in parallel, each
 // thread into its own buffer, and written in order as soon as their turn comes, so formatting

@@ -630,7 +630,7 @@ void append_big_endian(std::string& out, std::size_t first, std::size_t n, const
   }
 }
 
-constexpr std::size_t kBlock = 1 << 16;  // items per block handed to a thread
+constexpr std::size_t kBlock = 1 << 15;  // rows per block handed to a thread
 
 }  // namespace
 
@@ -651,39 +651,42 @@ void write_vtk_legacy(const std::filesystem::path& path, const CellMesh<K>& mesh
   const int n = mesh.num_points();
   const int m = mesh.num_cells();
   const int type = K == 8 ? kVtkHex : kVtkQuad;
-  // n values, value(i), as big-endian T (binary) or text, `per_line` to a line (ASCII).
-  auto write_values = [&]<class T>(std::type_identity<T>, std::size_t count, int per_line, const auto& value) {
-    write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& text) {
-      if (bin) return append_big_endian<T>(text, first, last - first, value);
-      for (std::size_t i = first; i < last; ++i) {
-        const char separator = (i + 1) % per_line == 0 ? '\n' : ' ';
-        if constexpr (std::is_floating_point_v<T>) append_real(text, value(i), separator);
-        else append_integer(text, value(i), separator);
-      }
+  // `rows` rows of PerRow values, value(i) the i-th of them all: big-endian T (binary) or text,
+  // blank-separated, a row to a line (ASCII).
+  auto write_rows = [&]<class T, int PerRow>(std::type_identity<T>, std::integral_constant<int, PerRow>, std::size_t rows,
+                                             const auto& value) {
+    write_in_blocks(out, rows, kBlock, [&](std::size_t first, std::size_t last, std::string& text) {
+      if (bin) return append_big_endian<T>(text, first * PerRow, (last - first) * PerRow, value);
+      append_numbers(text, (last - first) * PerRow, [&](char* p, std::size_t k) {
+        const std::size_t i = first * PerRow + k;
+        return put_number(p, value(i), k % PerRow == PerRow - 1 ? '\n' : ' ');
+      });
     });
     if (bin) out << '\n';
   };
+  constexpr std::integral_constant<int, 1> one;
   out << "# vtk DataFile Version 3.0\nhexshape\n" << (bin ? "BINARY" : "ASCII")
       << "\nDATASET UNSTRUCTURED_GRID\nPOINTS " << n << " double\n";
   const double* points = mesh.points.data();
-  write_values(std::type_identity<double>{}, 3 * static_cast<std::size_t>(n), 3, [&](std::size_t i) { return points[i]; });
+  write_rows(std::type_identity<double>{}, std::integral_constant<int, 3>{}, static_cast<std::size_t>(n),
+             [&](std::size_t i) { return points[i]; });
   out << "CELLS " << m << ' ' << static_cast<long long>(m) * (K + 1) << '\n';
-  write_values(std::type_identity<std::int32_t>{}, static_cast<std::size_t>(m) * (K + 1), K + 1,
-      [&](std::size_t i) { return i % (K + 1) == 0 ? K : mesh.cells[i / (K + 1)][i % (K + 1) - 1]; });
+  write_rows(std::type_identity<std::int32_t>{}, std::integral_constant<int, K + 1>{}, static_cast<std::size_t>(m),
+             [&](std::size_t i) { return i % (K + 1) == 0 ? K : mesh.cells[i / (K + 1)][i % (K + 1) - 1]; });
   out << "CELL_TYPES " << m << '\n';
-  write_values(std::type_identity<std::int32_t>{}, static_cast<std::size_t>(m), 1, [&](std::size_t) { return type; });
+  write_rows(std::type_identity<std::int32_t>{}, one, static_cast<std::size_t>(m), [&](std::size_t) { return type; });
   auto write_fields = [&](const std::vector<Field>& fields) {
     for (const Field& f : fields) {
       out << "SCALARS " << f.name << " double " << f.components << "\nLOOKUP_TABLE default\n";
-      write_values(std::type_identity<double>{}, f.values.size(), 1, [&](std::size_t i) { return f.values[i]; });
+      write_rows(std::type_identity<double>{}, one, f.values.size(), [&](std::size_t i) { return f.values[i]; });
     }
   };
   if (mesh.has_fixed() || !options.point_fields.empty()) {
     out << "POINT_DATA " << n << '\n';
     if (mesh.has_fixed()) {
       out << "SCALARS fixed int 1\nLOOKUP_TABLE default\n";
-      write_values(std::type_identity<std::int32_t>{}, static_cast<std::size_t>(n), 1,
-                                                     [&](std::size_t i) { return mesh.fixed[i]; });
+      write_rows(std::type_identity<std::int32_t>{}, one, static_cast<std::size_t>(n),
+                 [&](std::size_t i) { return static_cast<int>(mesh.fixed[i]); });
     }
     write_fields(options.point_fields);
   }

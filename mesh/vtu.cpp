@@ -54,13 +54,11 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
     });
   } else {
     write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& block) {
-      for (std::size_t i = first; i < last; ++i) {
-        if constexpr (std::is_floating_point_v<T>) {
-          append_real(block, static_cast<double>(values(i)), (i + 1) % 6 == 0 ? '\n' : ' ');
-        } else {
-          append_integer(block, static_cast<long long>(values(i)), (i + 1) % 12 == 0 ? '\n' : ' ');
-        }
-      }
+      append_numbers(block, last - first, [&](char* p, std::size_t k) {
+        const std::size_t i = first + k;
+        if constexpr (std::is_floating_point_v<T>) return put_number(p, static_cast<double>(values(i)), (i + 1) % 6 == 0 ? '\n' : ' ');
+        else return put_number(p, static_cast<long long>(values(i)), (i + 1) % 12 == 0 ? '\n' : ' ');
+      });
     });
   }
   out << "\n        </DataArray>\n";
