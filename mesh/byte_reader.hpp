@@ -37,11 +37,33 @@ class ByteReader {
   template <class T>
   T little_endian();
   void skip_bytes(std::size_t n);
+  // Skips `count` tokens, failing like token() when the file ends first.
+  void skip_tokens(std::size_t count);
+
+  // Fast paths for long runs of numbers: the next `count` tokens, parsed in parallel blocks into
+  // out[0, count), the cursor moved past them. Only tokens that begin before `end` count; with
+  // `exact`, nothing but whitespace may follow them before `end`. A token is taken exactly as
+  // real() / integer() would take it, and must also pass the check: reals finite (and, with
+  // `integral`, whole numbers in (-2^63, 2^63)); integers within [lo, hi]. Returns false, with
+  // the cursor left where it was, when any of this fails: the caller then reads the values one
+  // by one and so raises the error (and names the place) that the file deserves.
+  bool parse_reals(std::size_t count, double* out, bool integral = false, std::size_t end = SIZE_MAX,
+                   bool exact = false);
+  template <class Int>  // int or long long
+  bool parse_integers(std::size_t count, Int* out, long long lo, long long hi, std::size_t end = SIZE_MAX,
+                      bool exact = false);
+  // Where the token `index` tokens after the one at (or after) `from` begins, for errors found
+  // after a fast read about a value inside it.
+  std::size_t token_position(std::size_t from, std::size_t index) const;
   std::size_t remaining() const { return data_.size() - pos_; }
   std::size_t position() const { return pos_; }
-  // Moves the cursor, keeping the line count right.
+  // Moves the cursor, keeping the line count right (counted when next needed: a reader that
+  // seeks over long bodies and never fails counts nothing).
   void seek(std::size_t pos);
-  int line_number() const { return line_; }
+  int line_number() const {
+    sync_line();
+    return line_;
+  }
   const std::string& data() const { return data_; }
   const std::string& label() const { return label_; }
 
@@ -65,8 +87,12 @@ class ByteReader {
  private:
   std::string label_;
   std::string data_;
+  // The text newlines up to `line_at_` put the cursor on line `line_`; sync_line() brings that up
+  // to the cursor. Binary reads move both (newline bytes in binary data are no text lines).
+  void sync_line() const;
   std::size_t pos_ = 0;
-  int line_ = 1;
+  mutable std::size_t line_at_ = 0;
+  mutable int line_ = 1;
   int first_line_ = 1;
   bool binary_seen_ = false;
 };
@@ -74,10 +100,12 @@ class ByteReader {
 template <class T>
 T ByteReader::big_endian() {
   if (remaining() < sizeof(T)) fail("unexpected end of file in binary data");
+  sync_line();
   unsigned char bytes[sizeof(T)];
   for (std::size_t i = 0; i < sizeof(T); ++i)
     bytes[i] = static_cast<unsigned char>(data_[pos_ + sizeof(T) - 1 - i]);
   pos_ += sizeof(T);
+  line_at_ = pos_;
   binary_seen_ = true;
   T value;
   std::memcpy(&value, bytes, sizeof(T));
@@ -87,12 +115,17 @@ T ByteReader::big_endian() {
 template <class T>
 T ByteReader::little_endian() {
   if (remaining() < sizeof(T)) fail("unexpected end of file in binary data");
+  sync_line();
   T value;
   std::memcpy(&value, data_.data() + pos_, sizeof(T));
   pos_ += sizeof(T);
+  line_at_ = pos_;
   binary_seen_ = true;
   return value;
 }
+
+// The blanks token() and skip_whitespace() separate tokens with (std::isspace in the C locale).
+constexpr bool is_blank(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 bool iequals(std::string_view a, std::string_view b);
 
