@@ -9,7 +9,7 @@
 namespace hexshape::cli {
 
 int command_convert(const Args& argv) {
-  std::string input, output, kind = "auto";
+  std::string input, output, kind = "auto", fixed_nodeset;
   bool ascii = false, quiet = false;
   Arguments args("convert", "IN OUT [options]",
                  "Converts a mesh between formats, chosen by extension: .vtk, .vtu, .mesh for hexes and\n"
@@ -18,10 +18,12 @@ int command_convert(const Args& argv) {
   args.positional("IN", "input mesh", &input);
   args.positional("OUT", "output mesh", &output);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
-  args.flag("--ascii", "write ASCII instead of binary (VTK, VTU)", &ascii);
+  args.flag("--ascii", "write ASCII instead of binary (VTK, VTU, gmsh)", &ascii);
+  args.option("--fixed-nodeset", "NAME", "also fix the nodes of this node set (Exodus node set, gmsh physical group)",
+              &fixed_nodeset);
   args.flag("--quiet", "print nothing", &quiet);
   if (!args.parse(argv)) return kExitOk;
-  const InputMesh mesh = load_mesh(input, kind, quiet);
+  const InputMesh mesh = load_mesh(input, kind, quiet, fixed_nodeset);
   mesh::WriteOptions options;
   options.binary = !ascii;
   if (mesh.hex) mesh::write_mesh(output, *mesh.hex, options);

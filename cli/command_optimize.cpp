@@ -64,7 +64,7 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
 
 int command_optimize(const Args& argv) {
   std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
-  std::string untangle = "auto", untangle_method = "auto", untangle_settings;
+  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset;
   optimizers::OptimizeRequest request;
   double floor = -1.0;
   bool json = false, quiet = false, no_cull = false, cull = false, in_place = false, to_convergence = false,
@@ -118,6 +118,8 @@ int command_optimize(const Args& argv) {
   args.flag("--write-partial", "when untangling fails, still write the best (tangled) mesh reached", &write_partial);
   args.option("--trace", "FILE.csv", "write the per-iteration trace (the paper's Table III columns)", &trace);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
+  args.option("--fixed-nodeset", "NAME", "also fix the nodes of this node set (Exodus node set, gmsh physical group)",
+              &fixed_nodeset);
   args.flag("--json", "print one JSON object with status, iterations, evaluations, seconds, before, after", &json);
   args.flag("--quiet", "no progress on stderr", &quiet);
   args.flag("--in-place", "allow OUT to be the same file as IN", &in_place);
@@ -157,7 +159,7 @@ int command_optimize(const Args& argv) {
   }
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before reading the mesh
 
-  InputMesh m = load_mesh(input, kind, quiet || json);
+  InputMesh m = load_mesh(input, kind, quiet || json, fixed_nodeset);
   bool wrote = false;
   const optimizers::OptimizeResult result =
       m.hex ? run(*m.hex, request, output, write_partial, wrote) : run(*m.quad, request, output, write_partial, wrote);

@@ -71,7 +71,7 @@ void write_cells_csv(const std::string& file, const std::vector<metrics::Element
 }  // namespace
 
 int command_quality(const Args& argv) {
-  std::string input, kind = "auto", vtu, cells;
+  std::string input, kind = "auto", vtu, cells, fixed_nodeset;
   bool json = false;
   Arguments args("quality", "MESH [options]",
                  "Reports the shape quality of the hexahedra (or quadrilaterals) of a mesh: cell, node and\n"
@@ -81,12 +81,14 @@ int command_quality(const Args& argv) {
   args.positional("MESH", "the mesh file", &input);
   args.flag("--json", "print one JSON object instead of the table", &json);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
+  args.option("--fixed-nodeset", "NAME", "also fix the nodes of this node set (Exodus node set, gmsh physical group)",
+              &fixed_nodeset);
   args.option("--vtu", "FILE", "also write the mesh with per-cell quality arrays (ParaView)", &vtu);
   args.option("--cells", "FILE", "also write one CSV row per cell (worst and RMS corner condition, shape, SJ)",
               &cells);
   if (!args.parse(argv)) return kExitOk;
 
-  const InputMesh mesh = load_mesh(input, kind, json);
+  const InputMesh mesh = load_mesh(input, kind, json, fixed_nodeset);
   std::vector<metrics::ElementQuality> q =
       mesh.hex ? metrics::cell_qualities(*mesh.hex) : metrics::cell_qualities(*mesh.quad);
   const int nodes = mesh.hex ? mesh::count_used_nodes(*mesh.hex) : mesh::count_used_nodes(*mesh.quad);

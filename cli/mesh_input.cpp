@@ -8,9 +8,11 @@
 
 namespace hexshape::cli {
 
-InputMesh load_mesh(const std::filesystem::path& path, const std::string& kind, bool quiet) {
+InputMesh load_mesh(const std::filesystem::path& path, const std::string& kind, bool quiet,
+                    const std::string& fixed_nodeset) {
   if (kind != "auto" && kind != "hex" && kind != "quad") throw UsageError("--kind: expected auto, hex or quad, got '" + kind + "'");
   mesh::MeshFile file = mesh::read_mesh_file(path);
+  if (!fixed_nodeset.empty()) mesh::mark_fixed_nodes(file, fixed_nodeset);
   InputMesh input;
   input.source = path.string();
   const bool hex = kind == "hex" || (kind == "auto" && !file.hexes.empty());

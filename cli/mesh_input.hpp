@@ -16,7 +16,9 @@ struct InputMesh {
   std::size_t skipped = 0;
 };
 
-// kind: "auto", "hex" or "quad".
-InputMesh load_mesh(const std::filesystem::path& path, const std::string& kind, bool quiet);
+// kind: "auto", "hex" or "quad". fixed_nodeset: when not empty, the nodes of that node set (Exodus
+// node set, gmsh physical group) are fixed too.
+InputMesh load_mesh(const std::filesystem::path& path, const std::string& kind, bool quiet,
+                    const std::string& fixed_nodeset = "");
 
 }  // namespace hexshape::cli

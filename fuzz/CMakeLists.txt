@@ -19,6 +19,8 @@ hexshape_fuzzer(fuzz_vtk_legacy hexshape_mesh)
 hexshape_fuzzer(fuzz_vtu hexshape_mesh)
 hexshape_fuzzer(fuzz_medit hexshape_mesh)
 hexshape_fuzzer(fuzz_obj_off hexshape_mesh)
+# gmsh parses .msh files; hexshape reads only the header's version itself (Exodus: netCDF parses).
+hexshape_fuzzer(fuzz_msh_header hexshape_mesh)
 
 # Experiment specs (experiments/): parse_experiment on JSON inputs.
 hexshape_fuzzer(fuzz_experiment_spec hexshape_experiments)

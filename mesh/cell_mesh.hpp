@@ -6,9 +6,12 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace hexshape::mesh {
+
+struct MeshGroups;  // mesh/mesh_groups.hpp
 
 template <int K>
 struct CellMesh {
@@ -19,6 +22,8 @@ struct CellMesh {
   std::vector<Cell> cells;
   // Empty, or one flag per point: 1 = the point must not move (the VTK point scalar `fixed`).
   std::vector<std::uint8_t> fixed;
+  // Blocks and sets of an Exodus or gmsh file, for writing them back; null for other formats.
+  std::shared_ptr<const MeshGroups> groups = nullptr;
 
   int num_points() const { return static_cast<int>(points.cols()); }
   int num_cells() const { return static_cast<int>(cells.size()); }

@@ -13,7 +13,7 @@ seconds="${1:-60}"
 max_len="${FUZZ_MAX_LEN:-16384}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_vtk_legacy fuzz_vtu fuzz_medit fuzz_obj_off fuzz_experiment_spec)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_vtk_legacy fuzz_vtu fuzz_medit fuzz_obj_off fuzz_msh_header fuzz_experiment_spec)
 shared="${HEXSHAPE_SHARED_DIR:-$(pwd)/../shared}/meshes"
 [ -d "$shared" ] || { echo "fuzz.sh: no shared meshes at $shared (set HEXSHAPE_SHARED_DIR)" >&2; exit 1; }
 
@@ -28,7 +28,7 @@ export ASAN_OPTIONS="detect_leaks=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 make_seeds() {
   local seeds="$work/seeds"
   rm -rf "$seeds"
-  mkdir -p "$seeds"/{fuzz_vtk_legacy,fuzz_vtu,fuzz_medit,fuzz_obj_off,fuzz_experiment_spec}
+  mkdir -p "$seeds"/{fuzz_vtk_legacy,fuzz_vtu,fuzz_medit,fuzz_obj_off,fuzz_msh_header,fuzz_experiment_spec}
   # The experiment files of the project are the spec parser's seeds.
   cp experiments/*.json "$seeds/fuzz_experiment_spec/"
   local i=0
@@ -53,6 +53,8 @@ make_seeds() {
   cp "$box" "$seeds/fuzz_vtk_legacy/box.vtk"
   "$bin/hexshape" convert "$box" "$seeds/fuzz_vtu/box.vtu" --quiet
   "$bin/hexshape" convert "$box" "$seeds/fuzz_medit/box.mesh" --quiet
+  "$bin/hexshape" convert "$box" "$seeds/fuzz_msh_header/box.msh" --ascii --quiet
+  "$bin/hexshape" convert "$box" "$seeds/fuzz_msh_header/box.bin.msh" --quiet
   "$bin/hexshape" generate "$work/square.obj" --quad --cells 2 --quiet
   cp "$work/square.obj" "$seeds/fuzz_obj_off/square.obj"
   "$bin/hexshape" convert "$work/square.obj" "$seeds/fuzz_obj_off/square.off" --quiet

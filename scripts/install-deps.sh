@@ -3,8 +3,13 @@
 # Idempotent; needs root (or sudo). Usage: scripts/install-deps.sh [--fuzz]
 set -euo pipefail
 
+# Exodus II (libexodusii-dev, on libnetcdf-dev) and gmsh (libgmsh-dev) files; the Python module
+# (pybind11-dev, python3-dev for /usr/bin/python3, numpy); the tests check files against meshio
+# (python3-meshio, python3-netcdf4 for its Exodus support) and gmsh itself (gmsh).
 packages=(cmake g++ make libeigen3-dev libnlopt-cxx-dev libopenmesh-dev nlohmann-json3-dev
-          libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy)
+          libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
+          libexodusii-dev libnetcdf-dev libgmsh-dev gmsh pybind11-dev python3-dev python3-meshio
+          python3-netcdf4)
 if [[ "${1:-}" == "--fuzz" ]]; then
   packages+=(clang libclang-rt-14-dev)
 fi

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 namespace hexshape::testing {
 namespace {
 
@@ -43,6 +45,24 @@ TEST(MeshFile, UnknownExtensionsWriteNothing) {
   write_text(dir / "in.xyz", "1 2 3\n");
   const std::string m = expect_input_error([&] { mesh::read_mesh_file(dir / "in.xyz"); }, (dir / "in.xyz").string(), Place::kFile);
   EXPECT_NE(m.find("unknown mesh format"), std::string::npos) << m;
+}
+
+TEST(MeshFile, OneRegistryEntryPerFormatWithItsExtensions) {
+  std::set<std::string> extensions;
+  for (const auto& e : mesh::mesh_formats().entries()) {
+    SCOPED_TRACE(e.name);
+    EXPECT_FALSE(e.description.empty());
+    EXPECT_EQ(e.description.find('\n'), std::string::npos);
+    EXPECT_FALSE(e.value.extensions.empty());
+    EXPECT_TRUE(e.value.read || !e.value.refusal.empty());
+    for (const auto& x : e.value.extensions) {
+      EXPECT_TRUE(extensions.insert(x).second) << x << " belongs to two formats";
+      EXPECT_EQ(mesh::format_of("m" + x)->name, e.name);
+    }
+  }
+  for (const char* name : {"vtk", "vtu", "medit", "exodus", "gmsh", "openmesh"}) EXPECT_TRUE(mesh::mesh_formats().contains(name));
+  EXPECT_EQ(mesh::format_of("m.EXO")->name, "exodus");
+  EXPECT_FALSE(mesh::format_of("m.xyz"));
 }
 
 TEST(MeshFile, TakeOneKind) {
