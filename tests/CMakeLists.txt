@@ -53,3 +53,15 @@ foreach(plot table4 table3 histograms compare figures_md)
   endif()
   set_tests_properties(Plots.${plot} PROPERTIES LABELS "unit;plots" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
+
+# The Python module (python/) with Debian's Python, one ctest per test class of
+# tests/python/test_hexshape.py, against the CLI; label `python`. Only when the module is built.
+if(HEXSHAPE_PYTHON_MODULE)
+  foreach(suite MeshArrays AgreesWithTheCli NumpyMetric Interrupt)
+    add_test(NAME Python.${suite}
+             COMMAND ${HEXSHAPE_PYTHON} -m unittest -v test_hexshape.${suite}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.${suite} PROPERTIES LABELS "python" TIMEOUT 300
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HEXSHAPE_BINARY=$<TARGET_FILE:hexshape>;HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
+  endforeach()
+endif()
