@@ -49,6 +49,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 # Each module sees only the modules before it: mesh <- metrics <- optimizers <- experiments <-
 # reproductions. The CLI (cli/) sits on top of all of them.
 add_subdirectory(mesh)
+add_subdirectory(boundary)
 add_subdirectory(metrics)
 add_subdirectory(optimizers)
 add_subdirectory(experiments)

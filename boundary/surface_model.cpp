@@ -1,0 +1,252 @@
+#include "boundary/surface_model.hpp"
+
+#include "mesh/error.hpp"
+#include "mesh/openmesh_bridge.hpp"
+
+#include <CGAL/AABB_segment_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+namespace hexshape::boundary {
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Triangles = std::vector<Kernel::Triangle_3>;
+using Segments = std::vector<Kernel::Segment_3>;
+using TrianglePrimitive = CGAL::AABB_triangle_primitive<Kernel, Triangles::const_iterator>;
+using SegmentPrimitive = CGAL::AABB_segment_primitive<Kernel, Segments::const_iterator>;
+using TriangleTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, TrianglePrimitive>>;
+using SegmentTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, SegmentPrimitive>>;
+
+Point to_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+Eigen::Vector3d to_vector(const Point& p) { return {p.x(), p.y(), p.z()}; }
+
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  }
+  void join(int a, int b) { parent[find(a)] = find(b); }
+};
+
+// Consecutive labels 0..n-1 for the sets' roots, in order of first appearance.
+std::vector<int> label_sets(DisjointSets& sets, const std::vector<int>& members, int* count) {
+  std::vector<int> label(sets.parent.size(), -1), out(sets.parent.size(), -1);
+  *count = 0;
+  for (int m : members) {
+    const int root = sets.find(m);
+    if (label[root] < 0) label[root] = (*count)++;
+    out[m] = label[root];
+  }
+  return out;
+}
+
+}  // namespace
+
+struct SurfaceModel::Trees {
+  // Each patch's triangles and curve's segments live in their own vector, which the tree points
+  // into: built once, never resized.
+  struct Patch {
+    Triangles triangles;
+    TriangleTree tree;
+  };
+  struct Curve {
+    Segments segments;
+    SegmentTree tree;
+  };
+  std::vector<std::unique_ptr<Patch>> patches;
+  std::vector<std::unique_ptr<Curve>> curves;
+  Triangles all;
+  TriangleTree whole;
+};
+
+SurfaceModel::SurfaceModel(SurfaceModel&&) noexcept = default;
+SurfaceModel& SurfaceModel::operator=(SurfaceModel&&) noexcept = default;
+SurfaceModel::~SurfaceModel() = default;
+
+SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions& options)
+    : trees_(std::make_unique<Trees>()), input_(mesh.points) {
+  if (!(options.feature_angle > 0.0 && options.feature_angle < 180.0))
+    throw InputError("feature angle: expected degrees in (0, 180), got " + std::to_string(options.feature_angle));
+  std::vector<int> ids;
+  const mesh::SurfaceMesh surface = mesh::boundary_surface(mesh, &ids);
+  if (surface.n_faces() == 0) throw InputError("the mesh has no boundary surface to slide on");
+  for (auto h : surface.halfedges())
+    if (surface.is_boundary(h))
+      throw InputError("the boundary surface is not closed: edge " + std::to_string(ids[surface.from_vertex_handle(h).idx()]) +
+                       "-" + std::to_string(ids[surface.to_vertex_handle(h).idx()]) + " has one boundary face");
+  for (auto v : surface.vertices())
+    if (!surface.is_manifold(v))
+      throw InputError("the boundary surface is not manifold at node " + std::to_string(ids[v.idx()]));
+
+  const Eigen::Vector3d lo = mesh.points.rowwise().minCoeff(), hi = mesh.points.rowwise().maxCoeff();
+  diagonal_ = std::max((hi - lo).norm(), 1e-300);
+
+  // Quads as mesh node ids, and their normals (vector area: the cross product of the diagonals).
+  const int nf = static_cast<int>(surface.n_faces());
+  std::vector<std::array<int, 4>> quads(nf);
+  std::vector<Eigen::Vector3d> normals(nf);
+  for (auto f : surface.faces()) {
+    int k = 0;
+    for (auto v : surface.fv_range(f)) quads[f.idx()][k++] = ids[v.idx()];
+    const auto& q = quads[f.idx()];
+    const Eigen::Vector3d n = (mesh.points.col(q[2]) - mesh.points.col(q[0])).cross(mesh.points.col(q[3]) - mesh.points.col(q[1]));
+    normals[f.idx()] = n.norm() > 0 ? n.normalized() : n;
+  }
+
+  const double cos_feature = std::cos(options.feature_angle * M_PI / 180.0);
+  const int ne = static_cast<int>(surface.n_edges());
+  std::vector<std::uint8_t> feature(ne, 0);
+  DisjointSets face_sets(nf);
+  for (auto e : surface.edges()) {
+    const int f0 = surface.face_handle(surface.halfedge_handle(e, 0)).idx();
+    const int f1 = surface.face_handle(surface.halfedge_handle(e, 1)).idx();
+    if (normals[f0].dot(normals[f1]) < cos_feature) {
+      feature[e.idx()] = 1;
+      ++feature_edges_;
+    } else {
+      face_sets.join(f0, f1);
+    }
+  }
+  std::vector<int> all_faces(nf);
+  std::iota(all_faces.begin(), all_faces.end(), 0);
+  int num_patches = 0;
+  const std::vector<int> patch = label_sets(face_sets, all_faces, &num_patches);
+
+  // Node kinds: corners where the feature edges do not continue one curve.
+  kinds_.assign(mesh.num_points(), NodeKind::kInterior);
+  owner_.assign(mesh.num_points(), -1);
+  for (auto v : surface.vertices()) {
+    std::vector<int> around;
+    for (auto e : surface.ve_range(v))
+      if (feature[e.idx()]) around.push_back(e.idx());
+    const int node = ids[v.idx()];
+    if (around.empty()) {
+      kinds_[node] = NodeKind::kSurface;
+      owner_[node] = patch[surface.face_handle(surface.halfedge_handle(v)).idx()];
+      continue;
+    }
+    bool corner = around.size() != 2;
+    if (!corner) {
+      Eigen::Vector3d d[2];
+      for (int k = 0; k < 2; ++k) {
+        const auto h = surface.halfedge_handle(surface.edge_handle(around[k]), 0);
+        const auto other = surface.from_vertex_handle(h) == v ? surface.to_vertex_handle(h) : surface.from_vertex_handle(h);
+        d[k] = (mesh.points.col(ids[other.idx()]) - mesh.points.col(node)).normalized();
+      }
+      corner = (-d[0]).dot(d[1]) < cos_feature;  // the curve turns by more than the feature angle
+    }
+    kinds_[node] = corner ? NodeKind::kCorner : NodeKind::kFeature;
+  }
+
+  // Curves: feature edges joined at feature (non-corner) nodes.
+  std::vector<int> feature_ids;
+  DisjointSets edge_sets(ne);
+  std::vector<int> first_edge_at(mesh.num_points(), -1);
+  for (auto e : surface.edges()) {
+    if (!feature[e.idx()]) continue;
+    feature_ids.push_back(e.idx());
+    const auto h = surface.halfedge_handle(e, 0);
+    for (auto v : {surface.from_vertex_handle(h), surface.to_vertex_handle(h)}) {
+      const int node = ids[v.idx()];
+      if (kinds_[node] != NodeKind::kFeature) continue;
+      if (first_edge_at[node] < 0) first_edge_at[node] = e.idx();
+      else edge_sets.join(first_edge_at[node], e.idx());
+    }
+  }
+  int num_curves = 0;
+  const std::vector<int> curve = label_sets(edge_sets, feature_ids, &num_curves);
+  for (int node = 0; node < mesh.num_points(); ++node)
+    if (kinds_[node] == NodeKind::kFeature) owner_[node] = curve[first_edge_at[node]];
+
+  // Trees: a patch's triangles (each quad split along its shorter diagonal), a curve's segments.
+  trees_->patches.resize(num_patches);
+  for (auto& p : trees_->patches) p = std::make_unique<Trees::Patch>();
+  trees_->curves.resize(num_curves);
+  for (auto& c : trees_->curves) c = std::make_unique<Trees::Curve>();
+  auto at = [&](int node) { return to_point(mesh.points.col(node)); };
+  for (int f = 0; f < nf; ++f) {
+    const auto& q = quads[f];
+    const bool split02 = (mesh.points.col(q[2]) - mesh.points.col(q[0])).squaredNorm() <=
+                         (mesh.points.col(q[3]) - mesh.points.col(q[1])).squaredNorm();
+    Triangles& t = trees_->patches[patch[f]]->triangles;
+    if (split02) {
+      t.emplace_back(at(q[0]), at(q[1]), at(q[2]));
+      t.emplace_back(at(q[0]), at(q[2]), at(q[3]));
+    } else {
+      t.emplace_back(at(q[1]), at(q[2]), at(q[3]));
+      t.emplace_back(at(q[1]), at(q[3]), at(q[0]));
+    }
+    trees_->all.insert(trees_->all.end(), t.end() - 2, t.end());
+  }
+  for (int e : feature_ids) {
+    const auto h = surface.halfedge_handle(surface.edge_handle(e), 0);
+    trees_->curves[curve[e]]->segments.emplace_back(at(ids[surface.from_vertex_handle(h).idx()]),
+                                                    at(ids[surface.to_vertex_handle(h).idx()]));
+  }
+  // Built and accelerated now: queries from several threads must not trigger a lazy build.
+  for (auto& p : trees_->patches) {
+    p->tree.insert(p->triangles.cbegin(), p->triangles.cend());
+    p->tree.build();
+    p->tree.accelerate_distance_queries();
+  }
+  for (auto& c : trees_->curves) {
+    c->tree.insert(c->segments.cbegin(), c->segments.cend());
+    c->tree.build();
+    c->tree.accelerate_distance_queries();
+  }
+  trees_->whole.insert(trees_->all.cbegin(), trees_->all.cend());
+  trees_->whole.build();
+  trees_->whole.accelerate_distance_queries();
+}
+
+int SurfaceModel::num_patches() const { return static_cast<int>(trees_->patches.size()); }
+int SurfaceModel::num_curves() const { return static_cast<int>(trees_->curves.size()); }
+int SurfaceModel::count(NodeKind k) const { return static_cast<int>(std::count(kinds_.begin(), kinds_.end(), k)); }
+
+Eigen::Vector3d SurfaceModel::project(int node, const Eigen::Vector3d& p) const {
+  switch (kinds_[node]) {
+    case NodeKind::kInterior: return p;
+    case NodeKind::kCorner: return input_.col(node);
+    case NodeKind::kSurface: return to_vector(trees_->patches[owner_[node]]->tree.closest_point(to_point(p)));
+    case NodeKind::kFeature: return to_vector(trees_->curves[owner_[node]]->tree.closest_point(to_point(p)));
+  }
+  return p;
+}
+
+Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> SurfaceModel::tangents(int node, const Eigen::Vector3d& p) const {
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> t;
+  if (kinds_[node] == NodeKind::kSurface) {
+    const auto hit = trees_->patches[owner_[node]]->tree.closest_point_and_primitive(to_point(p));
+    const auto& tri = *hit.second;
+    const Eigen::Vector3d a = to_vector(tri[0]), b = to_vector(tri[1]), c = to_vector(tri[2]);
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    const Eigen::Vector3d t1 = (b - a).normalized();
+    t.resize(3, 2);
+    t.col(0) = t1;
+    t.col(1) = n.cross(t1);
+  } else if (kinds_[node] == NodeKind::kFeature) {
+    const auto hit = trees_->curves[owner_[node]]->tree.closest_point_and_primitive(to_point(p));
+    t.resize(3, 1);
+    t.col(0) = (to_vector(hit.second->target()) - to_vector(hit.second->source())).normalized();
+  } else {
+    t.resize(3, 0);
+  }
+  return t;
+}
+
+double SurfaceModel::distance_to_surface(const Eigen::Vector3d& p) const {
+  return std::sqrt(trees_->whole.squared_distance(to_point(p)));
+}
+
+}  // namespace hexshape::boundary

@@ -1,0 +1,115 @@
+#include "boundary/surface_model.hpp"
+
+#include "mesh/error.hpp"
+#include "mesh/generators.hpp"
+#include "mesh/mesh_file.hpp"
+#include "support/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace hexshape::boundary {
+namespace {
+
+int node_id(int i, int j, int k, int n) { return i + (n + 1) * (j + (n + 1) * k); }
+
+TEST(SurfaceModel, ClassifiesTheCubeIntoSixPatchesTwelveCurvesAndEightCorners) {
+  const mesh::HexMesh cube = mesh::structured_box(4, 4, 4);
+  const SurfaceModel model(cube);
+  EXPECT_EQ(model.num_patches(), 6);
+  EXPECT_EQ(model.num_curves(), 12);
+  EXPECT_EQ(model.num_feature_edges(), 12 * 4);
+  EXPECT_EQ(model.count(NodeKind::kCorner), 8);
+  EXPECT_EQ(model.count(NodeKind::kFeature), 12 * 3);
+  EXPECT_EQ(model.count(NodeKind::kSurface), 6 * 9);
+  EXPECT_EQ(model.count(NodeKind::kInterior), 27);
+  EXPECT_EQ(model.kind(node_id(2, 2, 2, 4)), NodeKind::kInterior);
+  EXPECT_EQ(model.kind(node_id(0, 0, 0, 4)), NodeKind::kCorner);
+  EXPECT_EQ(model.kind(node_id(0, 0, 2, 4)), NodeKind::kFeature);
+  EXPECT_EQ(model.kind(node_id(2, 2, 0, 4)), NodeKind::kSurface);
+  EXPECT_NEAR(model.diagonal(), std::sqrt(3.0), 1e-15);
+}
+
+TEST(SurfaceModel, ProjectsOntoTheNodesOwnPatchOrCurveNeverAcrossAFeature) {
+  const mesh::HexMesh cube = mesh::structured_box(4, 4, 4);
+  const SurfaceModel model(cube);
+  const int bottom = node_id(2, 2, 0, 4);  // on z = 0
+  EXPECT_TRUE(model.project(bottom, {0.3, 0.4, 0.2}).isApprox(Eigen::Vector3d(0.3, 0.4, 0.0), 1e-14));
+  // Closer to the face x = 1, but a bottom node stays on the bottom (clamped to its rim).
+  EXPECT_TRUE(model.project(bottom, {1.05, 0.5, 0.3}).isApprox(Eigen::Vector3d(1.0, 0.5, 0.0), 1e-14));
+  const int edge = node_id(0, 0, 2, 4);  // on the curve x = y = 0
+  EXPECT_TRUE(model.project(edge, {0.1, 0.2, 0.55}).isApprox(Eigen::Vector3d(0.0, 0.0, 0.55), 1e-14));
+  EXPECT_TRUE(model.project(edge, {0.0, 0.0, 1.7}).isApprox(Eigen::Vector3d(0.0, 0.0, 1.0), 1e-14));
+  const int corner = node_id(4, 0, 0, 4);
+  EXPECT_TRUE(model.project(corner, {0.5, 0.5, 0.5}).isApprox(Eigen::Vector3d(1.0, 0.0, 0.0), 1e-14));
+  const int inside = node_id(1, 2, 3, 4);
+  EXPECT_TRUE(model.project(inside, {0.3, 0.3, 0.3}).isApprox(Eigen::Vector3d(0.3, 0.3, 0.3)));
+  EXPECT_NEAR(model.distance_to_surface({0.5, 0.5, 0.2}), 0.2, 1e-14);
+  EXPECT_NEAR(model.distance_to_surface({1.3, 0.5, 0.5}), 0.3, 1e-14);
+}
+
+TEST(SurfaceModel, TangentsSpanThePatchPlaneOrFollowTheCurve) {
+  const mesh::HexMesh cube = mesh::structured_box(3, 3, 3);
+  const SurfaceModel model(cube);
+  const auto t = model.tangents(node_id(1, 1, 3, 3), {0.4, 0.4, 1.0});  // top face
+  ASSERT_EQ(t.cols(), 2);
+  EXPECT_NEAR(t.col(0).dot(t.col(1)), 0.0, 1e-14);
+  EXPECT_NEAR(t.col(0).norm(), 1.0, 1e-14);
+  EXPECT_NEAR(t.col(1).norm(), 1.0, 1e-14);
+  EXPECT_NEAR(t(2, 0), 0.0, 1e-14);
+  EXPECT_NEAR(t(2, 1), 0.0, 1e-14);
+  const auto c = model.tangents(node_id(1, 0, 0, 3), {0.3, 0.0, 0.0});  // the curve y = z = 0
+  ASSERT_EQ(c.cols(), 1);
+  EXPECT_NEAR(std::abs(c(0, 0)), 1.0, 1e-14);
+  EXPECT_EQ(model.tangents(node_id(0, 0, 0, 3), {0, 0, 0}).cols(), 0);
+}
+
+TEST(SurfaceModel, TheFeatureAngleDecidesWhatIsSharp) {
+  // A box whose top is bent by 20 degrees along x = 0.5: a feature at 15, none at 30.
+  mesh::HexMesh box = mesh::structured_box(4, 2, 2);
+  const double slope = std::tan(20.0 * M_PI / 180.0);
+  for (int v = 0; v < box.num_points(); ++v) {
+    const double x = box.points(0, v);
+    if (x > 0.5) box.points(2, v) += box.points(2, v) * slope * (x - 0.5);
+  }
+  const SurfaceModel sharp(box, {.feature_angle = 15.0});
+  const SurfaceModel smooth(box, {.feature_angle = 30.0});
+  EXPECT_EQ(sharp.num_patches(), 7);
+  EXPECT_EQ(smooth.num_patches(), 6);
+}
+
+TEST(SurfaceModel, RefusesAnOutOfRangeFeatureAngleAndANonManifoldBoundary) {
+  const mesh::HexMesh cube = mesh::structured_box(2, 2, 2);
+  EXPECT_THROW(SurfaceModel(cube, {.feature_angle = 0.0}), InputError);
+  EXPECT_THROW(SurfaceModel(cube, {.feature_angle = 180.0}), InputError);
+  EXPECT_THROW(SurfaceModel(cube, {.feature_angle = std::nan("")}), InputError);
+  // Two hexes that share one edge only: the boundary is not manifold along it.
+  mesh::HexMesh pair = mesh::structured_box(2, 2, 1);
+  pair.cells = {pair.cells[0], pair.cells[3]};
+  try {
+    SurfaceModel model(pair);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("manifold"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SurfaceModel, BuildsOnEveryRealPolycubeMesh) {
+  for (const char* name : {"real/livesu2015_dragon_in.mesh", "real/livesu2015_armadillo_in.mesh",
+                           "real/hexsmoothing_screw2_2699.mesh", "real/hexsmoothing_swivel2_7494.mesh"}) {
+    const mesh::HexMesh m = mesh::take_hex_mesh(mesh::read_mesh_file(testing::shared_mesh(name)));
+    const SurfaceModel model(m);
+    const int boundary = m.num_points() - model.count(NodeKind::kInterior);
+    EXPECT_GT(model.count(NodeKind::kSurface), boundary / 2) << name;
+    EXPECT_GT(model.num_curves(), 0) << name;
+    for (int v = 0; v < m.num_points(); ++v) {
+      if (model.kind(v) == NodeKind::kInterior) continue;
+      // Every boundary node lies on its own patch or curve: projecting it does not move it.
+      ASSERT_LT((model.project(v, m.points.col(v)) - m.points.col(v)).norm(), 1e-12 * model.diagonal()) << name << " node " << v;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hexshape::boundary
