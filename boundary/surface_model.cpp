@@ -3,6 +3,8 @@
 #include "mesh/error.hpp"
 #include "mesh/openmesh_bridge.hpp"
 
+#include <Eigen/Geometry>
+
 #include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>

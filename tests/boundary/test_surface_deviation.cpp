@@ -2,7 +2,7 @@
 
 #include "mesh/generators.hpp"
 #include "mesh/mesh_file.hpp"
-#include "support/test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
