@@ -50,6 +50,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 # reproductions. The CLI (cli/) sits on top of all of them.
 add_subdirectory(mesh)
 add_subdirectory(boundary)
+add_subdirectory(parallel)
 add_subdirectory(metrics)
 add_subdirectory(optimizers)
 add_subdirectory(experiments)

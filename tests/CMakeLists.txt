@@ -33,6 +33,7 @@ endfunction()
 
 hexshape_tests(mesh "unit" hexshape_mesh)
 hexshape_tests(boundary "unit" hexshape_boundary)
+hexshape_tests(parallel "unit" hexshape_parallel)
 hexshape_tests(metrics "unit" hexshape_metrics)
 hexshape_tests(optimizers "unit" hexshape_optimizers)
 hexshape_tests(cli "unit;cli" hexshape_metrics)
