@@ -1,6 +1,7 @@
 add_library(hexshape_metrics
   condition_number.cpp
   inverse_condition.cpp
+  scaled_jacobian_metric.cpp
   mean_ratio.cpp
   modified_winslow.cpp
   quality.cpp

@@ -16,6 +16,7 @@ struct Registry {
       {"mean-ratio", make_mean_ratio},
       {"modified-winslow", make_modified_winslow},
       {"inverse-condition", make_inverse_condition},
+      {"scaled-jacobian", make_scaled_jacobian_metric},
   };
 };
 

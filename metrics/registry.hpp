@@ -25,5 +25,6 @@ std::unique_ptr<ShapeMetric> make_condition_number();
 std::unique_ptr<ShapeMetric> make_mean_ratio();
 std::unique_ptr<ShapeMetric> make_modified_winslow();
 std::unique_ptr<ShapeMetric> make_inverse_condition();
+std::unique_ptr<ShapeMetric> make_scaled_jacobian_metric();
 
 }  // namespace hexshape::metrics
