@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(cmake g++ make libeigen3-dev libnlopt-cxx-dev libopenmesh-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
-          libcgal-dev libmetis-dev)
+          libcgal-dev libmetis-dev libopenmpi-dev openmpi-bin)
 if [[ "${1:-}" == "--fuzz" ]]; then
   packages+=(clang libclang-rt-14-dev)
 fi

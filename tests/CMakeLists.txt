@@ -55,3 +55,17 @@ foreach(plot table4 table3 histograms compare figures_md)
   endif()
   set_tests_properties(Plots.${plot} PROPERTIES LABELS "unit;plots" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
+
+# Distributed checks under mpirun (label mpi), when MPI is found. Open MPI refuses root without
+# --allow-run-as-root (CI runs as root); --oversubscribe lets np exceed the cores.
+if(TARGET hexshape_mpi)
+  add_executable(mpi_halo_check mpi/halo_check.cpp)
+  target_link_libraries(mpi_halo_check PRIVATE hexshape_mpi)
+  foreach(np 1 2 3 4)
+    add_test(NAME Mpi.halo_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+                     $<TARGET_FILE:mpi_halo_check>)
+    set_tests_properties(Mpi.halo_np${np} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS ${np}
+                         ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none")
+  endforeach()
+endif()
