@@ -69,3 +69,10 @@ if(TARGET hexshape_mpi)
                          ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none")
   endforeach()
 endif()
+
+# hexshape's quality figures against an independent numpy implementation (scripts/), on every
+# shared mesh and on an optimized one. Skipped (exit 77) without Debian's numpy and meshio.
+add_test(NAME Independent.quality
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_quality.py"
+                 "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
+set_tests_properties(Independent.quality PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
