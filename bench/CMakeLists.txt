@@ -4,3 +4,7 @@ foreach(name bench_metric_kernels bench_objective bench_whole_runs)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE hexshape_optimizers benchmark::benchmark)
 endforeach()
+
+add_executable(bench_surface bench_surface.cpp)
+target_link_libraries(bench_surface PRIVATE hexshape_boundary benchmark::benchmark)
+target_compile_definitions(bench_surface PRIVATE HEXSHAPE_SHARED_DIR="${HEXSHAPE_SHARED_DIR}")
