@@ -18,15 +18,13 @@ struct InverseScaledJacobian {
 
   template <class S>
   static S mu3(const CornerTerms<S>& t, M3<S>* g) {
-    S length2[3];
-    for (int j = 0; j < 3; ++j) length2[j] = dot(t.T.c[j], t.T.c[j]);
-    const S mu = lane_sqrt(length2[0] * length2[1] * length2[2]) / t.tau;
+    const S l0 = dot(t.T.c[0], t.T.c[0]), l1 = dot(t.T.c[1], t.T.c[1]), l2 = dot(t.T.c[2], t.T.c[2]);
+    const S mu = lane_sqrt(l0 * l1 * l2) / t.tau;
     if (g) {
       const S over_tau = mu / t.tau;
-      for (int j = 0; j < 3; ++j) {
-        const S over_length = mu / length2[j];
-        for (int i = 0; i < 3; ++i) g->c[j][i] = over_length * t.T.c[j][i] - over_tau * t.C.c[j][i];
-      }
+      const S over_length[3] = {mu / l0, mu / l1, mu / l2};
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) g->c[j][i] = over_length[j] * t.T.c[j][i] - over_tau * t.C.c[j][i];
     }
     return mu;
   }
