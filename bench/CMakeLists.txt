@@ -6,3 +6,7 @@ foreach(name bench_metric_kernels bench_objective bench_whole_runs)
 endforeach()
 add_executable(bench_io bench_io.cpp)
 target_link_libraries(bench_io PRIVATE hexshape_mesh benchmark::benchmark)
+
+add_executable(bench_surface bench_surface.cpp)
+target_link_libraries(bench_surface PRIVATE hexshape_boundary benchmark::benchmark)
+target_compile_definitions(bench_surface PRIVATE HEXSHAPE_SHARED_DIR="${HEXSHAPE_SHARED_DIR}")

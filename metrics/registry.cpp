@@ -12,6 +12,8 @@ Registry<MetricFactory>& registry() {
                     {"inverse-condition", "condition number kappa/n (quality n/kappa)", make_inverse_condition},
                     {"mean-ratio", "mean ratio |T|^2 / (n det(T)^(2/n))", make_mean_ratio},
                     {"modified-winslow", "modified Winslow det(T)^(2/n) |T^-1|^2 / n", make_modified_winslow},
+                    {"scaled-jacobian",
+                     "inverse corner scaled Jacobian |T e1| |T e2| |T e3| / det T: maximizes the min SJ", make_scaled_jacobian_metric},
                 });
   return r;
 }

@@ -9,7 +9,8 @@ set -euo pipefail
 packages=(cmake g++ make libeigen3-dev libnlopt-cxx-dev libopenmesh-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
           libexodusii-dev libnetcdf-dev libgmsh-dev gmsh pybind11-dev python3-dev python3-meshio
-          python3-netcdf4)
+          python3-netcdf4
+          libcgal-dev libmetis-dev libopenmpi-dev openmpi-bin)
 if [[ "${1:-}" == "--fuzz" ]]; then
   packages+=(clang libclang-rt-14-dev)
 fi

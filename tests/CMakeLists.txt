@@ -32,6 +32,8 @@ function(hexshape_tests folder labels)
 endfunction()
 
 hexshape_tests(mesh "unit" hexshape_mesh)
+hexshape_tests(boundary "unit" hexshape_boundary)
+hexshape_tests(parallel "unit" hexshape_parallel)
 hexshape_tests(metrics "unit" hexshape_metrics)
 hexshape_tests(optimizers "unit" hexshape_optimizers)
 hexshape_tests(cli "unit;cli" hexshape_experiments)
@@ -65,3 +67,24 @@ if(HEXSHAPE_PYTHON_MODULE)
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HEXSHAPE_BINARY=$<TARGET_FILE:hexshape>;HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
   endforeach()
 endif()
+
+# Distributed checks under mpirun (label mpi), when MPI is found. Open MPI refuses root without
+# --allow-run-as-root (CI runs as root); --oversubscribe lets np exceed the cores.
+if(TARGET hexshape_mpi)
+  add_executable(mpi_halo_check mpi/halo_check.cpp)
+  target_link_libraries(mpi_halo_check PRIVATE hexshape_mpi)
+  foreach(np 1 2 3 4)
+    add_test(NAME Mpi.halo_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+                     $<TARGET_FILE:mpi_halo_check>)
+    set_tests_properties(Mpi.halo_np${np} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS ${np}
+                         ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none")
+  endforeach()
+endif()
+
+# hexshape's quality figures against an independent numpy implementation (scripts/), on every
+# shared mesh and on an optimized one. Skipped (exit 77) without Debian's numpy and meshio.
+add_test(NAME Independent.quality
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_quality.py"
+                 "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
+set_tests_properties(Independent.quality PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
