@@ -5,7 +5,8 @@ set -euo pipefail
 
 # Exodus II (libexodusii-dev, on libnetcdf-dev) and gmsh (libgmsh-dev) files; the Python module
 # (pybind11-dev, python3-dev for /usr/bin/python3, numpy); the tests check files against meshio
-# (python3-meshio, python3-netcdf4 for its Exodus support) and gmsh itself (gmsh).
+# (python3-meshio, python3-netcdf4 for its Exodus support) and gmsh itself (gmsh). The sliding
+# boundary uses CGAL's AABB trees (libcgal-dev); distributed runs METIS and Open MPI.
 packages=(cmake g++ make libeigen3-dev libnlopt-cxx-dev libopenmesh-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
           libexodusii-dev libnetcdf-dev libgmsh-dev gmsh pybind11-dev python3-dev python3-meshio
