@@ -35,7 +35,7 @@ struct LineSearchOptions {
   double armijo = 1e-4;
   // Curvature constant c2 of the strong Wolfe condition (strong-wolfe only).
   double curvature = 0.9;
-  // Objective evaluations per search (extrapolation included).
+  // Trials per search (feasible-armijo: backtracking trials, its extrapolation not counted).
   int max_trials = 50;
   // feasible-armijo: doublings of an at-once accepted first trial (0: none).
   int max_extrapolations = 8;
