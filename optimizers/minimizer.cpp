@@ -89,6 +89,7 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
 
   CountingObjective counted(objective, summary);
   const int n = objective.num_variables();
+  if (x.size() != n) return done(Status::kFailed, "the starting point has the wrong number of variables", false, 0.0);
   Eigen::VectorXd g(n), g_prev(n), d(n);
   double f = counted.value_and_gradient(x.data(), g.data());
   summary.initial_value = f;
@@ -111,7 +112,7 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
     };
   // Neither search found a step; `last` was along steepest descent.
   auto no_step = [&](const LineSearchResult& last) {
-    if (last.model_decrease <= options.stationary_decrease * (1.0 + std::abs(f)))
+    if (options.stationary_decrease > 0.0 && last.model_decrease <= options.stationary_decrease * (1.0 + std::abs(f)))
       return done(Status::kConverged,
                   format("no step lowers F: the best decrease along steepest descent, %.2g, is at the rounding of F "
                          "(stationary point)",
