@@ -262,6 +262,45 @@ TEST(Untangle, ResultJson) {
   EXPECT_FALSE(j["stages"].empty());
 }
 
+// The stage reports the shape stages' Summary: its optimizer name, status, counts and the
+// tangled cells before and after; each method run is a Summary of its own, and their iterations
+// and evaluations add up to the stage's.
+TEST(Untangle, StageSummaryIsTheCommonSummary) {
+  for (auto method : {UntangleMethod::kKnupp, UntangleMethod::kRegularized, UntangleMethod::kAuto}) {
+    mesh::HexMesh m = read_shared<8>("mesquite/hex_5_tangled.vtk");
+    UntangleOptions options;
+    options.method = method;
+    const auto r = optimizers::untangle(m, options);
+    SCOPED_TRACE(optimizers::to_string(method));
+    EXPECT_EQ(r.summary.status, Status::kConverged);
+    EXPECT_EQ(r.summary.optimizer, "untangle-" + r.method);
+    EXPECT_EQ(r.summary.initial.tangled, 36);
+    EXPECT_EQ(r.summary.final.tangled, 0);
+    ASSERT_FALSE(r.stages.empty());
+    int iterations = 0;
+    long evaluations = 0;
+    for (const auto& stage : r.stages) {
+      iterations += stage.iterations;
+      evaluations += stage.evaluations;
+    }
+    EXPECT_EQ(iterations, r.summary.iterations);
+    EXPECT_EQ(evaluations, r.summary.evaluations);
+    EXPECT_GT(r.summary.iterations, 0);
+    EXPECT_EQ(r.stages.back().final.tangled, 0);
+    EXPECT_EQ(r.stages.back().optimizer, r.method);
+  }
+  // Impossible and stalled are failures, told apart by the stuck cells.
+  mesh::HexMesh mirrored = mirrored_boundary_box();
+  const auto impossible = optimizers::untangle(mirrored);
+  EXPECT_EQ(impossible.summary.status, Status::kFailed);
+  EXPECT_GT(impossible.stuck_cells, 0);
+  mesh::QuadMesh crossed = crossed_boundary_quads();
+  const auto stalled = optimizers::untangle(crossed);
+  EXPECT_EQ(stalled.summary.status, Status::kFailed);
+  EXPECT_EQ(stalled.stuck_cells, 0);
+  EXPECT_EQ(outcome(stalled), "stalled");
+}
+
 TEST(UntangleOptimize, TangledInputIsUntangledThenImproved) {
   mesh::HexMesh m = read_shared<8>("mesquite/hex_5_tangled.vtk");
   optimizers::OptimizeRequest request;
