@@ -97,12 +97,11 @@ int command_optimize(const Args& argv) {
   args.option("--optimizer", "NAME", "instead of the preset's optimizer (the list above)", &optimizer);
   args.option("--p", "P", "target: stop when the worst element condition (kappa/n) is below P (default 2)",
               &request.problem.p);
-  args.option("--floor", "F", "floor on the metric's corner distortion (fast: 0; paper: the metric's, P^2 for condition)",
-              &floor);
+  args.option("--floor", "F", "floor on the metric's corner distortion (default: the preset's)", &floor);
   args.option("--measure", "worst|rms", "element condition driving P, floor and culling (default worst corner)",
               &measure);
-  args.flag("--cull", "cull: move only the nodes of elements at or above P (paper's default)", &cull);
-  args.flag("--no-cull", "optimize over all elements (fast's default)", &no_cull);
+  args.flag("--cull", "cull: move only the nodes of elements at or above P (default: the preset's)", &cull);
+  args.flag("--no-cull", "optimize over all elements", &no_cull);
   args.flag("--converge", "ignore P as a stopping test and run to the optimizer's own convergence", &to_convergence);
   args.option("--gradient", "analytic|numerical", "gradient (default: the preset's): analytic or finite differences (the paper's)",
               &gradient);

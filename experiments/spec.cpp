@@ -52,6 +52,7 @@ void read_optimizer(ObjectReader& top, optimizers::OptimizeRequest& request, con
   const Json* v = top.take("optimizer");
   std::string where = "optimizer";
   if (!v) {
+    // the preset's
   } else if (v->is_string()) {
     request.optimizer = v->get<std::string>();
   } else if (v->is_object()) {
