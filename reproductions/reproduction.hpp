@@ -65,7 +65,6 @@ struct ReproductionResult {
 class Experiments {
  public:
   Experiments(const std::string& id, const ReproduceOptions& options);
-  bool quick() const { return options_.quick; }
   // The manifest's "settings", with their "quick" patch merged over them in the quick mode.
   const nlohmann::json& settings() const { return settings_; }
   // Whether `key` runs in this mode (its "modes", default both).
