@@ -1,6 +1,7 @@
 #include "cli/help_lists.hpp"
 
 #include "experiments/experiment_types.hpp"
+#include "mesh/mesh_file.hpp"
 #include "metrics/registry.hpp"
 #include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
@@ -38,16 +39,15 @@ std::string list(const Rows& rows) {
   return out;
 }
 
-// The mesh formats by extension, as mesh/mesh_file.cpp dispatches them. TODO(formats): from
-// mesh::mesh_formats() once the branch with the format registry is merged.
+// The mesh formats by extension, from the registry mesh/mesh_file.cpp dispatches by.
 Rows format_rows() {
-  return {{".vtk", "legacy VTK, hexes and quads (read, write; binary or --ascii)"},
-          {".vtu", "VTK XML unstructured grid, hexes and quads (read, write)"},
-          {".mesh", "Medit ASCII, hexes and quads (read, write)"},
-          {".obj", "Wavefront OBJ, quad surfaces (read, write; OpenMesh)"},
-          {".off", "OFF, quad surfaces (read, write; OpenMesh)"},
-          {".ply", "PLY, quad surfaces (read, write; OpenMesh)"},
-          {".stl", "STL, quad surfaces (read, write; OpenMesh)"}};
+  Rows rows;
+  for (const auto& e : mesh::mesh_formats().entries()) {
+    std::string extensions;
+    for (const auto& x : e.value.extensions) extensions += (extensions.empty() ? "" : " ") + x;
+    rows.emplace_back(extensions, e.description);
+  }
+  return rows;
 }
 
 Rows experiment_type_rows(bool studies_only) {

@@ -2,6 +2,7 @@
 // optimizer, preset and experiment type registered in the library appears, with its
 // description, in `hexshape --help` and in the help of each command that takes it.
 #include "experiments/experiment_types.hpp"
+#include "mesh/mesh_file.hpp"
 #include "metrics/registry.hpp"
 #include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
@@ -78,7 +79,9 @@ TEST(Help, EveryMeshCommandListsTheFileFormats) {
   ASSERT_NE(from, std::string::npos);
   const std::string formats = top.substr(from, top.find("\n\n", from) - from);
   const std::string table = formats.substr(formats.find('\n', 1));  // the rows
-  EXPECT_NE(table.find("\n  .vtk  "), std::string::npos) << formats;
+  for (const auto& e : mesh::mesh_formats().entries())
+    for (const auto& extension : e.value.extensions)
+      EXPECT_NE(table.find(extension), std::string::npos) << extension << " missing from\n" << formats;
   for (const char* command : {"optimize", "quality", "convert", "generate", "surface"})
     EXPECT_NE(help_of({command, "--help"}).find(table), std::string::npos) << command << " --help lacks the formats";
 }
