@@ -3,6 +3,7 @@
 // Items processed are corners (corner benchmarks) or hexes (hex_sum benchmarks).
 #include "mesh/generators.hpp"
 #include "metrics/element_objective.hpp"
+#include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
 
 #include <benchmark/benchmark.h>
@@ -54,6 +55,18 @@ void hex_sums(benchmark::State& state, const std::string& name, bool gradient) {
   }
   state.SetItemsProcessed(state.iterations() * count);
 }
+
+// The quality of a whole hex (worst and RMS corner condition, scaled Jacobian, shape), as reports,
+// monitors and output arrays compute it: all eight corners on SIMD lanes.
+void hex_quality(benchmark::State& state) {
+  const int count = 1024;
+  const auto x = random_hexes(count);
+  for (auto _ : state)
+    for (int e = 0; e < count; ++e)
+      benchmark::DoNotOptimize(metrics::hex_quality(Eigen::Map<const Eigen::Matrix<double, 3, 8>>(x.data() + 24 * e)));
+  state.SetItemsProcessed(state.iterations() * count);
+}
+BENCHMARK(hex_quality);
 
 const char* kNames[] = {"condition", "mean-ratio", "modified-winslow", "inverse-condition"};
 

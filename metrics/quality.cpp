@@ -10,21 +10,6 @@
 namespace hexshape::metrics {
 namespace {
 
-// One hex corner: kappa(T)/3 = |T| |cof T| / (3 det T).
-void add_corner(ElementQuality& q, double& sum_mu, const Eigen::Matrix3d& T) {
-  const Eigen::Matrix3d C = cofactor(T);
-  const double det = T.col(0).dot(C.col(0));
-  const double lengths = T.col(0).norm() * T.col(1).norm() * T.col(2).norm();
-  q.scaled_jacobian = std::min(q.scaled_jacobian, lengths > 0 ? std::clamp(det / lengths, -1.0, 1.0) : 0.0);
-  if (!(det > 0.0)) {
-    q.tangled = true;
-    return;
-  }
-  const double c = std::sqrt(T.squaredNorm() * C.squaredNorm()) / (3.0 * det);
-  q.worst_condition = std::max(q.worst_condition, c);
-  sum_mu += c * c;
-}
-
 void finish(ElementQuality& q, double sum_mu, int corners) {
   if (q.tangled) {
     q.worst_condition = q.rms_condition = kInfinity;
@@ -37,18 +22,28 @@ void finish(ElementQuality& q, double sum_mu, int corners) {
 
 }  // namespace
 
-ElementQuality hex_quality(const Eigen::Matrix<double, 3, 8>& x) {
+// All eight corners at once on SIMD lanes (cell_stats.hpp): shape = 1 / rms^2 = K / sum_k c_k^2.
+ElementQuality hex_quality_soa(const double* x) {
+  const CellStats s = cell_stats(corner_terms(hex_corner_matrices(x)));
   ElementQuality q;
-  q.scaled_jacobian = 1.0;
-  double sum_mu = 0.0;
-  for (int k = 0; k < 8; ++k) {
-    const int* nb = mesh::kHexCornerNeighbors[k];
-    Eigen::Matrix3d T;
-    for (int j = 0; j < 3; ++j) T.col(j) = x.col(nb[j]) - x.col(k);
-    add_corner(q, sum_mu, T);
+  q.scaled_jacobian = s.min_scaled_jacobian;
+  if (!(s.worst_condition < kInfinity)) {
+    q.tangled = true;
+    q.worst_condition = q.rms_condition = kInfinity;
+    q.shape = 0.0;
+    return q;
   }
-  finish(q, sum_mu, 8);
+  q.worst_condition = s.worst_condition;
+  q.rms_condition = s.rms_condition;
+  q.shape = 1.0 / (s.rms_condition * s.rms_condition);
   return q;
+}
+
+ElementQuality hex_quality(const Eigen::Matrix<double, 3, 8>& x) {
+  alignas(64) double soa[24];
+  for (int k = 0; k < 8; ++k)
+    for (int d = 0; d < 3; ++d) soa[8 * d + k] = x(d, k);
+  return hex_quality_soa(soa);
 }
 
 ElementQuality quad_quality(const Eigen::Matrix<double, 3, 4>& x) {

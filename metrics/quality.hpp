@@ -27,6 +27,8 @@ struct ElementQuality {
 };
 
 ElementQuality hex_quality(const Eigen::Matrix<double, 3, 8>& x);
+// The same from coordinates in structure-of-arrays order (x[8 d + k] is coordinate d of node k).
+ElementQuality hex_quality_soa(const double* x);
 ElementQuality quad_quality(const Eigen::Matrix<double, 3, 4>& x);
 
 template <int K>

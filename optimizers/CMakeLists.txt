@@ -1,4 +1,5 @@
 add_library(hexshape_optimizers
+  culling.cpp
   feasible_line_search.cpp
   iteration_monitor.cpp
   lbfgs.cpp

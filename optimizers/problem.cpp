@@ -4,6 +4,7 @@
 #include "mesh/error.hpp"
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
+#include "optimizers/culling.hpp"
 #include "optimizers/node_gradient.hpp"
 
 #include <Eigen/Geometry>
@@ -23,10 +24,6 @@ constexpr int kBlock = 256;
 // Below this many blocks a loop runs on one thread: fork/join costs more than it saves.
 constexpr int kParallelBlocks = 8;
 
-double element_condition(const metrics::ElementQuality& q, ElementMeasure m) {
-  return m == ElementMeasure::kWorstCorner ? q.worst_condition : q.rms_condition;
-}
-
 // Where coordinate d of corner k sits in a cell's coordinate buffer: hexes use the metrics'
 // structure-of-arrays layout (all x, then all y, then all z), quads node by node. Gradients
 // are node by node for both.
@@ -45,7 +42,7 @@ Eigen::Matrix<double, 3, K> as_matrix(const double* xc) {
 
 template <int K>
 metrics::ElementQuality quality_of(const double* xc) {
-  if constexpr (K == 8) return metrics::hex_quality(as_matrix<8>(xc));
+  if constexpr (K == 8) return metrics::hex_quality_soa(xc);
   else return metrics::quad_quality(as_matrix<4>(xc));
 }
 
@@ -100,41 +97,22 @@ class CellProblem final : public Problem {
     if (!(floor_ >= 0.0)) throw InputError("floor must be >= 0");
     threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
     points_ = mesh.points;
-    const mesh::FreeNodes all_free = mesh::free_nodes(mesh, topology_);
 
     // Qualities of every cell at the start: culling, the tangle check, and the statistics of
     // the cells that never move.
     const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
     const int m = mesh.num_cells();
-
-    // Free nodes: all of the mesh's free nodes, or with culling those of the bad elements.
-    std::vector<std::uint8_t> candidate(mesh.num_points(), !options.cull);
-    if (options.cull)
-      for (int c = 0; c < m; ++c)
-        if (q[c].tangled || element_condition(q[c], options.measure) >= options.p)
-          for (int v : cells_[c]) candidate[v] = 1;
-    free_.index.assign(mesh.num_points(), -1);
-    for (int v : all_free.nodes)
-      if (candidate[v]) {
-        free_.index[v] = free_.size();
-        free_.nodes.push_back(v);
-      }
-
-    // E: every cell with a free node (the bad cells and their neighbours); without culling all
-    // cells, so F is the paper's F over the whole mesh. Cells outside E never move.
-    std::vector<std::uint8_t> in_e(m, !options.cull);
-    for (int v : free_.nodes)
-      for (int i = topology_.node_offsets[v]; i < topology_.node_offsets[v + 1]; ++i) in_e[topology_.node_cells[i]] = 1;
+    ActiveSet set = cull(mesh, topology_, q, options);
+    free_ = std::move(set.free);
+    active_ = std::move(set.active_cells);
     int tangled_movable = 0;
-    active_.reserve(options.cull ? 0 : m);
-    for (int c = 0; c < m; ++c) {
-      if (in_e[c]) {
-        active_.push_back(c);
-        tangled_movable += q[c].tangled;
-      } else {
-        fixed_quality_.add(q[c], options.p, options.measure);
-      }
+    std::vector<std::uint8_t> in_e(m, 0);
+    for (int c : active_) {
+      in_e[c] = 1;
+      tangled_movable += q[c].tangled;
     }
+    for (int c = 0; c < m; ++c)
+      if (!in_e[c]) fixed_quality_.add(q[c], options.p, options.measure);
     if (tangled_movable > 0)
       throw InputError("the mesh has " + std::to_string(tangled_movable) +
                        " tangled elements that the optimizer would move; untangle it first");

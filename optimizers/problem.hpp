@@ -13,11 +13,9 @@
 // worst corner kappa/n (Verdict's hex condition; the default, because "the worst condition number
 // is below p" then holds at every corner) or the RMS over corners, sqrt(1/f_n).
 //
-// Culling (paper, Section 4): the free nodes are the non-boundary, non-fixed nodes of the
-// elements whose condition is >= p, and E holds every element with a free node: the bad
-// elements and all their neighbours, which are exactly the elements that can move. (The paper's
-// counts fit this reading: 88 bad hexes, 798 kept, 294 free nodes.) Without culling E is the
-// whole mesh and every free node of the mesh moves. value() is +infinity exactly when an
+// Culling (paper, Section 4; culling.hpp): the free nodes are the non-boundary, non-fixed nodes
+// of the elements whose condition is >= p, and E holds every element with a free node. Without
+// culling E is the whole mesh and every free node of the mesh moves. value() is +infinity exactly when an
 // element of E is tangled.
 //
 // Evaluation is parallel over elements (OpenMP) and allocation-free; the gradient is gathered

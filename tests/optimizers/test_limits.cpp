@@ -99,8 +99,9 @@ TEST(Limits, InterruptStopsAtAFeasibleIterate) {
     EXPECT_EQ(r.summary.final.tangled, 0) << optimizer;
     // Stopped after some progress (those that minimize F keep their best point; worst-cg keeps
     // the iterate with the lowest worst element, which may be its start).
-    if (optimizers::optimizer_entry(optimizer).value.minimizes_objective)
+    if (optimizers::optimizer_entry(optimizer).value.minimizes_objective) {
       EXPECT_LT(r.summary.final_objective, r.summary.initial_objective) << optimizer;
+    }
   }
 }
 

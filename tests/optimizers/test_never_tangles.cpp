@@ -96,8 +96,9 @@ void expect_never_tangles(const mesh::CellMesh<K>& m, const std::string& what, i
       if (watch.flipped > 0) g_flipped.push_back(label + " (" + std::to_string(watch.flipped) + " iterates)");
       EXPECT_EQ(s.final.tangled, 0) << label;
       EXPECT_NE(s.status, optimizers::Status::kTangled) << label;
-      if (optimizers::optimizer_entry(optimizer).value.minimizes_objective)
+      if (optimizers::optimizer_entry(optimizer).value.minimizes_objective) {
         EXPECT_LE(s.final_objective, s.initial_objective) << label;
+      }
     }
   }
 }
