@@ -43,17 +43,38 @@ if(HEXSHAPE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Every module includes others as "mesh/...", "metrics/..." from the project root.
-include_directories(${PROJECT_SOURCE_DIR})
-
 # Each module sees only the modules before it: mesh <- metrics <- optimizers <- experiments <-
-# reproductions. The CLI (cli/) sits on top of all of them.
+# reproductions; the CLI (cli/) sits on top of all of them. Enforced by include roots: each root
+# holds one link, <root>/<folder> -> the source folder, so headers keep their "folder/file.hpp"
+# names; a library publishes its own root and sees the roots of the libraries it links, so an
+# upward include (metrics including optimizers/...) fails to compile.
+function(hexshape_include_root folder)
+  set(root "${CMAKE_BINARY_DIR}/include_roots/${folder}")
+  if(NOT IS_SYMLINK "${root}/${folder}")
+    file(MAKE_DIRECTORY "${root}")
+    file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${folder}" "${root}/${folder}" SYMBOLIC)
+  endif()
+  set(HEXSHAPE_ROOT_${folder} "${root}" PARENT_SCOPE)
+endfunction()
+foreach(folder mesh metrics optimizers experiments reproductions cli tests bench fuzz)
+  hexshape_include_root(${folder})
+endforeach()
+
 add_subdirectory(mesh)
 add_subdirectory(metrics)
 add_subdirectory(optimizers)
 add_subdirectory(experiments)
 add_subdirectory(reproductions)
 add_subdirectory(cli)
+target_include_directories(hexshape_mesh PUBLIC "${HEXSHAPE_ROOT_mesh}")
+target_include_directories(hexshape_metrics PUBLIC "${HEXSHAPE_ROOT_metrics}")
+target_include_directories(hexshape_optimizers PUBLIC "${HEXSHAPE_ROOT_optimizers}")
+target_include_directories(hexshape_experiments PUBLIC "${HEXSHAPE_ROOT_experiments}")
+target_include_directories(hexshape_reproductions PUBLIC "${HEXSHAPE_ROOT_reproductions}")
+target_include_directories(hexshape_cli PUBLIC "${HEXSHAPE_ROOT_cli}")
+# Tests, benchmarks and fuzzers see their own folder (tests/..., bench/..., fuzz/...) and what
+# their program links.
+include_directories("${HEXSHAPE_ROOT_tests}" "${HEXSHAPE_ROOT_bench}" "${HEXSHAPE_ROOT_fuzz}")
 
 if(HEXSHAPE_BUILD_TESTS)
   find_package(GTest REQUIRED)
