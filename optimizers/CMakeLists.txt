@@ -1,4 +1,5 @@
 add_library(hexshape_optimizers
+  culling.cpp
   direction.cpp
   iteration_monitor.cpp
   lbfgs.cpp
