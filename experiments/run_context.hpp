@@ -21,7 +21,4 @@ struct RunContext {
   std::function<void(const nlohmann::json& partial)> checkpoint;
 };
 
-// The name reproductions/ knows the context by.
-using RunnerOptions = RunContext;
-
 }  // namespace hexshape::experiments

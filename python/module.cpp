@@ -401,12 +401,12 @@ py::tuple evaluate_corners(const std::string& name, py::array_t<double, py::arra
 // run: an experiment file, as `hexshape run` runs it; results.json's content as JSON text.
 
 py::tuple run_file(const std::string& spec_file, const std::string& out_dir, int threads, bool quiet) {
-  experiments::RunFileOptions options;
+  experiments::RunContext options;
   options.out_dir = out_dir;
   options.threads = threads;
   options.quiet = quiet;
   options.interrupt = &g_interrupted;
-  experiments::RunFileOutcome outcome;
+  experiments::RunOutcome outcome;
   {
     py::gil_scoped_release release;
     InterruptScope interrupt;

@@ -64,7 +64,7 @@ experiments::ExperimentResult Experiments::run(const std::string& key) { return 
 
 experiments::ExperimentResult Experiments::run(const std::string& key, const json& spec_json) {
   const experiments::ExperimentSpec spec = experiments::parse_experiment(spec_json, {}, "reproduction");
-  experiments::RunnerOptions runner;
+  experiments::RunContext runner;
   if (!options_.out_dir.empty()) runner.out_dir = options_.out_dir / spec.name;
   runner.threads = options_.threads;
   runner.quiet = options_.quiet;
