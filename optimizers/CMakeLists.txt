@@ -5,6 +5,7 @@ add_library(hexshape_optimizers
   line_search.cpp
   laplace.cpp
   minimizer.cpp
+  node_map.cpp
   nlopt_optimizer.cpp
   optimize.cpp
   optimizer.cpp
@@ -20,4 +21,4 @@ add_library(hexshape_optimizers
   untangle_problem.cpp
   untangle_regularized.cpp
   worst_cg.cpp)
-target_link_libraries(hexshape_optimizers PUBLIC hexshape_metrics ${HEXSHAPE_NLOPT} OpenMP::OpenMP_CXX)
+target_link_libraries(hexshape_optimizers PUBLIC hexshape_metrics hexshape_boundary ${HEXSHAPE_NLOPT} OpenMP::OpenMP_CXX)

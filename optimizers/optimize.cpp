@@ -7,6 +7,23 @@
 namespace hexshape::optimizers {
 namespace {
 
+nlohmann::json boundary_json(const OptimizeResult& r) {
+  if (!r.boundary) return {{"mode", "fixed"}};
+  const BoundaryReport& b = *r.boundary;
+  return {{"mode", "slide"},
+          {"feature_angle", b.feature_angle},
+          {"patches", b.patches},
+          {"curves", b.curves},
+          {"corners", b.corners},
+          {"sliding_nodes", b.sliding_nodes},
+          {"deviation",
+           {{"max", b.deviation.max},
+            {"mean", b.deviation.mean},
+            {"max_forward", b.deviation.max_forward},
+            {"max_backward", b.deviation.max_backward},
+            {"diagonal", b.deviation.diagonal}}}};
+}
+
 }  // namespace
 
 std::string to_string(UntangleMode m) {
@@ -16,6 +33,14 @@ std::string to_string(UntangleMode m) {
     case UntangleMode::kNever: return "never";
   }
   return "auto";
+}
+
+std::string to_string(BoundaryMode m) { return m == BoundaryMode::kSlide ? "slide" : "fixed"; }
+
+BoundaryMode parse_boundary_mode(const std::string& text) {
+  if (text == "fixed") return BoundaryMode::kFixed;
+  if (text == "slide") return BoundaryMode::kSlide;
+  throw InputError("boundary: expected 'fixed' or 'slide', got '" + text + "'");
 }
 
 UntangleMode parse_untangle_mode(const std::string& text) {
@@ -33,6 +58,33 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   // An untangling optimizer is the untangling stage alone.
   const auto* untangler = dynamic_cast<const UntangleOptimizer*>(optimizer.get());
   OptimizerOptions options = request.options;
+  ProblemOptions problem_options = request.problem;
+
+  // The surface to slide on is the input's, before any stage moves a node.
+  std::shared_ptr<const boundary::SurfaceModel> surface;
+  std::optional<mesh::CellMesh<K>> input;
+  if (request.boundary == BoundaryMode::kSlide) {
+    if constexpr (K == 4) {
+      throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
+    } else {
+      surface = std::make_shared<const boundary::SurfaceModel>(mesh, boundary::SurfaceModelOptions{request.feature_angle});
+      input = mesh;
+    }
+  }
+  problem_options.surface = surface;
+  const auto report_boundary = [&]() {
+    if constexpr (K == 8) {
+      if (!surface) return;
+      BoundaryReport b;
+      b.feature_angle = request.feature_angle;
+      b.patches = surface->num_patches();
+      b.curves = surface->num_curves();
+      b.corners = surface->count(boundary::NodeKind::kCorner);
+      b.sliding_nodes = surface->count(boundary::NodeKind::kSurface) + surface->count(boundary::NodeKind::kFeature);
+      b.deviation = boundary::surface_deviation(*input, mesh);
+      result.boundary = std::move(b);
+    }
+  };
 
   const bool tangled = request.untangle != UntangleMode::kNever && count_tangled(mesh) > 0;
   if (untangler || request.untangle == UntangleMode::kAlways || tangled) {
@@ -42,12 +94,14 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     u.interrupt = options.interrupt;
     u.progress = options.progress;
     u.threads = request.problem.threads;
+    u.surface = surface;
     result.untangle = untangle(mesh, u);
     if (untangler || !result.untangle->success()) {
       result.summary = result.untangle->summary;
       result.summary.reason =
           (result.untangle->success() ? "untangled: " : "could not untangle: ") + result.untangle->summary.reason;
       result.after = metrics::summarize(mesh);
+      report_boundary();
       return result;
     }
     options.time_limit -= result.untangle->summary.wall_seconds;
@@ -55,7 +109,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
 
   std::unique_ptr<Problem> problem;
   try {
-    problem = make_problem(mesh, request.metric, request.problem);
+    problem = make_problem(mesh, request.metric, problem_options);
   } catch (const InputError& e) {
     if (request.untangle != UntangleMode::kNever) throw;
     throw InputError(std::string(e.what()) + " (--untangle never)");
@@ -67,6 +121,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.shape_stage = true;
   mesh.points = problem->points_at(x.data());
   result.after = metrics::summarize(mesh);
+  report_boundary();
   return result;
 }
 
@@ -87,6 +142,7 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"total_seconds", r.summary.wall_seconds + (r.untangle && r.shape_stage ? r.untangle->summary.wall_seconds : 0.0)},
           {"interrupted", r.interrupted()},
           {"untangle", r.untangle ? to_json(*r.untangle) : nlohmann::json(nullptr)},
+          {"boundary", boundary_json(r)},
           {"before", metrics::to_json(r.before)},
           {"after", metrics::to_json(r.after)},
           {"summary", to_json(r.summary, with_trace)}};

@@ -3,6 +3,7 @@
 // before shape optimization; untangle.hpp), builds the Problem, runs the optimizer by name,
 // writes the result back into the mesh, and measures the mesh before and after. The CLI's
 // `optimize` command and the experiment runner both go through here.
+#include "boundary/surface_deviation.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/optimizer.hpp"
 #include "optimizers/untangle.hpp"
@@ -18,6 +19,12 @@ enum class UntangleMode { kAuto, kAlways, kNever };
 std::string to_string(UntangleMode m);
 UntangleMode parse_untangle_mode(const std::string& text);  // "auto" | "always" | "never"
 
+// fixed: boundary nodes never move; slide: they move on the input's boundary surface, feature
+// curves and corners kept (boundary/surface_model.hpp), in untangling and shape stages alike.
+enum class BoundaryMode { kFixed, kSlide };
+std::string to_string(BoundaryMode m);
+BoundaryMode parse_boundary_mode(const std::string& text);  // "fixed" | "slide"
+
 struct OptimizeRequest {
   std::string metric = "condition";
   // A shape optimizer, or an untangling method ("untangle", "untangle-knupp",
@@ -30,6 +37,17 @@ struct OptimizeRequest {
   // Method and settings of the untangling stage. Its time limit, interruption flag, progress and
   // threads come from `options` and `problem` above; the shape stage gets the time that is left.
   UntangleOptions untangling;
+  BoundaryMode boundary = BoundaryMode::kFixed;
+  // Dihedral angle (degrees) above which a boundary edge is a feature, with boundary slide.
+  double feature_angle = 35.0;
+};
+
+// What the sliding boundary did: the surface it slid on and how far the result's boundary lies
+// from the input's (two-sided, fractions of the bounding-box diagonal; per node in absolute units).
+struct BoundaryReport {
+  double feature_angle = 0;
+  int patches = 0, curves = 0, corners = 0, sliding_nodes = 0;
+  boundary::SurfaceDeviation deviation;
 };
 
 struct OptimizeResult {
@@ -42,6 +60,8 @@ struct OptimizeResult {
   // The shape stage ran and `summary` is its Summary; otherwise the run ended with the
   // untangling stage (an untangling optimizer, or a failure) and `summary` is that stage's.
   bool shape_stage = false;
+  // Set with boundary slide.
+  std::optional<BoundaryReport> boundary;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.
@@ -54,7 +74,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
 
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,
 //  cpu_seconds, active_cells, free_nodes, total_seconds (untangling included), interrupted,
-//  untangle (null when it did not run),
+//  untangle (null when it did not run), boundary ({mode: fixed} or the slide's report),
 //  before, after, summary}; before/after as `hexshape quality --json`. status, iterations and
 //  the rest are the shape stage's (the untangling stage's when it failed or ran alone).
 nlohmann::json to_json(const OptimizeResult& result, bool with_trace = false);

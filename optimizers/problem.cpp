@@ -100,7 +100,7 @@ class CellProblem final : public Problem {
     if (!(floor_ >= 0.0)) throw InputError("floor must be >= 0");
     threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
     points_ = mesh.points;
-    const mesh::FreeNodes all_free = mesh::free_nodes(mesh, topology_);
+    const mesh::FreeNodes all_free = movable_nodes(mesh, topology_, options.surface.get());
 
     // Qualities of every cell at the start: culling, the tangle check, and the statistics of
     // the cells that never move.
@@ -141,6 +141,7 @@ class CellProblem final : public Problem {
 
     x0_.resize(3 * free_.size());
     for (int i = 0; i < free_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_.nodes[i]);
+    node_map_ = NodeMap(options.surface, free_);
 
     // Gather lists: free node -> (active slot, corner); free node -> touched cells around it.
     std::vector<int> slot_of(m, -1);
@@ -258,9 +259,11 @@ class CellProblem final : public Problem {
     if (n == 0) return 0.0;
     double total = 0.0;
     for (double s : block_sums_) total += s;
-    if (g)
+    if (g) {
       gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), 1.0 / n, threads_,
                             free_.size() >= kParallelBlocks * kBlock, g);
+      node_map_.project_gradient(g);
+    }
     return total / n - 1.0;
   }
 
@@ -268,6 +271,7 @@ class CellProblem final : public Problem {
   // one gradient costs 6 local sums per free node instead of 6 global evaluations.
   void numerical_gradient(const double* x, double* g) override {
     sync(x);
+    cached_sync_x_ = x;
     const int nf = free_.size();
     const double scale = active_.empty() ? 0.0 : 1.0 / static_cast<double>(active_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock / 8)
@@ -333,11 +337,8 @@ class CellProblem final : public Problem {
     std::uint8_t corner;
   };
 
-  void sync(const double* x) {
-    const int nf = free_.size();
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
-    for (int i = 0; i < nf; ++i) points_.col(free_.nodes[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
-  }
+  void sync(const double* x) { node_map_.place(x, free_, points_, threads_, free_.size() >= kParallelBlocks * kBlock); }
+
 
   void gather(int cell, double* xc) const {
     for (int k = 0; k < K; ++k) {
@@ -352,7 +353,7 @@ class CellProblem final : public Problem {
     for (int k = 0; k < K; ++k) {
       const int v = cells_[cell][k];
       const int i = free_.index[v];
-      const double* p = i >= 0 ? x + 3 * i : points_.col(v).data();
+      const Eigen::Vector3d p = i >= 0 ? node_map_.position(i, x) : Eigen::Vector3d(points_.col(v));
       xc[at<K>(k, 0)] = p[0];
       xc[at<K>(k, 1)] = p[1];
       xc[at<K>(k, 2)] = p[2];
@@ -458,9 +459,10 @@ class CellProblem final : public Problem {
   double shifted_local_sum(int i, int d, double h) const {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
+    const Eigen::Vector3d shifted = node_map_.shifted_position(i, cached_sync_x_, d, h);
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather(around_[a].cell, xc);
-      xc[at<K>(around_[a].corner, d)] += h;
+      for (int e = 0; e < 3; ++e) xc[at<K>(around_[a].corner, e)] = shifted[e];
       const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
@@ -486,6 +488,7 @@ class CellProblem final : public Problem {
   std::vector<double> cached_x_;
   IterateQuality cached_quality_;
   bool cached_quality_valid_ = false;
+  const double* cached_sync_x_ = nullptr;  // the x of numerical_gradient's shifts
 };
 
 }  // namespace
@@ -508,12 +511,12 @@ IterateQuality Problem::quality(const double* x) { return compute_quality(x); }
 
 Eigen::Vector3d Problem::position(int node, const double* x) const {
   const int i = free_.index[node];
-  return i >= 0 ? Eigen::Vector3d(x[3 * i], x[3 * i + 1], x[3 * i + 2]) : Eigen::Vector3d(points_.col(node));
+  return i >= 0 ? node_map_.position(i, x) : Eigen::Vector3d(points_.col(node));
 }
 
 Eigen::Matrix3Xd Problem::points_at(const double* x) const {
   Eigen::Matrix3Xd p = points_;
-  for (int i = 0; i < free_.size(); ++i) p.col(free_.nodes[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+  for (int i = 0; i < free_.size(); ++i) p.col(free_.nodes[i]) = node_map_.position(i, x);
   return p;
 }
 

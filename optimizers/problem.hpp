@@ -23,9 +23,11 @@
 // Evaluation is parallel over elements (OpenMP) and allocation-free; the gradient is gathered
 // per node from per-element contributions, and sums are taken over fixed blocks, so results are
 // bit-identical for any thread count.
+#include "boundary/surface_model.hpp"
 #include "mesh/cell_mesh.hpp"
 #include "mesh/topology.hpp"
 #include "metrics/element_objective.hpp"
+#include "optimizers/node_map.hpp"
 
 #include <Eigen/Core>
 
@@ -58,6 +60,9 @@ struct ProblemOptions {
   // Central-difference step of the numerical gradient, relative to the node's shortest edge.
   double fd_step = 1e-6;
   int threads = 0;  // 0: OpenMP's default
+  // Set: boundary nodes slide on this surface (made from the same mesh; node_map.hpp), except
+  // its corners and fixed nodes. Unset: the boundary is fixed.
+  std::shared_ptr<const boundary::SurfaceModel> surface;
 };
 
 // Quality of the whole mesh at an iterate (all elements, not only E).
@@ -141,6 +146,7 @@ class Problem {
   mesh::FreeNodes free_;
   Eigen::VectorXd x0_;
   Eigen::Matrix3Xd points_;  // the mesh's points; free columns overwritten at each evaluation
+  NodeMap node_map_;         // variables -> positions (sliding boundary nodes projected)
   long evaluations_ = 0, gradient_evaluations_ = 0;
 };
 

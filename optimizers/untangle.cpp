@@ -188,7 +188,7 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options)
   std::vector<nlohmann::json> settings;
   for (UntangleMethod m : methods) settings.push_back(settings_for(options, m));
 
-  std::unique_ptr<UntangleProblem> problem = make_untangle_problem(mesh, options.threads);
+  std::unique_ptr<UntangleProblem> problem = make_untangle_problem(mesh, options.threads, options.surface);
   Eigen::VectorXd x = problem->initial_point();
 
   UntangleResult result;

@@ -41,6 +41,7 @@
 
 #include <atomic>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +59,8 @@ struct UntangleOptions {
   const std::atomic<bool>* interrupt = nullptr;
   bool progress = false;  // one line per stage on stderr
   int threads = 0;        // 0: OpenMP's default
+  // Set: boundary nodes slide on this surface of the mesh (node_map.hpp); unset: they stay.
+  std::shared_ptr<const boundary::SurfaceModel> surface;
   // Method settings; unknown keys are errors. Defaults chosen by measurement (untangle.cpp).
   //   knupp:       beta (fraction of the mean |det|, default 0.1), exponent q (default 2),
   //                retries (beta / 4 each, default 2), patience (iterations without progress

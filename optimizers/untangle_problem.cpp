@@ -5,6 +5,7 @@
 #include "mesh/topology.hpp"
 #include "metrics/kernel_metric.hpp"
 #include "optimizers/node_gradient.hpp"
+#include "optimizers/node_map.hpp"
 
 #include <Eigen/Geometry>
 #include <omp.h>
@@ -82,12 +83,14 @@ struct Frame {
 template <int K>
 class CellUntangleProblem final : public UntangleProblem {
  public:
-  CellUntangleProblem(const mesh::CellMesh<K>& mesh, int threads)
+  CellUntangleProblem(const mesh::CellMesh<K>& mesh, int threads, std::shared_ptr<const boundary::SurfaceModel> surface)
       : cells_(mesh.cells), points_(mesh.points), threads_(threads > 0 ? threads : omp_get_max_threads()) {
     const mesh::Topology<K> topology = mesh::build_topology(mesh);
-    const mesh::FreeNodes free = mesh::free_nodes(mesh, topology);
+    const mesh::FreeNodes free = movable_nodes(mesh, topology, surface.get());
     free_nodes_ = free.nodes;
     free_index_ = free.index;
+    node_map_ = NodeMap(std::move(surface), free);
+    free_ = free;
     const int m = mesh.num_cells();
     if constexpr (K == 4) frames_ = reference_frames(mesh, topology);
 
@@ -182,8 +185,7 @@ class CellUntangleProblem final : public UntangleProblem {
 
   Eigen::Matrix3Xd points_at(const double* x) const override {
     Eigen::Matrix3Xd p = points_;
-    for (std::size_t i = 0; i < free_nodes_.size(); ++i)
-      p.col(free_nodes_[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+    for (std::size_t i = 0; i < free_nodes_.size(); ++i) p.col(free_nodes_[i]) = node_map_.position(static_cast<int>(i), x);
     return p;
   }
 
@@ -203,9 +205,11 @@ class CellUntangleProblem final : public UntangleProblem {
     double total = 0.0;
     for (double s : block_sums_) total += s;
     const double inv = 1.0 / (static_cast<double>(K) * n);
-    if (g && total < kInf)
+    if (g && total < kInf) {
       gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), inv, threads_,
                             static_cast<int>(free_nodes_.size()) >= kParallelBlocks * kBlock, g);
+      node_map_.project_gradient(g);
+    }
     return total * inv;
   }
 
@@ -218,9 +222,7 @@ class CellUntangleProblem final : public UntangleProblem {
   }
 
   void sync(const double* x) {
-    const int nf = static_cast<int>(free_nodes_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock)
-    for (int i = 0; i < nf; ++i) points_.col(free_nodes_[i]) = Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+    node_map_.place(x, free_, points_, threads_, static_cast<int>(free_nodes_.size()) >= kParallelBlocks * kBlock);
   }
 
   // Corner determinants of cell c at the current points (quads along the reference normal).
@@ -332,6 +334,8 @@ class CellUntangleProblem final : public UntangleProblem {
   Eigen::Matrix3Xd points_;
   int threads_;
   std::vector<int> free_nodes_, free_index_;
+  mesh::FreeNodes free_;
+  NodeMap node_map_;  // variables -> positions (sliding boundary nodes projected)
   std::vector<Frame> frames_;  // quads only, one per cell
   std::vector<int> active_;
   std::vector<int> gather_offsets_, gather_;
@@ -375,8 +379,9 @@ double UntangleProblem::value_and_gradient(const double* x, double* g) {
 }
 
 template <int K>
-std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads) {
-  return std::make_unique<CellUntangleProblem<K>>(mesh, threads);
+std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads,
+                                                       std::shared_ptr<const boundary::SurfaceModel> surface) {
+  return std::make_unique<CellUntangleProblem<K>>(mesh, threads, std::move(surface));
 }
 
 template <int K>
@@ -389,13 +394,15 @@ int count_tangled(const mesh::CellMesh<K>& mesh) {
     for (int c = 0; c < m; ++c) tangled += mesh::cell_tangled(mesh::cell_points(mesh, c));
     return tangled;
   } else {
-    CellUntangleProblem<K> problem(mesh, 0);
+    CellUntangleProblem<K> problem(mesh, 0, nullptr);
     return problem.check(problem.initial_point().data()).tangled_cells;
   }
 }
 
-template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<8>&, int);
-template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<4>&, int);
+template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<8>&, int,
+                                                                std::shared_ptr<const boundary::SurfaceModel>);
+template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<4>&, int,
+                                                                std::shared_ptr<const boundary::SurfaceModel>);
 template int count_tangled(const mesh::CellMesh<8>&);
 template int count_tangled(const mesh::CellMesh<4>&);
 

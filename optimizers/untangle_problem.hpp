@@ -26,6 +26,7 @@
 // Evaluation runs over cells in parallel (OpenMP) without allocation; the gradient is gathered
 // per node from per-cell contributions and sums are taken over fixed blocks, so results do not
 // depend on the number of threads.
+#include "boundary/surface_model.hpp"
 #include "mesh/cell_mesh.hpp"
 #include "optimizers/objective.hpp"
 
@@ -90,8 +91,10 @@ class UntangleProblem : public Objective {
   long evaluations_ = 0;
 };
 
+// With a surface (made from the same mesh), boundary nodes slide on it (node_map.hpp).
 template <int K>
-std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads = 0);
+std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads = 0,
+                                                       std::shared_ptr<const boundary::SurfaceModel> surface = nullptr);
 
 // Cells with a corner determinant <= 0, quads measured along the reference normals above (so a
 // mirrored quad counts as tangled, unlike metrics::quad_quality).
