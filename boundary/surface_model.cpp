@@ -106,6 +106,14 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
     normals[f.idx()] = n.norm() > 0 ? n.normalized() : n;
   }
 
+  // A folded face (its normal against those of the faces around it: the boundary face of a
+  // tangled hex) is a defect to repair, not a crease of the shape: its edges are no features.
+  std::vector<std::uint8_t> folded(nf, 0);
+  for (auto f : surface.faces()) {
+    Eigen::Vector3d around = Eigen::Vector3d::Zero();
+    for (auto g : surface.ff_range(f)) around += normals[g.idx()];
+    folded[f.idx()] = normals[f.idx()].dot(around) < 0.0;
+  }
   const double cos_feature = std::cos(options.feature_angle * M_PI / 180.0);
   const int ne = static_cast<int>(surface.n_edges());
   std::vector<std::uint8_t> feature(ne, 0);
@@ -113,7 +121,7 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
   for (auto e : surface.edges()) {
     const int f0 = surface.face_handle(surface.halfedge_handle(e, 0)).idx();
     const int f1 = surface.face_handle(surface.halfedge_handle(e, 1)).idx();
-    if (normals[f0].dot(normals[f1]) < cos_feature) {
+    if (!folded[f0] && !folded[f1] && normals[f0].dot(normals[f1]) < cos_feature) {
       feature[e.idx()] = 1;
       ++feature_edges_;
     } else {
@@ -170,6 +178,11 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
   const std::vector<int> curve = label_sets(edge_sets, feature_ids, &num_curves);
   for (int node = 0; node < mesh.num_points(); ++node)
     if (kinds_[node] == NodeKind::kFeature) owner_[node] = curve[first_edge_at[node]];
+  for (int node : options.released)
+    if (node >= 0 && node < mesh.num_points() && kinds_[node] != NodeKind::kInterior) {
+      kinds_[node] = NodeKind::kSurface;
+      owner_[node] = -1;
+    }
 
   // Trees: a patch's triangles (each quad split along its shorter diagonal), a curve's segments.
   trees_->patches.resize(num_patches);
@@ -220,7 +233,7 @@ Eigen::Vector3d SurfaceModel::project(int node, const Eigen::Vector3d& p) const 
   switch (kinds_[node]) {
     case NodeKind::kInterior: return p;
     case NodeKind::kCorner: return input_.col(node);
-    case NodeKind::kSurface: return to_vector(trees_->patches[owner_[node]]->tree.closest_point(to_point(p)));
+    case NodeKind::kSurface: return to_vector((owner_[node] < 0 ? trees_->whole : trees_->patches[owner_[node]]->tree).closest_point(to_point(p)));
     case NodeKind::kFeature: return to_vector(trees_->curves[owner_[node]]->tree.closest_point(to_point(p)));
   }
   return p;
@@ -229,7 +242,7 @@ Eigen::Vector3d SurfaceModel::project(int node, const Eigen::Vector3d& p) const 
 Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> SurfaceModel::tangents(int node, const Eigen::Vector3d& p) const {
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> t;
   if (kinds_[node] == NodeKind::kSurface) {
-    const auto hit = trees_->patches[owner_[node]]->tree.closest_point_and_primitive(to_point(p));
+    const auto hit = (owner_[node] < 0 ? trees_->whole : trees_->patches[owner_[node]]->tree).closest_point_and_primitive(to_point(p));
     const auto& tri = *hit.second;
     const Eigen::Vector3d a = to_vector(tri[0]), b = to_vector(tri[1]), c = to_vector(tri[2]);
     const Eigen::Vector3d n = (b - a).cross(c - a).normalized();

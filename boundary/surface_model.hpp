@@ -5,7 +5,8 @@
 // Built once from the input: the boundary quads (faces used by one hex, through OpenMesh, which
 // refuses a non-manifold surface), each split into two triangles along its shorter diagonal.
 // An edge is a feature edge when the angle between the normals of its two quads exceeds the
-// feature angle. Feature edges split the surface into patches (faces joined across non-feature
+// feature angle, unless one of them is folded (its normal against the mean of its neighbours':
+// the boundary face of a tangled hex, a defect to repair rather than a crease to keep). Feature edges split the surface into patches (faces joined across non-feature
 // edges) and form curves; a node where a number of feature edges other than two meet, or where
 // its two feature edges turn by more than the feature angle, is a corner. So every boundary node
 // is one of
@@ -31,6 +32,9 @@ struct SurfaceModelOptions {
   // Dihedral angle (degrees, between adjacent boundary-quad normals) above which an edge is a
   // feature. Must be in (0, 180).
   double feature_angle = 35.0;
+  // Boundary nodes that slide on the whole surface, whatever their kind (e.g. the nodes of
+  // tangled hexes, whose faces make no trustworthy features): patch -1.
+  std::vector<int> released;
 };
 
 class SurfaceModel {
@@ -44,7 +48,8 @@ class SurfaceModel {
 
   NodeKind kind(int node) const { return kinds_[node]; }
   const std::vector<NodeKind>& kinds() const { return kinds_; }
-  // Patch of a surface node, curve of a feature node; -1 otherwise.
+  // Patch of a surface node (-1: a released node, on the whole surface), curve of a feature
+  // node; -1 otherwise.
   int patch_of(int node) const { return owner_[node]; }
   int curve_of(int node) const { return owner_[node]; }
 
@@ -55,7 +60,8 @@ class SurfaceModel {
   // Length of the bounding-box diagonal of the input's points: the unit of deviations.
   double diagonal() const { return diagonal_; }
 
-  // The closest point to p on the node's own patch (surface node) or curve (feature node); the
+  // The closest point to p on the node's own patch (surface node; the whole surface for a
+  // released one) or curve (feature node); the
   // node's input position for a corner; p itself for an interior node. Thread-safe.
   Eigen::Vector3d project(int node, const Eigen::Vector3d& p) const;
   // Unit tangent directions at the point of the node's patch or curve closest to p: two columns

@@ -21,6 +21,16 @@ namespace {
 // fixed nodes where they are), or ran out of time.
 constexpr int kExitUntangleFailed = 4;
 
+void print_boundary(const optimizers::OptimizeResult& r) {
+  if (!r.boundary) return;
+  const auto& b = *r.boundary;
+  std::fprintf(stderr,
+               "  boundary slid: %d nodes on %d patches and %d feature curves, %d corners kept (feature angle %g)\n"
+               "  boundary deviation: max %.4f%%, mean %.4f%% of the bounding-box diagonal\n",
+               b.sliding_nodes, b.patches, b.curves, b.corners, b.feature_angle, 100.0 * b.deviation.max,
+               100.0 * b.deviation.mean);
+}
+
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
   const auto& s = r.summary;
   if (r.untangle && r.untangle->before.tangled_cells > 0) {
@@ -34,6 +44,7 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
     std::fprintf(stderr, "  worst-corner condition %.4f -> %.4f, min scaled Jacobian %.4f -> %.4f, tangled %d -> %d\n",
                  r.before.condition.max, r.after.condition.max, r.before.scaled_jacobian.min,
                  r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
+    print_boundary(r);
     if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
     return;
   }
@@ -46,6 +57,7 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
                s.evaluations, s.gradient_evaluations, s.wall_seconds, s.cpu_seconds, r.active_cells, r.free_nodes,
                r.before.condition.max, r.after.condition.max, r.before.condition.mean, r.after.condition.mean,
                r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
+  print_boundary(r);
   if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
 }
 
@@ -57,6 +69,8 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
   if (wrote) {
     mesh::WriteOptions write;
     write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+    if (result.boundary)
+      write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
     mesh::write_mesh(output, m, write);
   }
   return result;
@@ -66,7 +80,7 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
 
 int command_optimize(const Args& argv) {
   std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
-  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset;
+  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset, boundary = "fixed";
   optimizers::OptimizeRequest request;
   std::string preset_name = "fast", optimizer;
   double floor = -1.0;
@@ -117,6 +131,13 @@ int command_optimize(const Args& argv) {
   args.option("--untangle-settings", "JSON", "untangling settings as a JSON object (see optimizers/untangle.hpp)",
               &untangle_settings);
   args.flag("--write-partial", "when untangling fails, still write the best (tangled) mesh reached", &write_partial);
+  args.option("--boundary", "fixed|slide",
+              "fixed (default): boundary nodes never move; slide: they move on the input's boundary surface,\n"
+              "feature curves and corners kept, in untangling too (hex meshes; the deviation is reported)",
+              &boundary);
+  args.option("--feature-angle", "DEGREES",
+              "with --boundary slide: a boundary edge whose faces meet at more than this is a feature (default 35)",
+              &request.feature_angle);
   args.option("--trace", "FILE.csv", "write the per-iteration trace (the paper's Table III columns)", &trace);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
   args.option("--fixed-nodeset", "NAME", "also fix the nodes of this node set (Exodus node set, gmsh physical group)",
@@ -159,6 +180,13 @@ int command_optimize(const Args& argv) {
   };
   if (!settings_text.empty()) request.options.settings = parse_json("--settings", settings_text);
   if (!untangle_settings.empty()) request.untangling.settings = parse_json("--untangle-settings", untangle_settings);
+  try {
+    request.boundary = optimizers::parse_boundary_mode(boundary);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--boundary: ") + e.what());
+  }
+  if (!(request.feature_angle >= 1.0 && request.feature_angle <= 179.0))
+    throw UsageError("--feature-angle: expected degrees in [1, 179]");
   try {
     request.untangle = optimizers::parse_untangle_mode(untangle);
     request.untangling.method = optimizers::parse_untangle_method(untangle_method);

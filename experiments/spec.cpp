@@ -23,7 +23,8 @@ std::string known_list(const std::vector<std::string>& names) {
 }
 
 // Floor, culling and gradient start from the preset; a key given (not null) overrides it.
-void read_problem(ObjectReader& r, optimizers::ProblemOptions& o) {
+void read_problem(ObjectReader& r, optimizers::OptimizeRequest& request) {
+  optimizers::ProblemOptions& o = request.problem;
   // A removed option is named as such, so an old experiment file does not just read "unknown key".
   if (r.has("free_nodes"))
     r.fail("free_nodes", "no longer an option: after culling, the free nodes are the non-boundary nodes of the "
@@ -35,6 +36,8 @@ void read_problem(ObjectReader& r, optimizers::ProblemOptions& o) {
   o.gradient = optimizers::parse_gradient_mode(r.choice("gradient", optimizers::to_string(o.gradient), {"analytic", "numerical"}));
   o.fd_step = r.number("fd_step", 1e-6, 1e-12, 0.1);
   o.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  request.boundary = optimizers::parse_boundary_mode(r.choice("boundary", "fixed", {"fixed", "slide"}));
+  request.feature_angle = r.number("feature_angle", 35.0, 1.0, 179.0);
 }
 
 void read_stop(ObjectReader& r, optimizers::OptimizerOptions& o) {
@@ -118,7 +121,7 @@ RunSpec read_run(const Json& point, const std::string& experiment_name, const Er
     top.fail("metric", "unknown metric '" + run.request.metric + "' (known: " + known_list(metrics::metric_names()) + ")");
   read_preset(top, run.request);
   read_optimizer(top, run.request, namer);
-  top.object("problem", [&](ObjectReader& r) { read_problem(r, run.request.problem); });
+  top.object("problem", [&](ObjectReader& r) { read_problem(r, run.request); });
   top.object("stop", [&](ObjectReader& r) { read_stop(r, run.request.options); });
   top.finish();
   return run;

@@ -1,5 +1,6 @@
 #include "optimizers/optimize.hpp"
 
+#include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "optimizers/registry.hpp"
 
@@ -67,7 +68,13 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     if constexpr (K == 4) {
       throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
     } else {
-      surface = std::make_shared<const boundary::SurfaceModel>(mesh, boundary::SurfaceModelOptions{request.feature_angle});
+      // The faces of tangled hexes make no trustworthy features: their nodes slide on the whole
+      // surface, so a tangled cell pinned by feature corners can still be untangled.
+      boundary::SurfaceModelOptions surface_options{request.feature_angle, {}};
+      for (int c = 0; c < mesh.num_cells(); ++c)
+        if (mesh::cell_tangled(mesh::cell_points(mesh, c)))
+          surface_options.released.insert(surface_options.released.end(), mesh.cells[c].begin(), mesh.cells[c].end());
+      surface = std::make_shared<const boundary::SurfaceModel>(mesh, surface_options);
       input = mesh;
     }
   }
