@@ -1,5 +1,7 @@
 #include "optimizers/culling.hpp"
 
+#include "optimizers/node_map.hpp"
+
 #include <cstdint>
 
 namespace hexshape::optimizers {
@@ -8,7 +10,7 @@ template <int K>
 ActiveSet cull(const mesh::CellMesh<K>& mesh, const mesh::Topology<K>& topology,
                const std::vector<metrics::ElementQuality>& qualities, const ProblemOptions& options) {
   const int m = mesh.num_cells();
-  const mesh::FreeNodes all_free = mesh::free_nodes(mesh, topology);
+  const mesh::FreeNodes all_free = movable_nodes(mesh, topology, options.surface.get());
   std::vector<std::uint8_t> candidate(mesh.num_points(), !options.cull);
   if (options.cull)
     for (int c = 0; c < m; ++c)
