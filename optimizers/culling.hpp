@@ -1,6 +1,6 @@
 #pragma once
 // Culling (paper, Section 4) as a pure function of the mesh and the options: the free nodes are
-// the non-boundary, non-fixed nodes of the elements whose condition (by the options' measure) is
+// the movable nodes (node_map.hpp: not fixed, not on the boundary unless it slides) of the elements whose condition (by the options' measure) is
 // >= p or that are tangled, and the active list E holds every element with a free node: the bad
 // elements and all their neighbours, exactly the elements that can move. (The paper's counts fit
 // this reading: 88 bad hexes, 798 kept, 294 free nodes.) Without culling every free node of the
