@@ -7,7 +7,6 @@ add_library(hexshape_optimizers
   laplace.cpp
   minimizer.cpp
   node_map.cpp
-  node_map.cpp
   nlopt_optimizer.cpp
   optimize.cpp
   optimizer.cpp
