@@ -16,7 +16,7 @@ endif()
 set(HEXSHAPE_PYTHON_MODULE ON PARENT_SCOPE)
 
 # The libraries go into a shared module: compile them position-independent.
-set_target_properties(hexshape_mesh hexshape_metrics hexshape_optimizers hexshape_experiments PROPERTIES
+set_target_properties(hexshape_mesh hexshape_boundary hexshape_metrics hexshape_optimizers hexshape_experiments PROPERTIES
                       POSITION_INDEPENDENT_CODE ON)
 pybind11_add_module(_hexshape module.cpp)
 target_link_libraries(_hexshape PRIVATE hexshape_experiments hexshape_optimizers hexshape_metrics hexshape_mesh)
