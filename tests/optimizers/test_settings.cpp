@@ -55,7 +55,7 @@ TEST(Settings, ValidateWithoutAMeshSaysWhatMinimizeSays) {
   o.floor = 0.0;
   o.threads = 1;
   for (const auto& name : concrete_optimizers()) {
-    if (optimizers::is_untangle_optimizer(name)) continue;  // checked below: optimize() never calls their minimize
+    if (optimizers::optimizer_entry(name).value.untangles_only) continue;  // checked below: optimize() never calls their minimize
     for (const auto& settings : bad_settings()) {
       optimizers::OptimizerOptions options;
       options.max_iterations = 1;
