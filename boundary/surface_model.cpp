@@ -180,7 +180,7 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
     if (kinds_[node] == NodeKind::kFeature) owner_[node] = curve[first_edge_at[node]];
   for (int node : options.released)
     if (node >= 0 && node < mesh.num_points() && kinds_[node] != NodeKind::kInterior) {
-      kinds_[node] = NodeKind::kSurface;
+      kinds_[node] = NodeKind::kReleased;
       owner_[node] = -1;
     }
 
@@ -231,9 +231,10 @@ int SurfaceModel::count(NodeKind k) const { return static_cast<int>(std::count(k
 
 Eigen::Vector3d SurfaceModel::project(int node, const Eigen::Vector3d& p) const {
   switch (kinds_[node]) {
-    case NodeKind::kInterior: return p;
+    case NodeKind::kInterior:
+    case NodeKind::kReleased: return p;
     case NodeKind::kCorner: return input_.col(node);
-    case NodeKind::kSurface: return to_vector((owner_[node] < 0 ? trees_->whole : trees_->patches[owner_[node]]->tree).closest_point(to_point(p)));
+    case NodeKind::kSurface: return to_vector(trees_->patches[owner_[node]]->tree.closest_point(to_point(p)));
     case NodeKind::kFeature: return to_vector(trees_->curves[owner_[node]]->tree.closest_point(to_point(p)));
   }
   return p;
@@ -242,7 +243,7 @@ Eigen::Vector3d SurfaceModel::project(int node, const Eigen::Vector3d& p) const 
 Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> SurfaceModel::tangents(int node, const Eigen::Vector3d& p) const {
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> t;
   if (kinds_[node] == NodeKind::kSurface) {
-    const auto hit = (owner_[node] < 0 ? trees_->whole : trees_->patches[owner_[node]]->tree).closest_point_and_primitive(to_point(p));
+    const auto hit = trees_->patches[owner_[node]]->tree.closest_point_and_primitive(to_point(p));
     const auto& tri = *hit.second;
     const Eigen::Vector3d a = to_vector(tri[0]), b = to_vector(tri[1]), c = to_vector(tri[2]);
     const Eigen::Vector3d n = (b - a).cross(c - a).normalized();

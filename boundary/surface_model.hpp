@@ -12,7 +12,8 @@
 // is one of
 //   surface  on one patch: slides on that patch's triangles (2 degrees of freedom)
 //   feature  on one curve: slides along that curve's segments (1 degree of freedom)
-//   corner   does not move.
+//   corner   does not move;
+//   released free in space (the nodes of tangled hexes, on request).
 // Projections go to the closest point of the node's own patch or curve (CGAL AABB trees), never
 // across a feature, so sharp edges stay sharp and the surface never drifts: every projection is
 // onto the original surface, whatever the iterate.
@@ -26,14 +27,15 @@
 
 namespace hexshape::boundary {
 
-enum class NodeKind : std::uint8_t { kInterior, kSurface, kFeature, kCorner };
+enum class NodeKind : std::uint8_t { kInterior, kSurface, kFeature, kCorner, kReleased };
 
 struct SurfaceModelOptions {
   // Dihedral angle (degrees, between adjacent boundary-quad normals) above which an edge is a
   // feature. Must be in (0, 180).
   double feature_angle = 35.0;
-  // Boundary nodes that slide on the whole surface, whatever their kind (e.g. the nodes of
-  // tangled hexes, whose faces make no trustworthy features): patch -1.
+  // Boundary nodes free to leave the surface, whatever their kind (kReleased): the nodes of
+  // tangled hexes, which a surface-bound move cannot always untangle (a hex with three faces on a
+  // smooth part of the surface has a flat corner). Their distance to the surface is reported.
   std::vector<int> released;
 };
 
@@ -48,8 +50,7 @@ class SurfaceModel {
 
   NodeKind kind(int node) const { return kinds_[node]; }
   const std::vector<NodeKind>& kinds() const { return kinds_; }
-  // Patch of a surface node (-1: a released node, on the whole surface), curve of a feature
-  // node; -1 otherwise.
+  // Patch of a surface node, curve of a feature node; -1 otherwise.
   int patch_of(int node) const { return owner_[node]; }
   int curve_of(int node) const { return owner_[node]; }
 
@@ -60,9 +61,8 @@ class SurfaceModel {
   // Length of the bounding-box diagonal of the input's points: the unit of deviations.
   double diagonal() const { return diagonal_; }
 
-  // The closest point to p on the node's own patch (surface node; the whole surface for a
-  // released one) or curve (feature node); the
-  // node's input position for a corner; p itself for an interior node. Thread-safe.
+  // The closest point to p on the node's own patch (surface node) or curve (feature node); the
+  // node's input position for a corner; p itself for interior and released nodes. Thread-safe.
   Eigen::Vector3d project(int node, const Eigen::Vector3d& p) const;
   // Unit tangent directions at the point of the node's patch or curve closest to p: two columns
   // (an orthonormal basis of the tangent plane) for a surface node, one for a feature node, none

@@ -12,6 +12,6 @@ target_link_libraries(hexshape_metrics PUBLIC hexshape_mesh nlohmann_json::nlohm
 # inlined into KernelMetric::hex_corners: a false positive (every lane is written; the tests check
 # every value), silenced for the kernels that use those functions only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(inverse_condition.cpp mean_ratio.cpp modified_winslow.cpp
+  set_source_files_properties(inverse_condition.cpp mean_ratio.cpp modified_winslow.cpp scaled_jacobian_metric.cpp
                               PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 endif()

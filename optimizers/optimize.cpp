@@ -17,6 +17,7 @@ nlohmann::json boundary_json(const OptimizeResult& r) {
           {"curves", b.curves},
           {"corners", b.corners},
           {"sliding_nodes", b.sliding_nodes},
+          {"released_nodes", b.released_nodes},
           {"deviation",
            {{"max", b.deviation.max},
             {"mean", b.deviation.mean},
@@ -68,13 +69,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     if constexpr (K == 4) {
       throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
     } else {
-      // The faces of tangled hexes make no trustworthy features: their nodes slide on the whole
-      // surface, so a tangled cell pinned by feature corners can still be untangled.
-      boundary::SurfaceModelOptions surface_options{request.feature_angle, {}};
-      for (int c = 0; c < mesh.num_cells(); ++c)
-        if (mesh::cell_tangled(mesh::cell_points(mesh, c)))
-          surface_options.released.insert(surface_options.released.end(), mesh.cells[c].begin(), mesh.cells[c].end());
-      surface = std::make_shared<const boundary::SurfaceModel>(mesh, surface_options);
+      surface = std::make_shared<const boundary::SurfaceModel>(mesh, boundary::SurfaceModelOptions{request.feature_angle, {}});
       input = mesh;
     }
   }
@@ -88,6 +83,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
       b.curves = surface->num_curves();
       b.corners = surface->count(boundary::NodeKind::kCorner);
       b.sliding_nodes = surface->count(boundary::NodeKind::kSurface) + surface->count(boundary::NodeKind::kFeature);
+      b.released_nodes = surface->count(boundary::NodeKind::kReleased);
       b.deviation = boundary::surface_deviation(*input, mesh);
       result.boundary = std::move(b);
     }
@@ -103,6 +99,30 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     u.threads = request.problem.threads;
     u.surface = surface;
     result.untangle = untangle(mesh, u);
+    if constexpr (K == 8) {
+      // What sliding cannot untangle (a hex with three faces on a smooth part of the surface has
+      // a flat corner) gets one more try with the nodes of the cells still tangled free to leave
+      // the surface; how far they went is in the reported deviation.
+      const Status status = result.untangle->summary.status;
+      if (surface && !untangler && !result.untangle->success() && status != Status::kInterrupted &&
+          status != Status::kTimeLimit) {
+        boundary::SurfaceModelOptions released{request.feature_angle, {}};
+        for (int c = 0; c < mesh.num_cells(); ++c)
+          if (mesh::cell_tangled(mesh::cell_points(mesh, c)))
+            released.released.insert(released.released.end(), mesh.cells[c].begin(), mesh.cells[c].end());
+        surface = std::make_shared<const boundary::SurfaceModel>(*input, released);
+        problem_options.surface = surface;
+        u.surface = surface;
+        u.time_limit -= result.untangle->summary.wall_seconds;
+        UntangleResult second = untangle(mesh, u);
+        second.before = result.untangle->before;
+        second.summary.iterations += result.untangle->summary.iterations;
+        second.summary.evaluations += result.untangle->summary.evaluations;
+        second.summary.wall_seconds += result.untangle->summary.wall_seconds;
+        second.stages.insert(second.stages.begin(), result.untangle->stages.begin(), result.untangle->stages.end());
+        result.untangle = std::move(second);
+      }
+    }
     if (untangler || !result.untangle->success()) {
       result.summary = result.untangle->summary;
       result.summary.reason =

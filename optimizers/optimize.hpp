@@ -47,6 +47,8 @@ struct OptimizeRequest {
 struct BoundaryReport {
   double feature_angle = 0;
   int patches = 0, curves = 0, corners = 0, sliding_nodes = 0;
+  // Nodes of cells sliding could not untangle, set free of the surface for a second try.
+  int released_nodes = 0;
   boundary::SurfaceDeviation deviation;
 };
 

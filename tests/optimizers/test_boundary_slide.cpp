@@ -6,6 +6,7 @@
 #include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "optimizers/optimize.hpp"
+#include "optimizers/untangle_problem.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -111,8 +112,9 @@ TEST(BoundarySlide, GradientIsTheDerivativeOfTheSlidingObjective) {
 }
 
 TEST(BoundarySlide, NoOptimizerAcceptsATangledIterate) {
-  for (std::uint64_t seed : {1, 2}) {
-    const mesh::HexMesh m = box_moved_on_its_surface(4, 0.4, seed);
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const mesh::HexMesh m = box_moved_on_its_surface(4, 0.3, seed);
+    ASSERT_EQ(optimizers::count_tangled(m), 0) << "seed " << seed;
     for (const auto& entry : optimizers::optimizer_entries()) {
       if (entry.value.may_tangle || entry.value.untangles_only) continue;
       const std::string name = entry.name == "nlopt:" ? "nlopt:LD_LBFGS" : entry.name;
@@ -161,6 +163,7 @@ TEST(BoundarySlide, UntanglesWhatAFixedBoundaryCannot) {
   EXPECT_FALSE(s.untangle_failed()) << s.summary.reason;
   EXPECT_EQ(s.after.tangled, 0);
   EXPECT_NEAR(slid.points(2, node), 1.0, 1e-12) << "the node left the top face";
+  EXPECT_EQ(s.boundary->released_nodes, 0) << "sliding alone untangles it";
   EXPECT_LT(s.boundary->deviation.max, 1e-12);
 }
 

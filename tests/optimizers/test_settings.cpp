@@ -168,9 +168,10 @@ TEST(Registries, EveryEntryIsDescribedAndMadeByItsName) {
     EXPECT_EQ(e.value()->name(), e.name);
   }
   EXPECT_EQ(metrics::metric_names(), (std::vector<std::string>{"condition", "inverse-condition", "mean-ratio",
-                                                               "modified-winslow"}));
+                                                               "modified-winslow", "scaled-jacobian"}));
   EXPECT_EQ(error_of([] { metrics::make_metric("kappa"); }),
-            "unknown metric 'kappa' (known: condition, inverse-condition, mean-ratio, modified-winslow)");
+            "unknown metric 'kappa' (known: condition, inverse-condition, mean-ratio, modified-winslow, "
+            "scaled-jacobian)");
 }
 
 }  // namespace

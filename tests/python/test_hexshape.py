@@ -225,7 +225,9 @@ class NumpyMetric(Base):
 
 class Interrupt(Base):
     def test_ctrl_c_stops_at_the_next_iteration(self):
-        path = self.perturbed_box(24)
+        # Large enough that converging takes seconds on an idle machine, so the signal always
+        # arrives during the run.
+        path = self.perturbed_box(40)
         code = textwrap.dedent("""
             import sys, hexshape
             m = hexshape.read(sys.argv[1])
@@ -236,7 +238,7 @@ class Interrupt(Base):
         p = subprocess.Popen([sys.executable, "-c", code, path], stdout=subprocess.PIPE, text=True,
                              env=dict(os.environ))
         self.assertEqual(p.stdout.readline().strip(), "ready")
-        time.sleep(1.5)
+        time.sleep(1.0)
         start = time.time()
         p.send_signal(signal.SIGINT)
         out, _ = p.communicate(timeout=30)
