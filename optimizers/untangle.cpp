@@ -228,6 +228,9 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options)
   if (status != Status::kConverged) x = run.best();
   mesh.points = problem->points_at(x.data());
   result.after = problem->check(x.data());
+  // The best iterate a method passed through may be untangled though the method itself gave up
+  // later: untangled is untangled.
+  if (status == Status::kFailed && result.after.tangled_cells == 0) status = Status::kConverged;
   s.iterations = run.iterations();
   const std::string left = std::to_string(result.after.tangled_cells) + " tangled elements left";
   switch (status) {
