@@ -187,6 +187,8 @@ struct OptimizeArgs {
   std::string untangle_method = "auto";
   std::string untangle_settings;
   bool progress = false;
+  std::string boundary = "fixed";
+  double feature_angle = 35.0;
 };
 
 optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
@@ -219,6 +221,10 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   if (!a.settings.empty()) request.options.settings = parse_json("settings", a.settings);
   if (!a.untangle_settings.empty()) request.untangling.settings = parse_json("untangle_settings", a.untangle_settings);
   request.untangle = optimizers::parse_untangle_mode(a.untangle);
+  request.boundary = optimizers::parse_boundary_mode(a.boundary);
+  if (!(a.feature_angle >= 1.0 && a.feature_angle <= 179.0))
+    throw InputError("feature_angle: expected degrees in [1, 179]");
+  request.feature_angle = a.feature_angle;
   request.untangling.method = optimizers::parse_untangle_method(a.untangle_method);
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before any work
   return request;
@@ -491,7 +497,9 @@ PYBIND11_MODULE(_hexshape, m) {
       .def_readwrite("untangle", &OptimizeArgs::untangle)
       .def_readwrite("untangle_method", &OptimizeArgs::untangle_method)
       .def_readwrite("untangle_settings", &OptimizeArgs::untangle_settings)
-      .def_readwrite("progress", &OptimizeArgs::progress);
+      .def_readwrite("progress", &OptimizeArgs::progress)
+      .def_readwrite("boundary", &OptimizeArgs::boundary)
+      .def_readwrite("feature_angle", &OptimizeArgs::feature_angle);
 
   m.def("read", &read_file, py::arg("path"), py::arg("kind") = "auto", py::arg("fixed_nodeset") = "");
   m.def("write", &write_file, py::arg("mesh"), py::arg("path"), py::arg("binary") = true, py::arg("with_quality") = false);

@@ -73,7 +73,7 @@ def quality(mesh):
 
 
 _OPTIONS = {"paper", "floor", "measure", "cull", "converge", "gradient", "max_iterations", "untangle",
-            "untangle_method", "untangle_settings", "progress"}
+            "untangle_method", "untangle_settings", "progress", "feature_angle"}
 
 
 def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", time_limit=None, threads=None,
@@ -84,11 +84,10 @@ def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", 
     The options and defaults are the CLI's: optimizer worst-cg (paper-cg with paper=True), floor 0
     (with paper: the metric's), cull only with paper, measure "worst", gradient "analytic",
     converge=False (stop once the worst element is below p), untangle "auto", threads all.
-    boundary="fixed": boundary nodes and `fixed` nodes stay (the only boundary treatment so far).
+    boundary="fixed": boundary nodes and `fixed` nodes stay; "slide": boundary nodes move on the
+    input's boundary surface (feature_angle=35 degrees decides the feature curves), as --boundary slide.
     Ctrl-C stops at the next iteration and returns the best mesh reached, status "interrupted".
     """
-    if boundary != "fixed":
-        raise Error("boundary: only 'fixed' is supported (got %r)" % (boundary,))
     unknown = sorted(set(options) - _OPTIONS)
     if unknown:
         raise TypeError("optimize: unknown option %s (known: %s)" % (", ".join(unknown), ", ".join(sorted(_OPTIONS))))
@@ -99,6 +98,7 @@ def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", 
     a.time_limit = time_limit
     a.threads = threads
     a.settings = "" if settings is None else _json.dumps(settings)
+    a.boundary = boundary
     for key, value in options.items():
         if key == "untangle_settings":
             value = "" if value is None else _json.dumps(value)

@@ -126,7 +126,9 @@ class AgreesWithTheCli(Base):
         path = self.perturbed_box(6)
         cases = [({}, []), ({"paper": True, "max_iterations": 20}, ["--paper", "--max-iterations", "20"]),
                  ({"optimizer": "lbfgs", "metric": "mean-ratio", "converge": True, "max_iterations": 15},
-                  ["--optimizer", "lbfgs", "--metric", "mean-ratio", "--converge", "--max-iterations", "15"])]
+                  ["--optimizer", "lbfgs", "--metric", "mean-ratio", "--converge", "--max-iterations", "15"]),
+                 ({"boundary": "slide", "feature_angle": 40.0, "max_iterations": 20},
+                  ["--boundary", "slide", "--feature-angle", "40", "--max-iterations", "20"])]
         for kwargs, flags in cases:
             for threads in (1, 2):
                 out = self.path("cli.vtu")
