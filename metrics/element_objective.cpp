@@ -29,14 +29,15 @@ bool quad_corners(const ShapeMetric& metric, const double* x, QuadCorners& c, bo
   if (c.u.norm() == 0.0) c.u = n.unitOrthogonal();
   c.u.normalize();
   c.v = n.cross(c.u);
+  Eigen::Matrix2d T[4];
   for (int k = 0; k < 4; ++k) {
     const V e1 = X.col(mesh::kQuadCornerNeighbors[k][0]) - X.col(k);
     const V e2 = X.col(mesh::kQuadCornerNeighbors[k][1]) - X.col(k);
-    Eigen::Matrix2d T;
-    T << e1.dot(c.u), e2.dot(c.u), e1.dot(c.v), e2.dot(c.v);
-    c.mu[k] = metric.corner(T, with_gradient ? &c.g[k] : nullptr);
-    if (!(c.mu[k] < kInf)) return false;
+    T[k] << e1.dot(c.u), e2.dot(c.u), e1.dot(c.v), e2.dot(c.v);
   }
+  metric.quad_corners(T, c.mu, with_gradient ? c.g : nullptr);
+  for (int k = 0; k < 4; ++k)
+    if (!(c.mu[k] < kInf)) return false;
   return true;
 }
 

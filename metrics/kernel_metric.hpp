@@ -67,6 +67,15 @@ class KernelMetric final : public ShapeMetric {
   Lanes hex_corners(const CornerTerms<Lanes>& t, M3<Lanes>* g) const override {
     return Kernel::template mu3<Lanes>(t, g);
   }
+  // A kernel may take a quad's four corners at once: static void mu2_corners(const Matrix2d T[4],
+  // double mu[4], Matrix2d* dmu_dT).
+  void quad_corners(const Eigen::Matrix2d* T, double* mu, Eigen::Matrix2d* g) const override {
+    if constexpr (requires { Kernel::mu2_corners(T, mu, g); }) {
+      Kernel::mu2_corners(T, mu, g);
+    } else {
+      for (int k = 0; k < 4; ++k) mu[k] = Kernel::mu2(T[k], g ? g + k : nullptr);
+    }
+  }
 };
 
 }  // namespace hexshape::metrics

@@ -34,6 +34,11 @@ class ShapeMetric {
   // the caller has checked tau > 0 on every lane). dmu_dT (when given) receives d mu_k / dT_k.
   // This is the optimizers' hot loop.
   virtual Lanes hex_corners(const CornerTerms<Lanes>& t, M3<Lanes>* dmu_dT) const = 0;
+  // The four corners of a quad at once (a metric evaluated elsewhere, e.g. in numpy, takes them
+  // in one call); the default asks corner() four times. mu[k] is +infinity when det T[k] <= 0.
+  virtual void quad_corners(const Eigen::Matrix2d* T, double* mu, Eigen::Matrix2d* dmu_dT) const {
+    for (int k = 0; k < 4; ++k) mu[k] = corner(T[k], dmu_dT ? dmu_dT + k : nullptr);
+  }
 };
 
 }  // namespace hexshape::metrics

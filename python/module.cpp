@@ -341,12 +341,39 @@ struct PythonKernel {
   }
 
   static double mu2(const Eigen::Matrix2d& T, Eigen::Matrix2d* g) {
-    if (!slot().quads) return fail_corner("metric '" + slot().name + "' has no quad form (its function rejected (k, 2, 2) batches)");
-    if (!(T.determinant() > 0.0)) return metrics::kInfinity;
-    double t[4] = {T(0, 0), T(0, 1), T(1, 0), T(1, 1)}, mu = 0, grad[4];
-    call_python<2>(slot(), 1, t, &mu, g ? grad : nullptr);
-    if (g) *g << grad[0], grad[1], grad[2], grad[3];
+    double mu = 0;
+    quad_batch(&T, 1, &mu, g);
     return mu;
+  }
+  // A quad's four corners in one call of the function, as a (4, 2, 2) batch.
+  static void mu2_corners(const Eigen::Matrix2d* T, double* mu, Eigen::Matrix2d* g) { quad_batch(T, 4, mu, g); }
+
+  // Corners with det T <= 0 are +infinity and are not handed to the function (it may assume
+  // det T > 0).
+  static void quad_batch(const Eigen::Matrix2d* T, int count, double* mu, Eigen::Matrix2d* g) {
+    if (!slot().quads) {
+      const double fail = fail_corner("metric '" + slot().name + "' has no quad form (its function rejected (k, 2, 2) batches)");
+      for (int k = 0; k < count; ++k) mu[k] = fail;
+      return;
+    }
+    double t[16], out[4], grad[16];
+    int index[4], n = 0;
+    for (int k = 0; k < count; ++k) {
+      mu[k] = metrics::kInfinity;
+      if (!(T[k].determinant() > 0.0)) continue;
+      const double* in = T[k].data();  // column-major: T(0,0), T(1,0), T(0,1), T(1,1)
+      t[4 * n] = in[0];
+      t[4 * n + 1] = in[2];
+      t[4 * n + 2] = in[1];
+      t[4 * n + 3] = in[3];
+      index[n++] = k;
+    }
+    if (n == 0) return;
+    call_python<2>(slot(), n, t, out, g ? grad : nullptr);
+    for (int i = 0; i < n; ++i) {
+      mu[index[i]] = out[i];
+      if (g) g[index[i]] << grad[4 * i], grad[4 * i + 1], grad[4 * i + 2], grad[4 * i + 3];
+    }
   }
 };
 

@@ -159,8 +159,8 @@ def register_metric(name, fn, description=None):
     """Adds a shape metric written in numpy: fn(T) -> (mu, dmu_dT), T of shape (k, 3, 3) (a batch of
     hex corner matrices, columns = edge vectors) and optionally (k, 2, 2) for quads; mu (k,),
     dmu_dT like T. Its gradient is checked against central differences here; then every optimizer,
-    optimize() and run() find it by name. The library calls fn with the eight corners of one hex at
-    a time (holding the GIL: threads take turns). Returns the largest relative gradient error seen.
+    optimize() and run() find it by name. The library calls fn with the eight corners of one hex, or the
+    four of one quad, at a time (holding the GIL: threads take turns). Returns the largest relative gradient error seen.
     """
     rng = _np.random.default_rng(12345)
     worst = _check_gradient(name, fn, 3, rng)

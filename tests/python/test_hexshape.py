@@ -199,6 +199,27 @@ class NumpyMetric(Base):
             # The same metric in other arithmetic: the same path to rounding.
             self.assertAlmostEqual(sa["after"]["condition"]["max"], sb["after"]["condition"]["max"], 6, optimizer)
 
+    def test_quad_corners_come_four_at_a_time_and_match_the_builtin(self):
+        sizes = []
+
+        def recording(T):
+            if T.shape[1:] == (2, 2):
+                sizes.append(len(T))
+            return mean_ratio(T)
+        hexshape.register_metric("recording-mean-ratio", recording)
+        sizes.clear()  # the registration's gradient check used its own batches
+        shared = os.path.join(SHARED or "", "meshes", "mesquite", "quads", "horse20x10_2_4.vtk")
+        if not os.path.exists(shared):
+            self.skipTest("no shared quad mesh")
+        m = hexshape.read(shared)
+        kw = dict(optimizer="lbfgs", converge=True, max_iterations=10, threads=1)
+        a, sa = hexshape.optimize(m, metric="recording-mean-ratio", **kw)
+        b, sb = hexshape.optimize(m, metric="mean-ratio", **kw)
+        self.assertTrue(sizes)
+        self.assertEqual(max(sizes), 4)
+        self.assertEqual(sa["after"]["tangled"], 0)
+        self.assertAlmostEqual(sa["after"]["condition"]["max"], sb["after"]["condition"]["max"], 6)
+
     def test_errors_inside_the_metric_become_exceptions(self):
         calls = []
 
