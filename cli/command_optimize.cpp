@@ -31,6 +31,10 @@ void print_boundary(const optimizers::OptimizeResult& r) {
                100.0 * b.deviation.mean);
 }
 
+void print_no_harm(const optimizers::OptimizeResult& r) {
+  if (r.no_harm && r.no_harm->applied) std::fprintf(stderr, "  %s\n", r.no_harm->reason.c_str());
+}
+
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
   const auto& s = r.summary;
   if (r.untangle && r.untangle->before.tangled_cells > 0) {
@@ -58,6 +62,7 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
                r.before.condition.max, r.after.condition.max, r.before.condition.mean, r.after.condition.mean,
                r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
   print_boundary(r);
+  print_no_harm(r);
   if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
 }
 
@@ -85,7 +90,7 @@ int command_optimize(const Args& argv) {
   std::string preset_name = "fast", optimizer;
   double floor = -1.0;
   bool json = false, quiet = false, no_cull = false, cull = false, in_place = false, to_convergence = false,
-       write_partial = false, paper = false;
+       write_partial = false, paper = false, allow_worse = false;
   Arguments args("optimize", "IN OUT [options]",
                  "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
                  "nodes flagged `fixed` stay. A tangled input is untangled first (like CUBIT), unless\n"
@@ -134,6 +139,10 @@ int command_optimize(const Args& argv) {
               "fixed (default): boundary nodes never move; slide: they move on the input's boundary surface,\n"
               "feature curves and corners kept, in untangling too (hex meshes; the deviation is reported)",
               &boundary);
+  args.flag("--allow-worse",
+            "return the optimizer's result even when its min scaled Jacobian is lower or its worst condition\n"
+            "higher than the input's (fast does no harm by default: the move is cut back until neither is worse)",
+            &allow_worse);
   args.option("--feature-angle", "DEGREES",
               "with --boundary slide: a boundary edge whose faces meet at more than this is a feature (default 35)",
               &request.feature_angle);
@@ -160,6 +169,7 @@ int command_optimize(const Args& argv) {
   // The preset sets optimizer, floor, culling and gradient; each option given overrides it.
   optimizers::apply(preset->value, request);
   if (!optimizer.empty()) request.optimizer = optimizer;
+  if (allow_worse) request.do_no_harm = false;
   if (args.given("--floor")) {
     if (floor < 0) throw UsageError("--floor: must be >= 0");
     request.problem.floor = floor;

@@ -38,6 +38,7 @@ void read_problem(ObjectReader& r, optimizers::OptimizeRequest& request) {
   o.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
   request.boundary = optimizers::parse_boundary_mode(r.choice("boundary", "fixed", {"fixed", "slide"}));
   request.feature_angle = r.number("feature_angle", 35.0, 1.0, 179.0);
+  request.do_no_harm = r.boolean("do_no_harm", request.do_no_harm);
 }
 
 void read_stop(ObjectReader& r, optimizers::OptimizerOptions& o) {

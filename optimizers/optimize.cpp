@@ -5,8 +5,75 @@
 #include "optimizers/registry.hpp"
 
 
+#include <cstdio>
+
 namespace hexshape::optimizers {
 namespace {
+
+// Worse: tangled, a lower min scaled Jacobian or a higher worst kappa/n than the start.
+bool worse(const metrics::QualitySummary& q, const metrics::QualitySummary& start) {
+  return q.tangled > start.tangled || q.scaled_jacobian.min < start.scaled_jacobian.min ||
+         q.condition.max > start.condition.max;
+}
+
+// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (quality `after`); moves it
+// back towards `start` to the largest fraction t of the move that is no worse than the start on
+// either measure: t on a grid of sixteenths, then refined by bisection towards the next worse t.
+template <int K>
+NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
+                           const metrics::QualitySummary& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualitySummary& after) {
+  NoHarmReport report;
+  if (!worse(after, start_quality)) return report;
+  const Eigen::Matrix3Xd end = mesh.points;
+  auto place = [&](double t) {
+    mesh.points = start + t * (end - start);
+    if (surface)
+      for (int v = 0; v < mesh.num_points(); ++v) {
+        const boundary::NodeKind k = surface->kind(v);
+        if (k == boundary::NodeKind::kSurface || k == boundary::NodeKind::kFeature)
+          mesh.points.col(v) = surface->project(v, mesh.points.col(v));
+      }
+    return metrics::summarize(mesh);
+  };
+  double good = 0.0, bad = 1.0;
+  metrics::QualitySummary best = start_quality;
+  for (int k = 15; k >= 1; --k) {
+    const metrics::QualitySummary q = place(k / 16.0);
+    if (!worse(q, start_quality)) {
+      good = k / 16.0;
+      best = q;
+      bad = (k + 1) / 16.0;
+      break;
+    }
+  }
+  for (int i = 0; i < 4 && good > 0.0; ++i) {
+    const double t = 0.5 * (good + bad);
+    const metrics::QualitySummary q = place(t);
+    if (worse(q, start_quality)) {
+      bad = t;
+    } else {
+      good = t;
+      best = q;
+    }
+  }
+  if (good > 0.0) {
+    place(good);
+  } else {
+    mesh.points = start;
+  }
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "do no harm: the optimizer's result had min scaled Jacobian %.4g and worst condition %.4g against "
+                "%.4g and %.4g at the start, so %.0f%% of its move was kept (--allow-worse keeps it all)",
+                after.scaled_jacobian.min, after.condition.max, start_quality.scaled_jacobian.min,
+                start_quality.condition.max, 100.0 * good);
+  after = best;
+  report.applied = true;
+  report.t = good;
+  report.reason = line;
+  return report;
+}
 
 nlohmann::json boundary_json(const OptimizeResult& r) {
   if (!r.boundary) return {{"mode", "fixed"}};
@@ -144,10 +211,16 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.active_cells = problem->num_active_cells();
   result.free_nodes = problem->num_free_nodes();
   Eigen::VectorXd x = problem->initial_point();
+  const Eigen::Matrix3Xd start = mesh.points;
+  const metrics::QualitySummary start_quality = result.untangle ? metrics::summarize(mesh) : result.before;
   result.summary = optimizer->minimize(*problem, x, options);
   result.shape_stage = true;
   mesh.points = problem->points_at(x.data());
   result.after = metrics::summarize(mesh);
+  if (request.do_no_harm) {
+    result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), result.after);
+    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  }
   report_boundary();
   return result;
 }
@@ -170,6 +243,9 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"interrupted", r.interrupted()},
           {"untangle", r.untangle ? to_json(*r.untangle) : nlohmann::json(nullptr)},
           {"boundary", boundary_json(r)},
+          {"do_no_harm", r.no_harm ? nlohmann::json{{"applied", r.no_harm->applied}, {"kept", r.no_harm->t},
+                                                    {"reason", r.no_harm->reason}}
+                                   : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},
           {"after", metrics::to_json(r.after)},
           {"summary", to_json(r.summary, with_trace)}};

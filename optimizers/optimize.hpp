@@ -40,6 +40,20 @@ struct OptimizeRequest {
   BoundaryMode boundary = BoundaryMode::kFixed;
   // Dihedral angle (degrees) above which a boundary edge is a feature, with boundary slide.
   double feature_angle = 35.0;
+  // Never return a mesh whose min scaled Jacobian is lower or whose worst kappa/n is higher than
+  // at the start of the shape stage: when the optimizer's result is worse on either, the result
+  // is the point x0 + t (x1 - x0) with the largest t in (0, 1] that is no worse on both (t = 0:
+  // the start), the sliding nodes projected back onto the surface. Where the two measures
+  // conflict (stretched cells) this keeps the start's min SJ and improves kappa as far as that
+  // allows. The fast preset sets it; --allow-worse clears it.
+  bool do_no_harm = false;
+};
+
+// What do-no-harm did (OptimizeRequest::do_no_harm).
+struct NoHarmReport {
+  bool applied = false;  // the optimizer's result was worse on a measure, so it was pulled back
+  double t = 1.0;        // the fraction of the optimizer's move kept
+  std::string reason;    // one line
 };
 
 // What the sliding boundary did: the surface it slid on and how far the result's boundary lies
@@ -64,6 +78,8 @@ struct OptimizeResult {
   bool shape_stage = false;
   // Set with boundary slide.
   std::optional<BoundaryReport> boundary;
+  // Set when do_no_harm was asked for and the shape stage ran.
+  std::optional<NoHarmReport> no_harm;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.

@@ -6,10 +6,10 @@ const Registry<Preset>& presets() {
   static const Registry<Preset> r(
       "preset",
       {
-          {"fast", "worst-cg, floor 0, no culling: the lowest worst element in the least time",
-           {"worst-cg", 0.0, false, GradientMode::kAnalytic}},
+          {"fast", "worst-cg, floor 0, no culling, never worse than the input: the lowest worst element in the least time",
+           {"worst-cg", 0.0, false, GradientMode::kAnalytic, true}},
           {"paper", "the paper's procedure: paper-cg, the metric's floor (p^2 for condition), culling",
-           {"paper-cg", std::nullopt, true, GradientMode::kAnalytic}},
+           {"paper-cg", std::nullopt, true, GradientMode::kAnalytic, false}},
       });
   return r;
 }
@@ -21,6 +21,7 @@ void apply(const Preset& preset, OptimizeRequest& request) {
   request.problem.floor = preset.floor;
   request.problem.cull = preset.cull;
   request.problem.gradient = preset.gradient;
+  request.do_no_harm = preset.do_no_harm;
 }
 
 }  // namespace hexshape::optimizers

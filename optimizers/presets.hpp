@@ -1,10 +1,10 @@
 #pragma once
 // Named configurations of an optimization, one table for the CLI (--preset) and experiment
 // files ("preset"): which optimizer, which floor, whether to cull, which gradient.
-//   fast:  worst-cg, floor 0, no culling, analytic gradient (the CLI's default: the lowest worst
-//          element in the least time);
+//   fast:  worst-cg, floor 0, no culling, analytic gradient, do no harm (the CLI's default: the
+//          lowest worst element in the least time, never a worse mesh than the input);
 //   paper: paper-cg, the metric's default floor (p^2 for the condition metric), culling,
-//          analytic gradient (the paper's procedure, Section 4).
+//          analytic gradient (the paper's procedure, Section 4, whatever it returns).
 #include "mesh/registry.hpp"
 #include "optimizers/optimize.hpp"
 
@@ -19,6 +19,9 @@ struct Preset {
   std::optional<double> floor;  // unset: the metric's default floor (ShapeMetric::default_floor)
   bool cull = true;
   GradientMode gradient = GradientMode::kAnalytic;
+  // Never return a mesh worse than the start on min scaled Jacobian or worst kappa/n
+  // (OptimizeRequest::do_no_harm).
+  bool do_no_harm = false;
 };
 using PresetEntry = Registry<Preset>::Entry;
 
@@ -26,7 +29,7 @@ const Registry<Preset>& presets();
 // Throws InputError "unknown preset '<name>' (known: fast, paper)".
 Preset preset(const std::string& name);
 
-// Sets the request's optimizer, floor, culling and gradient from the preset; everything else
+// Sets the request's optimizer, floor, culling, gradient and do-no-harm from the preset; everything else
 // (metric, target p, limits, settings, untangling) is left as it is.
 void apply(const Preset& preset, OptimizeRequest& request);
 

@@ -189,6 +189,7 @@ struct OptimizeArgs {
   bool progress = false;
   std::string boundary = "fixed";
   double feature_angle = 35.0;
+  bool allow_worse = false;
 };
 
 optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
@@ -225,6 +226,8 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   if (!(a.feature_angle >= 1.0 && a.feature_angle <= 179.0))
     throw InputError("feature_angle: expected degrees in [1, 179]");
   request.feature_angle = a.feature_angle;
+  // As the CLI's presets: fast does no harm, paper returns what the method returns.
+  request.do_no_harm = !a.paper && !a.allow_worse;
   request.untangling.method = optimizers::parse_untangle_method(a.untangle_method);
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before any work
   return request;
@@ -526,7 +529,8 @@ PYBIND11_MODULE(_hexshape, m) {
       .def_readwrite("untangle_settings", &OptimizeArgs::untangle_settings)
       .def_readwrite("progress", &OptimizeArgs::progress)
       .def_readwrite("boundary", &OptimizeArgs::boundary)
-      .def_readwrite("feature_angle", &OptimizeArgs::feature_angle);
+      .def_readwrite("feature_angle", &OptimizeArgs::feature_angle)
+      .def_readwrite("allow_worse", &OptimizeArgs::allow_worse);
 
   m.def("read", &read_file, py::arg("path"), py::arg("kind") = "auto", py::arg("fixed_nodeset") = "");
   m.def("write", &write_file, py::arg("mesh"), py::arg("path"), py::arg("binary") = true, py::arg("with_quality") = false);

@@ -73,7 +73,7 @@ def quality(mesh):
 
 
 _OPTIONS = {"paper", "floor", "measure", "cull", "converge", "gradient", "max_iterations", "untangle",
-            "untangle_method", "untangle_settings", "progress", "feature_angle"}
+            "untangle_method", "untangle_settings", "progress", "feature_angle", "allow_worse"}
 
 
 def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", time_limit=None, threads=None,
