@@ -236,8 +236,9 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options)
   switch (status) {
     case Status::kConverged: return finish(status, "no tangled element left");
     case Status::kFailed:
-      return finish(status, left + " where the untangling objectives stop decreasing (with the boundary fixed there may "
-                                   "be no untangled placement)");
+      return finish(status, left + " where the untangling objectives stop decreasing (with " +
+                                   (options.surface ? std::string("the boundary sliding") : std::string("the boundary fixed")) +
+                                   " there may be no untangled placement)");
     case Status::kIterationLimit: return finish(status, "iteration limit reached with " + left);
     case Status::kTimeLimit: return finish(status, "time limit reached with " + left);
     case Status::kInterrupted: return finish(status, "interrupted with " + left);
