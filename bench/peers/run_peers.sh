@@ -50,9 +50,9 @@ if [[ -f "$sources/mesquite/CMakeLists.txt" ]]; then
   if [[ ! -x "$out/build/mesquite_peer" ]]; then
     echo "building Mesquite in $b (several minutes)" >&2
     mkdir -p "$b"
-    # Its standalone CMake build calls one TriBITS command; the shim defines it. Old C++.
+    # Its standalone CMake build calls one TriBITS command; the shim defines it. C++14: it uses std::shared_ptr and std::auto_ptr.
     cmake -S "$sources/mesquite" -B "$b" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$prefix" \
-      -DCMAKE_PROJECT_INCLUDE="$root/bench/peers/mesquite_shim.cmake" -DCMAKE_CXX_FLAGS="-std=gnu++98 -w" \
+      -DCMAKE_PROJECT_INCLUDE="$root/bench/peers/mesquite_shim.cmake" -DCMAKE_CXX_FLAGS="-std=gnu++14 -w" \
       > "$b.cmake.log" 2>&1 || { echo "Mesquite failed to configure: see $b.cmake.log" >&2; exit 1; }
     cmake --build "$b" -j "$jobs" --target mesquite > "$b.build.log" 2>&1 \
       || { echo "Mesquite failed to build: see $b.build.log" >&2; exit 1; }
@@ -62,7 +62,7 @@ if [[ -f "$sources/mesquite/CMakeLists.txt" ]]; then
     while IFS= read -r d; do includes+=("-I$d"); done < <(
       { find "$sources/mesquite/src" -type d; find "$b" -name 'Mesquite_all_headers.hpp' -printf '%h\n';
         find "$b" -name 'mesquite_config.h' -printf '%h\n'; find "$b" -name 'mesquite_version.h' -printf '%h\n'; } | sort -u)
-    c++ -O2 -std=gnu++98 -w "${includes[@]}" "$root/bench/peers/mesquite_peer.cpp" "$lib" -o "$out/build/mesquite_peer" \
+    c++ -O2 -std=gnu++14 -w "${includes[@]}" "$root/bench/peers/mesquite_peer.cpp" "$lib" -o "$out/build/mesquite_peer" \
       > "$b.peer.log" 2>&1 || { echo "mesquite_peer failed to build: see $b.peer.log" >&2; exit 1; }
   fi
   mesquite_bin="$out/build/mesquite_peer"
@@ -70,7 +70,8 @@ else
   echo "no $sources/mesquite: Mesquite skipped" >&2
 fi
 
-# --- inputs: each mesh as ASCII legacy VTK (Mesquite reads only that) and MEDIT ---------------
+# --- inputs: each mesh as ASCII legacy VTK (Mesquite reads only that) and as MEDIT with its ----
+# boundary faces listed as quadrilaterals (what hexsmoothing keeps fixed)
 inputs="$out/inputs"
 mkdir -p "$inputs"
 names=()
@@ -83,12 +84,14 @@ for m in "${meshes[@]}"; do
   name="$(basename "${m%.*}")"
   name="${name%.e}"
   "$hexshape" convert "$m" "$inputs/$name.vtk" --ascii --kind hex --quiet 2>/dev/null || continue
-  "$hexshape" convert "$m" "$inputs/$name.mesh" --kind hex --quiet
+  "$hexshape" convert "$m" "$inputs/$name.hexes.mesh" --kind hex --quiet
+  /usr/bin/python3 "$root/bench/peers/add_boundary_quads.py" "$inputs/$name.hexes.mesh" "$inputs/$name.mesh"
   names+=("$name")
 done
 for n in ${PEER_GRIDS-40 60}; do
   "$hexshape" generate "$inputs/grid$n.vtk" --cells "$n" --perturb 0.35 --seed 1 --ascii --quiet
-  "$hexshape" convert "$inputs/grid$n.vtk" "$inputs/grid$n.mesh" --quiet
+  "$hexshape" convert "$inputs/grid$n.vtk" "$inputs/grid$n.hexes.mesh" --quiet
+  /usr/bin/python3 "$root/bench/peers/add_boundary_quads.py" "$inputs/grid$n.hexes.mesh" "$inputs/grid$n.mesh"
   names+=("grid$n")
 done
 
@@ -129,7 +132,9 @@ for name in "${names[@]}"; do
       hexsmoothing)
         [[ -n "$hexsmoothing_bin" ]] || continue
         result="$runs/$name.$method.mesh"
-        (cd "$runs" && OMP_NUM_THREADS="$threads" timed "$hexsmoothing_bin" "$mesh" "$result") > "$log" 2>&1 || status=failed ;;
+        raw="$runs/$name.$method.raw.mesh"
+        (cd "$runs" && OMP_NUM_THREADS="$threads" timed "$hexsmoothing_bin" "$mesh" "$raw") > "$log" 2>&1 || status=failed
+        if [[ -s "$raw" ]]; then /usr/bin/python3 "$root/bench/peers/add_boundary_quads.py" --hexes-only "$raw" "$result"; fi ;;
       mesquite-*)
         [[ -n "$mesquite_bin" ]] || continue
         timed "$mesquite_bin" "${method#mesquite-}" "$vtk" "$result" "$limit" > "$log" 2>&1 || status=failed ;;
