@@ -21,6 +21,8 @@ hexshape="$root/build/bin/hexshape"
 shared="$root/../shared/meshes"
 threads="${PEER_THREADS:-2}"
 limit="${PEER_TIME_LIMIT:-300}"
+# hexshape stops itself a little before the hard limit, so that it still writes its best mesh.
+own_limit=$(( limit > 20 ? limit - 10 : limit ))
 methods="${PEER_METHODS:-hexshape hexshape-converged hexsmoothing mesquite-laplace mesquite-shape mesquite-condition-cg}"
 jobs="${PEER_BUILD_JOBS:-2}"
 
@@ -104,7 +106,8 @@ echo "mesh,hexes,method,status,wall_s,peak_mb,worst_kappa,min_sj,tangled" > "$cs
 # judge NAME METHOD STATUS RESULT_FILE: one CSV line from hexshape's quality of the result.
 judge() {
   local name="$1" method="$2" status="$3" result="$4" wall="" rss=""
-  read -r wall rss < "$runs/.time" || true
+  # The last line (a failed command's time output begins with "Command exited with ...").
+  read -r wall rss < <(tail -1 "$runs/.time") || true
   if [[ "$status" == ok ]] && "$hexshape" quality "$result" --kind hex --json > "$runs/.q.json" 2>/dev/null; then
     /usr/bin/python3 - "$name" "$method" "$wall" "$rss" "$runs/.q.json" >> "$csv.tmp" <<'PY'
 import json, sys
@@ -114,7 +117,7 @@ print(f"{name},{q['cells']},{method},ok,{wall},{int(rss) / 1024:.0f},{q['conditi
       f"{q['scaled_jacobian']['min']:.6g},{q['tangled']}")
 PY
   else
-    echo "$name,,$method,$status,$wall,,,," >> "$csv.tmp"
+    echo "$name,,$method,$status,$wall,$((${rss:-0} / 1024)),,," >> "$csv.tmp"
   fi
 }
 
@@ -126,9 +129,13 @@ for name in "${names[@]}"; do
     result="$runs/$name.$method.vtk" log="$runs/$name.$method.log" status=ok
     case "$method" in
       hexshape)
-        timed "$hexshape" optimize "$vtk" "$result" --threads "$threads" --quiet --json > "$log" 2>&1 || status=failed ;;
+        timed "$hexshape" optimize "$vtk" "$result" --threads "$threads" --time-limit "$own_limit" --quiet --json > "$log" 2>&1 \
+          || status=failed ;;
       hexshape-converged)
-        timed "$hexshape" optimize "$vtk" "$result" --threads "$threads" --p 1.0001 --quiet --json > "$log" 2>&1 || status=failed ;;
+        # kappa/3 < 1.0001 is reachable only where the optimum is the uniform grid.
+        [[ "$name" == grid* ]] || continue
+        timed "$hexshape" optimize "$vtk" "$result" --threads "$threads" --p 1.0001 --time-limit "$own_limit" --quiet --json \
+          > "$log" 2>&1 || status=failed ;;
       hexsmoothing)
         [[ -n "$hexsmoothing_bin" ]] || continue
         result="$runs/$name.$method.mesh"
