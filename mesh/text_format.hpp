@@ -47,14 +47,19 @@ void append_numbers(std::string& out, std::size_t n, const Put& put) {
 }
 
 // Writes items [0, count) to `out`: format_block(first, last, text) appends the text (or bytes)
-// of items [first, last) to `text`. Blocks of `block` items are formatted in parallel, each
-// thread into its own buffer, and written in order as soon as their turn comes, so formatting
-// overlaps writing and the memory held is one block per thread. The output is the same as
-// formatting every item in one pass.
+// of items [first, last) to `text`. Blocks of items are formatted in parallel, each thread into
+// its own buffer, and written in order as soon as their turn comes, so formatting overlaps
+// writing and the memory held is one block per thread. A block holds about an eighth of a
+// thread's share, at least 1024 and at most `most` items (so that threads seldom wait for each
+// other's turn), and a multiple of `granule` items. The output is the same as formatting every item in one pass.
 template <class FormatBlock>
-void write_in_blocks(std::ostream& out, std::size_t count, std::size_t block, const FormatBlock& format_block) {
+void write_in_blocks(std::ostream& out, std::size_t count, std::size_t most, std::size_t granule,
+                     const FormatBlock& format_block) {
+  const int max_threads = std::max(1, omp_get_max_threads());
+  std::size_t block = std::min(most, std::max(1024 * granule, count / (8 * static_cast<std::size_t>(max_threads))));
+  block -= block % granule;
   const std::size_t blocks = (count + block - 1) / block;
-  const int threads = blocks > 1 ? std::max(1, omp_get_max_threads()) : 1;
+  const int threads = blocks > 1 ? max_threads : 1;
 #pragma omp parallel num_threads(threads)
   {
     std::string text;

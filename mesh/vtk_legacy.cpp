@@ -630,7 +630,7 @@ void append_big_endian(std::string& out, std::size_t first, std::size_t n, const
   }
 }
 
-constexpr std::size_t kBlock = 1 << 15;  // rows per block handed to a thread
+constexpr std::size_t kBlock = 1 << 16;  // the most rows per block handed to a thread (1-4 MB of text)
 
 }  // namespace
 
@@ -655,7 +655,7 @@ void write_vtk_legacy(const std::filesystem::path& path, const CellMesh<K>& mesh
   // blank-separated, a row to a line (ASCII).
   auto write_rows = [&]<class T, int PerRow>(std::type_identity<T>, std::integral_constant<int, PerRow>, std::size_t rows,
                                              const auto& value) {
-    write_in_blocks(out, rows, kBlock, [&](std::size_t first, std::size_t last, std::string& text) {
+    write_in_blocks(out, rows, kBlock, 1, [&](std::size_t first, std::size_t last, std::string& text) {
       if (bin) return append_big_endian<T>(text, first * PerRow, (last - first) * PerRow, value);
       append_numbers(text, (last - first) * PerRow, [&](char* p, std::size_t k) {
         const std::size_t i = first * PerRow + k;

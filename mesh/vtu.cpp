@@ -27,9 +27,10 @@ void append_raw(std::string& bytes, T value) {
   bytes.append(raw, sizeof(T));
 }
 
-// Items per block handed to a thread; a multiple of 3, so that every block but the last encodes
-// to whole base64 groups and the blocks' base64 joined is the base64 of the whole array.
-constexpr std::size_t kBlock = 3 << 14;
+// The most items per block handed to a thread (1-3 MB of text). Blocks are whole multiples of 3
+// items, so that every block but the last encodes to whole base64 groups and the blocks' base64
+// joined is the base64 of the whole array.
+constexpr std::size_t kBlock = 3 << 16;
 
 // One <DataArray> element; `values` are converted to T.
 template <class T, class Values>
@@ -44,7 +45,7 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
     append_raw<std::uint64_t>(header, count * sizeof(T));
     base64_encode(header, text);
     out << text;
-    write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& block) {
+    write_in_blocks(out, count, kBlock, 3, [&](std::size_t first, std::size_t last, std::string& block) {
       std::string bytes((last - first) * sizeof(T), '\0');
       for (std::size_t i = first; i < last; ++i) {
         const T v = static_cast<T>(values(i));
@@ -53,7 +54,7 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
       base64_encode(bytes, block);
     });
   } else {
-    write_in_blocks(out, count, kBlock, [&](std::size_t first, std::size_t last, std::string& block) {
+    write_in_blocks(out, count, kBlock, 3, [&](std::size_t first, std::size_t last, std::string& block) {
       append_numbers(block, last - first, [&](char* p, std::size_t k) {
         const std::size_t i = first + k;
         if constexpr (std::is_floating_point_v<T>) return put_number(p, static_cast<double>(values(i)), (i + 1) % 6 == 0 ? '\n' : ' ');
