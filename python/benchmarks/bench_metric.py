@@ -1,6 +1,6 @@
 """Cost per corner of a numpy metric against the C++ kernel of the same metric (mean ratio).
 
-    PYTHONPATH=build/python /usr/bin/python3 python/bench_metric.py [CELLS]
+    PYTHONPATH=build/python /usr/bin/python3 python/benchmarks/bench_metric.py [CELLS]
 
 Three figures per metric, threads = 1: the whole objective inside an optimizer run (seconds per
 evaluation / corners; evaluations with gradient included), and the numpy function alone on the
@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "tests", "python"))
 import hexshape  # noqa: E402
 from test_hexshape import mean_ratio  # noqa: E402
 
