@@ -178,7 +178,9 @@ MeshFile read_gmsh(const std::filesystem::path& path) {
   gmsh::vectorpair physical;
   gmsh_call(source, "reading physical groups", [&] { gmsh::model::getPhysicalGroups(physical); });
   std::map<std::pair<int, int>, std::string> physical_name;
-  for (const auto& [dim, tag] : physical) {
+  for (const auto& dim_tag : physical) {
+    // Plain variables, not a structured binding: clang 14 (the fuzz build) cannot capture those.
+    const int dim = dim_tag.first, tag = dim_tag.second;
     std::string name;
     gmsh_call(source, "reading physical names", [&] { gmsh::model::getPhysicalName(dim, tag, name); });
     physical_name[{dim, tag}] = name;
@@ -187,7 +189,8 @@ MeshFile read_gmsh(const std::filesystem::path& path) {
 
   gmsh::vectorpair entities;
   gmsh_call(source, "reading entities", [&] { gmsh::model::getEntities(entities); });
-  for (const auto& [dim, tag] : entities) {
+  for (const auto& dim_tag : entities) {
+    const int dim = dim_tag.first, tag = dim_tag.second;
     std::vector<int> types;
     std::vector<std::vector<std::size_t>> element_tags, element_nodes;
     gmsh_call(source, "reading elements", [&] { gmsh::model::mesh::getElements(types, element_tags, element_nodes, dim, tag); });
@@ -235,7 +238,8 @@ MeshFile read_gmsh(const std::filesystem::path& path) {
     }
   }
 
-  for (const auto& [dim, tag] : physical) {
+  for (const auto& dim_tag : physical) {
+    const int dim = dim_tag.first, tag = dim_tag.second;
     std::vector<std::size_t> nodes;
     std::vector<double> xyz;
     gmsh_call(source, "reading physical group nodes", [&] { gmsh::model::mesh::getNodesForPhysicalGroup(dim, tag, nodes, xyz); });

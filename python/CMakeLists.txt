@@ -2,6 +2,12 @@
 # build/python/hexshape/ so that `PYTHONPATH=build/python /usr/bin/python3 -c 'import hexshape'`
 # works. Skipped with a message when pybind11 or that Python's headers are missing.
 set(HEXSHAPE_PYTHON /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+if(HEXSHAPE_FUZZ)
+  # The fuzz build instruments every object for libFuzzer; an instrumented module cannot load.
+  message(STATUS "hexshape Python module: skipped in the fuzz build")
+  set(HEXSHAPE_PYTHON_MODULE OFF PARENT_SCOPE)
+  return()
+endif()
 set(Python_EXECUTABLE ${HEXSHAPE_PYTHON})
 find_package(Python 3 COMPONENTS Interpreter Development.Module NumPy)
 if(Python_FOUND AND Python_NumPy_FOUND)
