@@ -1,7 +1,7 @@
 // The sliding boundary's cost per iterate: projecting every sliding node of a real polycube mesh
 // onto its patch or curve (CGAL AABB trees), building the surface model, and the two-sided
 // surface deviation. Run: build/bin/bench_surface (needs the shared meshes).
-#include "boundary/sliding_map.hpp"
+#include "boundary/surface_model.hpp"
 #include "boundary/surface_deviation.hpp"
 #include "mesh/mesh_file.hpp"
 #include "mesh/topology.hpp"
@@ -34,21 +34,23 @@ void BM_BuildSurfaceModel(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildSurfaceModel)->Unit(benchmark::kMillisecond);
 
-// One iterate's projection of every sliding node from a point moved off its patch.
+// One evaluation's projection of every sliding node (optimizers/node_map.hpp) from a point moved
+// off its patch or curve.
 void BM_ProjectSlidingNodes(benchmark::State& state) {
   const boundary::SurfaceModel model(dragon());
-  boundary::SlidingMap map(model, boundary_nodes(dragon()));
-  Eigen::Matrix3Xd points = dragon().points;
-  map.rebase(points);
-  std::vector<double> u(map.num_variables());
+  std::vector<int> sliding;
+  for (int v : boundary_nodes(dragon()))
+    if (model.kind(v) == boundary::NodeKind::kSurface || model.kind(v) == boundary::NodeKind::kFeature) sliding.push_back(v);
+  Eigen::Matrix3Xd moved = dragon().points, points = dragon().points;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> offset(-1e-3 * model.diagonal(), 1e-3 * model.diagonal());
-  for (double& x : u) x = offset(rng);
+  for (int v : sliding)
+    for (int d = 0; d < 3; ++d) moved(d, v) += offset(rng);
   for (auto _ : state) {
-    map.apply(u.data(), points);
+    for (int v : sliding) points.col(v) = model.project(v, moved.col(v));
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<long>(map.nodes().size()));
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(sliding.size()));
 }
 BENCHMARK(BM_ProjectSlidingNodes)->Unit(benchmark::kMillisecond)->UseRealTime();
 

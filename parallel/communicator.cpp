@@ -11,36 +11,21 @@ Communicator::Communicator(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_size(comm_, &size_);
 }
 
-double Communicator::sum(double v) const {
-  ++reductions_;
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm_);
+namespace {
+template <class T>
+T all_reduce(T v, MPI_Datatype type, MPI_Op op, MPI_Comm comm) {
+  T out{};
+  MPI_Allreduce(&v, &out, 1, type, op, comm);
   return out;
 }
-long Communicator::sum(long v) const {
-  ++reductions_;
-  long out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_LONG, MPI_SUM, comm_);
-  return out;
-}
-double Communicator::max(double v) const {
-  ++reductions_;
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm_);
-  return out;
-}
-double Communicator::min(double v) const {
-  ++reductions_;
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MIN, comm_);
-  return out;
-}
-bool Communicator::any(bool v) const {
-  ++reductions_;
-  int in = v ? 1 : 0, out = 0;
-  MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, comm_);
-  return out != 0;
-}
+}  // namespace
+
+double Communicator::sum(double v) const { return ++reductions_, all_reduce(v, MPI_DOUBLE, MPI_SUM, comm_); }
+long Communicator::sum(long v) const { return ++reductions_, all_reduce(v, MPI_LONG, MPI_SUM, comm_); }
+double Communicator::max(double v) const { return ++reductions_, all_reduce(v, MPI_DOUBLE, MPI_MAX, comm_); }
+double Communicator::min(double v) const { return ++reductions_, all_reduce(v, MPI_DOUBLE, MPI_MIN, comm_); }
+bool Communicator::any(bool v) const { return ++reductions_, all_reduce(v ? 1 : 0, MPI_INT, MPI_LOR, comm_) != 0; }
+
 void Communicator::sum(double* values, int count) const {
   ++reductions_;
   MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_SUM, comm_);

@@ -11,16 +11,6 @@
 namespace hexshape::testing {
 namespace {
 
-int lines_in(const std::string& text) {
-  return static_cast<int>(std::count(text.begin(), text.end(), '\n')) + (!text.empty() && text.back() != '\n');
-}
-
-void expect_one_line_error(const RunResult& r, int code, const std::string& mention) {
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_EQ(lines_in(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
-}
-
 TEST(BoundarySlideCli, ReportsTheSurfaceAndTheDeviationAndWritesTheDistanceArray) {
   ScratchDir scratch;
   const auto mesh = shared_mesh("gmsh/cube_subdiv.vtk");

@@ -12,18 +12,6 @@
 namespace hexshape::testing {
 namespace {
 
-int lines_in(const std::string& text) {
-  return static_cast<int>(std::count(text.begin(), text.end(), '\n')) + (!text.empty() && text.back() != '\n');
-}
-
-// Exit `code`, nothing on stdout, exactly one line on stderr that mentions `mention`.
-void expect_one_line_error(const RunResult& r, int code, const std::string& mention) {
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_EQ(r.out, "");
-  EXPECT_EQ(lines_in(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
-}
-
 std::vector<std::string> entries(const std::filesystem::path& dir) {
   std::vector<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());

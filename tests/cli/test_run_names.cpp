@@ -9,8 +9,6 @@
 namespace hexshape::testing {
 namespace {
 
-int lines_in(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
-
 // Enough ".." to climb from any working folder to the root, then down to `target`: what
 // results/<name> would have resolved to before names were checked.
 std::string escaping_name(const std::filesystem::path& target) {

@@ -32,6 +32,11 @@ struct RunResult {
 // through a temporary argv file).
 RunResult run_hexshape(const std::vector<std::string>& args);
 
+// Lines in `text` (a last line without '\n' counts).
+int lines_in(const std::string& text);
+// Exit `code`, nothing on stdout, exactly one line on stderr that mentions `mention`.
+void expect_one_line_error(const RunResult& r, int code, const std::string& mention);
+
 std::string read_text(const std::filesystem::path& path);
 void write_text(const std::filesystem::path& path, const std::string& content);
 
