@@ -4,6 +4,7 @@ add_library(hexshape_cli STATIC
   command_gallery.cpp
   command_generate.cpp
   command_optimize.cpp
+  command_partition.cpp
   command_levelset.cpp
   command_quality.cpp
   command_reproduce.cpp
@@ -11,7 +12,7 @@ add_library(hexshape_cli STATIC
   help_lists.cpp
   interrupt.cpp
   mesh_input.cpp)
-target_link_libraries(hexshape_cli PUBLIC hexshape_reproductions hexshape_experiments hexshape_optimizers hexshape_metrics hexshape_mesh)
+target_link_libraries(hexshape_cli PUBLIC hexshape_parallel hexshape_reproductions hexshape_experiments hexshape_optimizers hexshape_metrics hexshape_mesh)
 
 add_executable(hexshape main.cpp)
 target_link_libraries(hexshape PRIVATE hexshape_cli)

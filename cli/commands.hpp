@@ -16,6 +16,7 @@ int command_levelset(const Args& args);
 int command_gallery(const Args& args);
 int command_run(const Args& args);
 int command_reproduce(const Args& args);
+int command_partition(const Args& args);
 
 // Exit codes shared by all commands.
 inline constexpr int kExitOk = 0;

@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"quality", "report the shape quality of a mesh (table or --json)", hexshape::cli::command_quality},
     {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
     {"convert", "convert a mesh between formats (the file formats below)", hexshape::cli::command_convert},
+    {"partition", "split a mesh into METIS parts with one ghost layer: a .pvtu index and its pieces", hexshape::cli::command_partition},
     {"surface", "extract the boundary quad surface of a hex mesh (OpenMesh)", hexshape::cli::command_surface},
     {"levelset", "run a study spec: every experiment type but optimize (paper Figs. 2-3)", hexshape::cli::command_levelset},
     {"gallery", "write hexes of prescribed shape f (paper Fig. 1 / Table II)", hexshape::cli::command_gallery},

@@ -10,6 +10,7 @@ add_library(hexshape_mesh
   obj_off.cpp
   mesh_file.cpp
   openmesh_bridge.cpp
+  pvtu.cpp
   topology.cpp
   vtk_legacy.cpp
   vtu.cpp)

@@ -7,6 +7,7 @@
 #include "mesh/medit.hpp"
 #include "mesh/mesh_groups.hpp"
 #include "mesh/openmesh_bridge.hpp"
+#include "mesh/pvtu.hpp"
 #include "mesh/vtk_legacy.hpp"
 #include "mesh/vtu.hpp"
 
@@ -55,6 +56,8 @@ std::vector<Registry<MeshFormat>::Entry> format_entries() {
         {{".vtk"}, read_vtk_legacy, write_vtk_legacy<8>, write_vtk_legacy<4>, ""});
   add("vtu", "VTK XML unstructured grid (.vtu), ASCII or base64 inline; the `fixed` point array",
         {{".vtu"}, read_vtu, write_vtu<8>, write_vtu<4>, ""});
+  add("pvtu", "ParaView's partitioned VTU (.pvtu: an index and <stem>_<k>.vtu pieces), joined by GlobalNodeIds, ghosts dropped; written as one piece",
+        {{".pvtu"}, read_pvtu, write_pvtu<8>, write_pvtu<4>, ""});
   add("medit", "MEDIT ASCII (.mesh); binary .meshb is refused",
         {{".mesh"}, read_medit, [](const auto& p, const HexMesh& m, const WriteOptions&) { write_medit(p, m); },
          [](const auto& p, const QuadMesh& m, const WriteOptions&) { write_medit(p, m); }, ""});
@@ -114,6 +117,12 @@ void mark_fixed_nodes(MeshFile& file, const std::string& name) {
   }
   file.fixed.resize(static_cast<std::size_t>(file.points.cols()), 0);
   for (int v : set->nodes) file.fixed[static_cast<std::size_t>(v)] = 1;
+}
+
+const IntegerField* find_field(const std::vector<IntegerField>& fields, const std::string& name) {
+  for (const IntegerField& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
 }
 
 HexMesh take_hex_mesh(MeshFile&& file) { return take<8>(std::move(file), "hexahedra"); }

@@ -1,7 +1,8 @@
 #pragma once
 // What a mesh file holds, independent of its format, and the format dispatch by extension through
 // one registry of formats (mesh_formats()): .vtk (legacy, ASCII or binary), .vtu (XML), .mesh
-// (MEDIT), .e/.exo/.g (Exodus II), .msh (gmsh 2.2 and 4.1), and .obj/.off/.ply/.stl for quad
+// (MEDIT), .e/.exo/.g (Exodus II), .msh (gmsh 2.2 and 4.1), .pvtu (ParaView's
+// partitioned VTU: an index and one .vtu per piece, merged into one mesh), and .obj/.off/.ply/.stl for quad
 // surface meshes through OpenMesh. A file may mix cell kinds: hexes and quads are kept, other
 // cells are counted and skipped.
 #include "mesh/cell_mesh.hpp"
@@ -19,6 +20,17 @@
 
 namespace hexshape::mesh {
 
+// An integer array per point or per cell (ids, ranks, flags), stored in a VTU file as `type`.
+struct IntegerField {
+  enum class Type { kUInt8, kInt32, kInt64 };
+  std::string name;
+  std::vector<std::int64_t> values;
+  Type type = Type::kInt64;
+};
+
+// The field named `name`, or null.
+const IntegerField* find_field(const std::vector<IntegerField>& fields, const std::string& name);
+
 struct MeshFile {
   std::string source;
   Eigen::Matrix3Xd points;
@@ -27,6 +39,9 @@ struct MeshFile {
   std::vector<std::uint8_t> fixed;  // empty when the file has no `fixed` point flag
   std::size_t other_cells = 0;      // cells of other kinds, skipped
   std::shared_ptr<const MeshGroups> groups;  // Exodus and gmsh: blocks and sets (mesh_groups.hpp)
+  // VTU: the one-component integer arrays of PointData and CellData but `fixed` (cell arrays in
+  // the file's cell order, over every cell, skipped ones too). Other formats: empty.
+  std::vector<IntegerField> point_integers, cell_integers;
 };
 
 // A per-cell or per-point array for the writers (ParaView colours by these).
@@ -40,6 +55,9 @@ struct WriteOptions {
   bool binary = true;  // legacy VTK: big-endian binary; VTU: base64 inline. false: ASCII
   std::vector<Field> cell_fields;
   std::vector<Field> point_fields;
+  // Written by VTU (and PVTU) only: ids, ranks, ghost flags (other formats ignore them).
+  std::vector<IntegerField> cell_integers;
+  std::vector<IntegerField> point_integers;
 };
 
 // One file format: the extensions it is chosen by (lower case, with the dot) and what it can do;

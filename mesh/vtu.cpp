@@ -12,6 +12,7 @@
 #include <cstring>
 #include <map>
 #include <optional>
+#include <stdexcept>
 
 namespace hexshape::mesh {
 namespace {
@@ -63,6 +64,20 @@ void write_array(std::ostream& out, const char* type, const std::string& name, i
     });
   }
   out << "\n        </DataArray>\n";
+}
+
+void write_integer_arrays(std::ostream& out, const std::vector<IntegerField>& fields, std::size_t count, bool binary) {
+  for (const IntegerField& f : fields) {
+    if (f.values.size() != count)
+      throw std::invalid_argument("VTU array " + f.name + ": " + std::to_string(f.values.size()) + " values for " +
+                                  std::to_string(count) + " items");
+    const auto value = [&](std::size_t i) { return f.values[i]; };
+    switch (f.type) {
+      case IntegerField::Type::kUInt8: write_array<std::uint8_t>(out, "UInt8", f.name, 1, value, count, binary); break;
+      case IntegerField::Type::kInt32: write_array<std::int32_t>(out, "Int32", f.name, 1, value, count, binary); break;
+      case IntegerField::Type::kInt64: write_array<std::int64_t>(out, "Int64", f.name, 1, value, count, binary); break;
+    }
+  }
 }
 
 struct Array {
@@ -156,12 +171,14 @@ class Parser {
       }
       previous = end;
     }
-    if (const std::optional<Element> point_data = optional_section("PointData");
-        point_data && find_array(*point_data, "fixed")) {
+    const std::optional<Element> point_data = optional_section("PointData");
+    if (point_data && find_array(*point_data, "fixed")) {
       const Array fixed = array_in(*point_data, "PointData", "fixed", np, 1, Check::kFinite);
       file.fixed.resize(np);
       for (long long i = 0; i < np; ++i) file.fixed[i] = fixed.values[i] != 0.0;
     }
+    file.point_integers = integer_arrays(point_data, "PointData", np);
+    file.cell_integers = integer_arrays(optional_section("CellData"), "CellData", nc);
     return file;
   }
 
@@ -268,8 +285,42 @@ class Parser {
                  Check check) {
     const std::optional<std::size_t> found = find_array(sec, name);
     if (!found) in_.fail(std::string("no DataArray ") + (name.empty() ? "" : "'" + name + "' ") + "in <" + section + ">");
+    return array_at(*found, sec, count, components, check);
+  }
+
+  // Every one-component integer DataArray of `sec` but `fixed` (read as a flag), by its type:
+  // UInt8 stays UInt8, types of up to 32 bits are held as Int32, wider ones as Int64.
+  std::vector<IntegerField> integer_arrays(const std::optional<Element>& sec, const char* section, long long count) {
+    std::vector<IntegerField> fields;
+    if (!sec || sec->empty) return fields;
+    for (std::size_t at = find_tag("<DataArray", sec->close); at != std::string::npos && at < sec->end;
+         at = find_tag("<DataArray", at + 1)) {
+      auto attrs = parse_attributes(at + 10, tag_end(at));
+      const std::string& type = attrs["type"];
+      const std::string& name = attrs["Name"];
+      static const char* const kIntegers[] = {"Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64"};
+      if (name.empty() || name == "fixed" || std::find(std::begin(kIntegers), std::end(kIntegers), type) == std::end(kIntegers))
+        continue;
+      if (attrs.count("NumberOfComponents") && attrs["NumberOfComponents"] != "1") continue;
+      if (find_field(fields, name)) {
+        in_.seek(at);
+        in_.fail(std::string("two DataArrays named '") + printable(name) + "' in <" + section + ">");
+      }
+      Array a = array_at(at, *sec, count, 1, Check::kInteger);
+      IntegerField f;
+      f.name = name;
+      f.type = type == "UInt8" ? IntegerField::Type::kUInt8
+               : type == "UInt32" || type.find("64") != std::string::npos ? IntegerField::Type::kInt64
+                                                                           : IntegerField::Type::kInt32;
+      f.values.assign(a.integers.begin(), a.integers.end());
+      fields.push_back(std::move(f));
+    }
+    return fields;
+  }
+
+  // The DataArray whose '<' is at `at`, inside `sec`.
+  Array array_at(std::size_t at, const Element& sec, long long count, int components, Check check) {
     const std::string& d = in_.data();
-    const std::size_t at = *found;
     const std::size_t close = tag_end(at);
     in_.seek(at);
     auto attrs = parse_attributes(at + 10, close);
@@ -480,12 +531,14 @@ void write_vtu(const std::filesystem::path& path, const CellMesh<K>& mesh, const
   for (const Field& f : options.point_fields)
     write_array<double>(out, "Float64", f.name, f.components, [&](std::size_t i) { return f.values[i]; },
                         f.values.size(), bin);
+  write_integer_arrays(out, options.point_integers, n, bin);
   out << "      </PointData>\n      <CellData"
       << (options.cell_fields.empty() ? std::string() : " Scalars=\"" + options.cell_fields[0].name + "\"")
       << ">\n";
   for (const Field& f : options.cell_fields)
     write_array<double>(out, "Float64", f.name, f.components, [&](std::size_t i) { return f.values[i]; },
                         f.values.size(), bin);
+  write_integer_arrays(out, options.cell_integers, m, bin);
   out << "      </CellData>\n      <Points>\n";
   write_array<double>(out, "Float64", "Points", 3,
                       [&](std::size_t i) { return mesh.points(static_cast<Eigen::Index>(i % 3), static_cast<Eigen::Index>(i / 3)); },

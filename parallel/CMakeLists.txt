@@ -1,7 +1,7 @@
 # Partitioning for distributed runs: METIS (Debian libmetis-dev, which ships no CMake config).
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
-add_library(hexshape_parallel partition.cpp)
+add_library(hexshape_parallel partition.cpp partitioned_io.cpp)
 target_include_directories(hexshape_parallel PRIVATE ${METIS_INCLUDE_DIR})
 target_link_libraries(hexshape_parallel PUBLIC hexshape_mesh PRIVATE ${METIS_LIBRARY})
 
