@@ -82,7 +82,7 @@ TEST(Help, EveryMeshCommandListsTheFileFormats) {
   for (const auto& e : mesh::mesh_formats().entries())
     for (const auto& extension : e.value.extensions)
       EXPECT_NE(table.find(extension), std::string::npos) << extension << " missing from\n" << formats;
-  for (const char* command : {"optimize", "quality", "convert", "generate", "surface"})
+  for (const char* command : {"optimize", "quality", "convert", "generate", "surface", "partition"})
     EXPECT_NE(help_of({command, "--help"}).find(table), std::string::npos) << command << " --help lacks the formats";
 }
 
