@@ -62,6 +62,8 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
                r.before.condition.max, r.after.condition.max, r.before.condition.mean, r.after.condition.mean,
                r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
   print_boundary(r);
+  if (r.target_matrix == metrics::TargetKind::kInitial)
+    std::fprintf(stderr, "  target: initial (each corner against its cell's starting shape; figures above against the ideal)\n");
   print_no_harm(r);
   if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
 }
@@ -85,7 +87,7 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
 
 int command_optimize(const Args& argv) {
   std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
-  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset, boundary = "fixed";
+  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset, boundary = "fixed", target = "ideal";
   optimizers::OptimizeRequest request;
   std::string preset_name = "fast", optimizer;
   double floor = -1.0;
@@ -139,6 +141,10 @@ int command_optimize(const Args& argv) {
               "fixed (default): boundary nodes never move; slide: they move on the input's boundary surface,\n"
               "feature curves and corners kept, in untangling too (hex meshes; the deviation is reported)",
               &boundary);
+  args.option("--target", "ideal|initial",
+              "the corners' target shapes: ideal (default): a cube corner; initial: each cell's own shape at\n"
+              "the start (a stretched boundary layer stays stretched, its distortion is removed)",
+              &target);
   args.flag("--allow-worse",
             "return the optimizer's result even when its min scaled Jacobian is lower or its worst condition\n"
             "higher than the input's (fast does no harm by default: the move is cut back until neither is worse)",
@@ -196,6 +202,11 @@ int command_optimize(const Args& argv) {
   }
   if (!(request.feature_angle >= 1.0 && request.feature_angle <= 179.0))
     throw UsageError("--feature-angle: expected degrees in [1, 179]");
+  try {
+    request.problem.target_matrix = metrics::parse_target_kind(target);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--target: ") + e.what());
+  }
   try {
     request.untangle = optimizers::parse_untangle_mode(untangle);
     request.untangling.method = optimizers::parse_untangle_method(untangle_method);

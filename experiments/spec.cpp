@@ -37,6 +37,7 @@ void read_problem(ObjectReader& r, optimizers::OptimizeRequest& request) {
   o.fd_step = r.number("fd_step", 1e-6, 1e-12, 0.1);
   o.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
   request.boundary = optimizers::parse_boundary_mode(r.choice("boundary", "fixed", {"fixed", "slide"}));
+  o.target_matrix = metrics::parse_target_kind(r.choice("target", "ideal", {"ideal", "initial"}));
   request.feature_angle = r.number("feature_angle", 35.0, 1.0, 179.0);
   request.do_no_harm = r.boolean("do_no_harm", request.do_no_harm);
 }

@@ -1,10 +1,14 @@
 #include "mesh/medit.hpp"
 
 #include "mesh/atomic_file.hpp"
+#include "mesh/mesh_groups.hpp"
 #include "mesh/byte_reader.hpp"
 #include "mesh/reader_checks.hpp"
 #include "mesh/text_format.hpp"
 
+#include <algorithm>
+#include <climits>
+#include <cstdint>
 #include <string>
 
 namespace hexshape::mesh {
@@ -54,9 +58,9 @@ class Parser {
       } else if (iequals(keyword, "Vertices")) {
         vertices();
       } else if (iequals(keyword, "Hexahedra")) {
-        cells(file_.hexes);
+        cells(file_.hexes, groups_->hex_refs);
       } else if (iequals(keyword, "Quadrilaterals")) {
-        cells(file_.quads);
+        cells(file_.quads, groups_->quad_refs);
       } else if (iequals(keyword, "RequiredVertices")) {
         const long long n = count();
         in_.require_tokens(static_cast<std::size_t>(n), "RequiredVertices");
@@ -71,6 +75,8 @@ class Parser {
       file_.fixed.assign(file_.points.cols(), 0);
       for (long long v : required) file_.fixed[v] = 1;
     }
+    groups_->num_points = static_cast<std::size_t>(file_.points.cols());
+    file_.groups = std::move(groups_);
     return std::move(file_);
   }
 
@@ -90,6 +96,13 @@ class Parser {
     return n;
   }
 
+  // A reference number (any integer that fits an int).
+  int reference() {
+    const long long r = in_.integer();
+    if (r < INT32_MIN || r > INT32_MAX) in_.fail("reference number " + std::to_string(r) + " out of range");
+    return static_cast<int>(r);
+  }
+
   // MEDIT numbers vertices from 1.
   long long index() {
     skip_comments();
@@ -107,23 +120,25 @@ class Parser {
     in_.require_tokens(in_.product(static_cast<std::size_t>(n), static_cast<std::size_t>(dimension_ + 1), "Vertices"),
                        "Vertices");
     file_.points.setZero(3, n);
+    groups_->vertex_refs.resize(static_cast<std::size_t>(n));
     for (long long i = 0; i < n; ++i) {
       skip_comments();
       for (int d = 0; d < dimension_; ++d) file_.points(d, i) = checked_coordinate(in_, in_.real());
-      in_.integer();  // reference
+      groups_->vertex_refs[static_cast<std::size_t>(i)] = reference();
     }
     have_vertices_ = true;
   }
 
   template <std::size_t K>
-  void cells(std::vector<std::array<int, K>>& out) {
+  void cells(std::vector<std::array<int, K>>& out, std::vector<int>& refs) {
     const long long n = count();
     in_.require_tokens(in_.product(static_cast<std::size_t>(n), K + 1, "element section"), "element section");
     out.reserve(out.size() + n);
+    refs.reserve(refs.size() + n);
     for (long long c = 0; c < n; ++c) {
       std::array<int, K> cell;
       for (auto& v : cell) v = static_cast<int>(index());
-      in_.integer();  // reference
+      refs.push_back(reference());
       if (const int node = repeated_node(cell); node >= 0)
         in_.fail("element " + std::to_string(c + 1) + " uses vertex " + std::to_string(node + 1) + " twice");
       out.push_back(cell);
@@ -150,6 +165,11 @@ class Parser {
 
   ByteReader in_;
   MeshFile file_;
+  std::shared_ptr<MeshGroups> groups_ = [] {
+    auto g = std::make_shared<MeshGroups>();
+    g->format = "medit";
+    return g;
+  }();
   long long dimension_ = 3;
   bool have_vertices_ = false;
   bool have_required_ = false;  // a RequiredVertices section, even an empty one, means flags
@@ -165,8 +185,47 @@ MeshFile read_medit(const std::filesystem::path& path) {
   return parse_medit(path.string(), ByteReader::read_file(path));
 }
 
+namespace {
+
+// The reference numbers a writer gives a mesh's cells of one kind (`corners`, `count` of them):
+// MEDIT's own when the mesh came from a MEDIT file and they still fit, the block id of each cell
+// for Exodus and gmsh groups, 0 otherwise.
+std::vector<int> cell_references(const MeshGroups* g, int corners, std::size_t count) {
+  std::vector<int> refs(count, 0);
+  if (!g) return refs;
+  if (g->format == "medit") {
+    const std::vector<int>& own = corners == 8 ? g->hex_refs : g->quad_refs;
+    if (own.size() == count) refs = own;
+    return refs;
+  }
+  if (g->cells_of_kind(corners) != count) return refs;
+  for (const CellBlock& b : g->blocks)
+    if (b.corners == corners)
+      for (std::size_t c = b.first; c < b.first + b.count && c < count; ++c)
+        refs[c] = static_cast<int>(std::clamp<long long>(b.id, INT32_MIN, INT32_MAX));
+  return refs;
+}
+
+template <std::size_t K>
+void write_cells(std::ostream& out, const char* keyword, const std::vector<std::array<int, K>>& cells,
+                 const std::vector<int>& refs) {
+  out << keyword << '\n' << cells.size() << '\n';
+  std::string text;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    text.clear();
+    for (int v : cells[c]) append_integer(text, v + 1, ' ');
+    append_integer(text, refs[c], '\n');
+    out << text;
+  }
+}
+
+}  // namespace
+
 template <int K>
 void write_medit(const std::filesystem::path& path, const CellMesh<K>& mesh) {
+  const MeshGroups* g = mesh.groups.get();
+  if (g && g->num_points != static_cast<std::size_t>(mesh.num_points())) g = nullptr;  // no longer fits
+  const bool medit_vertices = g && g->format == "medit" && g->vertex_refs.size() == static_cast<std::size_t>(mesh.num_points());
   AtomicFile file(path);
   std::ostream& out = file.stream();
   std::string text;
@@ -174,12 +233,19 @@ void write_medit(const std::filesystem::path& path, const CellMesh<K>& mesh) {
   for (int i = 0; i < mesh.num_points(); ++i) {
     text.clear();
     for (int d = 0; d < 3; ++d) append_real(text, mesh.points(d, i), ' ');
-    out << text << "0\n";
+    append_integer(text, medit_vertices ? g->vertex_refs[static_cast<std::size_t>(i)] : 0, '\n');
+    out << text;
   }
-  out << (K == 8 ? "Hexahedra\n" : "Quadrilaterals\n") << mesh.num_cells() << '\n';
-  for (const auto& cell : mesh.cells) {
-    for (int v : cell) out << v + 1 << ' ';
-    out << "0\n";
+  write_cells(out, K == 8 ? "Hexahedra" : "Quadrilaterals", mesh.cells, cell_references(g, K, mesh.cells.size()));
+  // The cells of the other kind the file came with (a hex mesh's boundary quads).
+  if (g) {
+    if constexpr (K == 8) {
+      if (!g->other_quads.empty())
+        write_cells(out, "Quadrilaterals", g->other_quads, cell_references(g, 4, g->other_quads.size()));
+    } else {
+      if (!g->other_hexes.empty())
+        write_cells(out, "Hexahedra", g->other_hexes, cell_references(g, 8, g->other_hexes.size()));
+    }
   }
   if (mesh.has_fixed()) {
     int count = 0;

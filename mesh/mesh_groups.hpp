@@ -1,6 +1,8 @@
 #pragma once
-// What Exodus II and gmsh files carry beside points and cells: element blocks (gmsh: entities with
-// their physical groups), node sets, side sets and physical names. The readers fill it and the
+// What Exodus II, gmsh and MEDIT files carry beside points and cells: element blocks (gmsh: entities
+// with their physical groups), node sets, side sets and physical names; MEDIT: the reference number
+// of every vertex, hex and quad (a MEDIT hex mesh's Quadrilaterals are its boundary faces, kept in
+// other_quads below). The readers fill it and the
 // writers of the same formats put it back, so a file read, optimized (points moved) and written
 // keeps its blocks and sets. It travels with a mesh as a shared, read-only pointer; a writer uses
 // it only when it still fits the mesh (same number of points and of cells of each block's kind).
@@ -43,7 +45,7 @@ struct PhysicalName {
 };
 
 struct MeshGroups {
-  std::string format;  // "exodus" or "gmsh": which file the groups came from
+  std::string format;  // "exodus", "gmsh" or "medit": which file the groups came from
   int num_dim = 3;     // Exodus: the file's spatial dimension (2 for planar quad files)
   double msh_version = 4.1;  // gmsh: the file's format version, written back by default
   std::size_t num_points = 0;
@@ -55,6 +57,9 @@ struct MeshGroups {
   // mesh), so the blocks holding them are written back unchanged (their nodes move with the mesh).
   std::vector<std::array<int, 8>> other_hexes;
   std::vector<std::array<int, 4>> other_quads;
+  // MEDIT only: reference numbers, per vertex and per hex and quad of the file in file order (the
+  // cells of a CellMesh and the other_* cells above, whichever kind the mesh took).
+  std::vector<int> vertex_refs, hex_refs, quad_refs;
 
   std::size_t cells_of_kind(int corners) const {
     std::size_t n = 0;

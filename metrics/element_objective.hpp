@@ -10,7 +10,13 @@
 // Quad corners are measured in the element's own plane: the plane normal to the cross product of
 // the diagonals, with an orthonormal in-plane frame. The gradient holds that frame fixed, which is
 // exact for planar quads (moving a node out of the plane changes mu only at second order).
+//
+// With a target (corner_target.hpp) each corner is measured as T = A W^-1 instead of T = A, and
+// the chain rule adds d mu / dA = d mu / dT W^-T; without one (nullptr) the code path is the
+// paper's, bit for bit. Condition statistics (`stats`) are always those of A: reports measure
+// against the ideal.
 #include "metrics/cell_stats.hpp"
+#include "metrics/corner_target.hpp"
 #include "metrics/shape_metric.hpp"
 
 namespace hexshape::metrics {
@@ -32,20 +38,28 @@ class ElementObjective {
   // Hex coordinates in structure-of-arrays order (x[8 d + k] is coordinate d of node k), the
   // gradient node by node (grad[3 k + d]): the optimizers' hot loop. With `stats`, the cell's
   // condition statistics too (also when tangled).
-  double hex_soa(const double* x, double* grad, CellStats* stats = nullptr) const;
+  double hex_soa(const double* x, double* grad, CellStats* stats = nullptr, const HexTarget* target = nullptr) const;
   // Node coordinates node by node (node i at x[3i .. 3i+2]): 8 nodes for a hex, 4 for a quad.
-  double hex(const double* x, double* grad) const;
-  double quad(const double* x, double* grad) const;
+  double hex(const double* x, double* grad, const HexTarget* target = nullptr) const;
+  double quad(const double* x, double* grad, const QuadTarget* target = nullptr) const;
 
   // The largest corner distortion of one element (+infinity when tangled): hex coordinates in
   // structure-of-arrays order, quad coordinates node by node.
-  double hex_max_corner_soa(const double* x) const;
-  double quad_max_corner(const double* x) const;
+  double hex_max_corner_soa(const double* x, const HexTarget* target = nullptr) const;
+  double quad_max_corner(const double* x, const QuadTarget* target = nullptr) const;
 
  private:
   const ShapeMetric* metric_;
   double floor_;
   Power power_;
 };
+
+// Worst-corner and RMS-corner kappa(T)/n of one cell against its target (T = A W^-1; +infinity
+// when tangled): what culling and the floor see with a target. Coordinates as above.
+struct TargetCondition {
+  double worst = 0, rms = 0;
+};
+TargetCondition hex_target_condition_soa(const double* x, const HexTarget& target);
+TargetCondition quad_target_condition(const double* x, const QuadTarget& target);
 
 }  // namespace hexshape::metrics

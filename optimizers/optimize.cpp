@@ -122,6 +122,7 @@ UntangleMode parse_untangle_mode(const std::string& text) {
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
   OptimizeResult result;
+  result.target_matrix = request.problem.target_matrix;
   result.before = metrics::summarize(mesh);
   std::unique_ptr<Optimizer> optimizer = make_optimizer(request.optimizer);
   // An untangling optimizer is the untangling stage alone.
@@ -243,6 +244,7 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"interrupted", r.interrupted()},
           {"untangle", r.untangle ? to_json(*r.untangle) : nlohmann::json(nullptr)},
           {"boundary", boundary_json(r)},
+          {"target", metrics::to_string(r.target_matrix)},
           {"do_no_harm", r.no_harm ? nlohmann::json{{"applied", r.no_harm->applied}, {"kept", r.no_harm->t},
                                                     {"reason", r.no_harm->reason}}
                                    : nlohmann::json(nullptr)},

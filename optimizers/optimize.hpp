@@ -80,6 +80,8 @@ struct OptimizeResult {
   std::optional<BoundaryReport> boundary;
   // Set when do_no_harm was asked for and the shape stage ran.
   std::optional<NoHarmReport> no_harm;
+  // The shape stage's target matrices (ProblemOptions::target_matrix).
+  metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.
@@ -92,7 +94,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
 
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,
 //  cpu_seconds, active_cells, free_nodes, total_seconds (untangling included), interrupted,
-//  untangle (null when it did not run), boundary ({mode: fixed} or the slide's report),
+//  untangle (null when it did not run), boundary ({mode: fixed} or the slide's report), target,
 //  before, after, summary}; before/after as `hexshape quality --json`. status, iterations and
 //  the rest are the shape stage's (the untangling stage's when it failed or ran alone).
 nlohmann::json to_json(const OptimizeResult& result, bool with_trace = false);

@@ -102,7 +102,31 @@ class CellProblem final : public Problem {
     // the cells that never move.
     const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
     const int m = mesh.num_cells();
-    ActiveSet set = cull(mesh, topology_, q, options);
+    // With initial targets culling sees each cell's condition against its own target.
+    std::vector<Target> all_targets;
+    std::vector<metrics::ElementQuality> q_target;
+    if (options.target_matrix == metrics::TargetKind::kInitial) {
+      all_targets.resize(m);
+      q_target = q;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (m >= kParallelBlocks * kBlock)
+      for (int c = 0; c < m; ++c) {
+        alignas(64) double xc[3 * K];
+        gather(c, xc);
+        metrics::TargetCondition t;
+        if constexpr (K == 8) {
+          all_targets[c] = metrics::initial_hex_target_soa(xc);
+          t = metrics::hex_target_condition_soa(xc, all_targets[c]);
+        } else {
+          all_targets[c] = metrics::initial_quad_target(xc);
+          t = metrics::quad_target_condition(xc, all_targets[c]);
+        }
+        if (!q[c].tangled) {
+          q_target[c].worst_condition = t.worst;
+          q_target[c].rms_condition = t.rms;
+        }
+      }
+    }
+    ActiveSet set = cull(mesh, topology_, all_targets.empty() ? q : q_target, options);
     free_ = std::move(set.free);
     active_ = std::move(set.active_cells);
     int tangled_movable = 0;
@@ -117,6 +141,8 @@ class CellProblem final : public Problem {
       throw InputError("the mesh has " + std::to_string(tangled_movable) +
                        " tangled elements that the optimizer would move; untangle it first");
 
+    for (int c : active_)
+      if (!all_targets.empty()) targets_.push_back(all_targets[c]);
     x0_.resize(3 * free_.size());
     for (int i = 0; i < free_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_.nodes[i]);
     node_map_ = NodeMap(options.surface, free_);
@@ -177,6 +203,12 @@ class CellProblem final : public Problem {
     alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
+      if (!targets_.empty()) {
+        const double c = flipped(around_[a].slot, xc) ? kInf : target_condition(around_[a].slot, xc);
+        if (!(c < kInf)) return kInf;
+        worst = std::max(worst, c);
+        continue;
+      }
       const metrics::ElementQuality q = quality_of<K>(xc);
       if (q.tangled || flipped(around_[a].slot, xc)) return kInf;
       worst = std::max(worst, element_condition(q, options_.measure));
@@ -189,7 +221,7 @@ class CellProblem final : public Problem {
     alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather_at(around_[a].cell, x, xc);
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
+      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(around_[a].slot, xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -212,7 +244,7 @@ class CellProblem final : public Problem {
         gather(active_[s], xc);
         metrics::CellStats stats;
         const double c = flipped(s, xc) ? kInf
-                                         : contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
+                                         : contribution(s, xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
         if (!(c < kInf)) {
           ++tangled;
           break;
@@ -356,16 +388,17 @@ class CellProblem final : public Problem {
   }
 
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
-  double contribution(const double* xc, double* grad, metrics::CellStats* stats = nullptr) const {
+  double contribution(int slot, const double* xc, double* grad, metrics::CellStats* stats = nullptr) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     // In RMS mode the power applies to the floored element value, so the corners are summed plain.
     const metrics::Power corner_power = corner_floor ? power_ : metrics::Power{};
     const metrics::ElementObjective element(*metric_, corner_floor ? floor_ : 0.0, corner_power);
+    const Target* target = targets_.empty() ? nullptr : &targets_[slot];
     double sum;
     if constexpr (K == 8) {
-      sum = element.hex_soa(xc, grad, stats);
+      sum = element.hex_soa(xc, grad, stats, target);
     } else {
-      sum = element.quad(xc, grad);
+      sum = element.quad(xc, grad, target);
       if (stats) *stats = stats_of(xc);
     }
     if (!(sum < kInf)) return kInf;
@@ -394,8 +427,13 @@ class CellProblem final : public Problem {
     for (int s = 0; s < n; ++s) {
       alignas(64) double xc[3 * K];
       gather_at(active_[s], x, xc);
-      const metrics::CellStats c = stats_of(xc);
-      const double condition = options_.measure == ElementMeasure::kWorstCorner ? c.worst_condition : c.rms_condition;
+      double condition;
+      if (!targets_.empty()) {
+        condition = target_condition(s, xc);
+      } else {
+        const metrics::CellStats c = stats_of(xc);
+        condition = options_.measure == ElementMeasure::kWorstCorner ? c.worst_condition : c.rms_condition;
+      }
       bad[s] = !(condition < threshold) || flipped(s, xc);
     }
     std::vector<std::uint8_t> marked(free_.size(), 0);
@@ -413,15 +451,25 @@ class CellProblem final : public Problem {
     double worst = 0.0;
     alignas(64) double xc[3 * K];
     const metrics::ElementObjective element(*metric_, 0.0);
-    for (int c : active_) {
-      gather_at(c, x, xc);
+    for (int s = 0; s < static_cast<int>(active_.size()); ++s) {
+      gather_at(active_[s], x, xc);
+      const Target* target = targets_.empty() ? nullptr : &targets_[s];
       if constexpr (K == 8) {
-        worst = std::max(worst, element.hex_max_corner_soa(xc));
+        worst = std::max(worst, element.hex_max_corner_soa(xc, target));
       } else {
-        worst = std::max(worst, element.quad_max_corner(xc));
+        worst = std::max(worst, element.quad_max_corner(xc, target));
       }
     }
     return worst;
+  }
+
+  // The element condition against the cell's target (by the problem's measure; +infinity when
+  // tangled): what the node-local methods compare with initial targets.
+  double target_condition(int slot, const double* xc) const {
+    metrics::TargetCondition t;
+    if constexpr (K == 8) t = metrics::hex_target_condition_soa(xc, targets_[slot]);
+    else t = metrics::quad_target_condition(xc, targets_[slot]);
+    return options_.measure == ElementMeasure::kWorstCorner ? t.worst : t.rms;
   }
 
   static metrics::CellStats stats_of(const double* xc) {
@@ -441,14 +489,18 @@ class CellProblem final : public Problem {
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather(around_[a].cell, xc);
       for (int e = 0; e < 3; ++e) xc[at<K>(around_[a].corner, e)] = shifted[e];
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
+      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(around_[a].slot, xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
     return sum;
   }
 
+  using Target = std::conditional_t<K == 8, metrics::HexTarget, metrics::QuadTarget>;
+
   std::vector<std::array<int, K>> cells_;
+  // Initial targets: W^-1 per corner of each active cell (8 x 9 doubles per hex); empty: ideal.
+  std::vector<Target> targets_;
   mesh::Topology<K> topology_;
   int threads_ = 1;
   std::vector<int> active_;

@@ -61,6 +61,10 @@ struct ProblemOptions {
   // Set: boundary nodes slide on this surface (made from the same mesh; node_map.hpp), except
   // its corners and fixed nodes. Unset: the boundary is fixed.
   std::shared_ptr<const boundary::SurfaceModel> surface;
+  // The corners' target matrices (metrics/corner_target.hpp). initial: each corner is measured
+  // against its cell's shape in the mesh the problem is built from (after untangling), and p,
+  // the floor and culling refer to kappa(T)/n; reports and the stop at p stay against the ideal.
+  metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
 };
 
 // Quality of the whole mesh at an iterate (all elements, not only E).
@@ -117,15 +121,15 @@ class Problem {
 
   // Node-local access for node-by-node methods (Laplace, smart Laplace, local Newton):
   // the edge neighbours (mesh node ids) of free node i, the position of any mesh node at x,
-  // and the worst element condition (by the problem's measure) among the cells around free
-  // node i at x (+infinity when one is tangled).
+  // and the worst element condition (by the problem's measure; with initial targets kappa(T)/n
+  // against them) among the cells around free node i at x (+infinity when one is tangled).
   virtual std::span<const int> edge_neighbors(int free_node) const = 0;
   Eigen::Vector3d position(int node, const double* x) const;
   virtual double local_worst_condition(int free_node, const double* x) const = 0;
   // sum over the active cells around free node i of their contributions c_n (not normalized).
   virtual double local_value(int free_node, const double* x) const = 0;
-  // The free nodes (increasing) of the cells whose condition (by the problem's measure) is at
-  // or above `threshold` at x, tangled cells included.
+  // The free nodes (increasing) of the cells whose condition (by the problem's measure, against
+  // the targets) is at or above `threshold` at x, tangled cells included.
   virtual std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const = 0;
 
   // The full point set at x (fixed nodes from the mesh).

@@ -188,6 +188,7 @@ struct OptimizeArgs {
   std::string untangle_settings;
   bool progress = false;
   std::string boundary = "fixed";
+  std::string target = "ideal";
   double feature_angle = 35.0;
   bool allow_worse = false;
 };
@@ -223,6 +224,7 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   if (!a.untangle_settings.empty()) request.untangling.settings = parse_json("untangle_settings", a.untangle_settings);
   request.untangle = optimizers::parse_untangle_mode(a.untangle);
   request.boundary = optimizers::parse_boundary_mode(a.boundary);
+  request.problem.target_matrix = metrics::parse_target_kind(a.target);
   if (!(a.feature_angle >= 1.0 && a.feature_angle <= 179.0))
     throw InputError("feature_angle: expected degrees in [1, 179]");
   request.feature_angle = a.feature_angle;
@@ -529,6 +531,7 @@ PYBIND11_MODULE(_hexshape, m) {
       .def_readwrite("untangle_settings", &OptimizeArgs::untangle_settings)
       .def_readwrite("progress", &OptimizeArgs::progress)
       .def_readwrite("boundary", &OptimizeArgs::boundary)
+      .def_readwrite("target", &OptimizeArgs::target)
       .def_readwrite("feature_angle", &OptimizeArgs::feature_angle)
       .def_readwrite("allow_worse", &OptimizeArgs::allow_worse);
 

@@ -77,7 +77,7 @@ _OPTIONS = {"paper", "floor", "measure", "cull", "converge", "gradient", "max_it
 
 
 def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", time_limit=None, threads=None,
-             settings=None, **options):
+             settings=None, target="ideal", **options):
     """Improves the mesh's shape; returns (new mesh, summary) with the summary of
     `hexshape optimize --json` (without its input/output file names).
 
@@ -86,6 +86,8 @@ def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", 
     converge=False (stop once the worst element is below p), untangle "auto", threads all.
     boundary="fixed": boundary nodes and `fixed` nodes stay; "slide": boundary nodes move on the
     input's boundary surface (feature_angle=35 degrees decides the feature curves), as --boundary slide.
+    target="ideal": every corner is measured against a cube corner; "initial": against its cell's own
+    shape at the start (stretched boundary layers are kept, their distortion removed), as --target.
     Ctrl-C stops at the next iteration and returns the best mesh reached, status "interrupted".
     """
     unknown = sorted(set(options) - _OPTIONS)
@@ -99,6 +101,7 @@ def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", 
     a.threads = threads
     a.settings = "" if settings is None else _json.dumps(settings)
     a.boundary = boundary
+    a.target = target
     for key, value in options.items():
         if key == "untangle_settings":
             value = "" if value is None else _json.dumps(value)

@@ -2,7 +2,10 @@
 // sections real files carry, and one-line errors naming the line for bad input.
 #include "mesh/generators.hpp"
 #include "mesh/medit.hpp"
+#include "mesh/mesh_groups.hpp"
+#include "mesh/topology.hpp"
 #include "tests/mesh/mesh_test_util.hpp"
+#include "tests/mesh/python_tool.hpp"
 #include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -216,5 +219,146 @@ TEST(Medit, EveryPrefixOfASmallFile) {
   EXPECT_LT(accepted, 40);  // cuts between sections leave valid, shorter files
 }
 
+
+// kTwoHexes with references: vertices 1-12 ref = id mod 3, hexes 4 and 9, three boundary quads
+// (the two bottom faces and one end face) with refs 21, 22, 23.
+std::string two_hexes_with_references() {
+  std::string text = kTwoHexes;
+  int id = 0;
+  for (const char* v : {"0 0 0", "1 0 0", "2 0 0", "0 1 0", "1 1 0", "2 1 0", "0 0 1", "1 0 1", "2 0 1", "0 1 1", "1 1 1", "2 1 1"}) {
+    const std::string from = std::string(v) + " 0\n";
+    const std::size_t at = text.find(from, text.find("Vertices"));
+    text.replace(at, from.size(), std::string(v) + " " + std::to_string(++id % 3) + "\n");
+  }
+  text = replaced(text, "1 2 5 4 7 8 11 10 1\n2 3 6 5 8 9 12 11 1\n", "1 2 5 4 7 8 11 10 4\n2 3 6 5 8 9 12 11 9\n");
+  return replaced(text, "RequiredVertices", "Quadrilaterals\n3\n1 4 5 2 21\n2 5 6 3 22\n3 6 12 9 23\nRequiredVertices");
+}
+
+void expect_same_references(const mesh::MeshFile& expected, const mesh::MeshFile& actual) {
+  ASSERT_TRUE(expected.groups && actual.groups);
+  EXPECT_EQ(actual.groups->format, "medit");
+  EXPECT_EQ(actual.groups->vertex_refs, expected.groups->vertex_refs);
+  EXPECT_EQ(actual.groups->hex_refs, expected.groups->hex_refs);
+  EXPECT_EQ(actual.groups->quad_refs, expected.groups->quad_refs);
+  EXPECT_EQ(actual.points, expected.points);
+  EXPECT_EQ(actual.hexes, expected.hexes);
+  EXPECT_EQ(actual.quads, expected.quads);
+  EXPECT_EQ(actual.fixed, expected.fixed);
+}
+
+TEST(Medit, ReadsReferenceNumbers) {
+  const mesh::MeshFile f = parse(two_hexes_with_references());
+  ASSERT_TRUE(f.groups);
+  EXPECT_EQ(f.groups->vertex_refs, (std::vector<int>{1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0}));
+  EXPECT_EQ(f.groups->hex_refs, (std::vector<int>{4, 9}));
+  EXPECT_EQ(f.groups->quad_refs, (std::vector<int>{21, 22, 23}));
+  EXPECT_EQ(f.quads.size(), 3u);
+  EXPECT_EQ(parse(replaced(kTwoHexes, "11 10 1\n", "11 10 -7\n")).groups->hex_refs, (std::vector<int>{-7, 1}));
+}
+
+TEST(Medit, RoundTripKeepsBoundaryQuadsAndReferences) {
+  ScratchDir dir;
+  const mesh::MeshFile original = parse(two_hexes_with_references());
+  // As a hex mesh (the quads travel in its groups) and as a quad mesh (the hexes do).
+  mesh::write_medit(dir / "hex.mesh", mesh::take_hex_mesh(parse(two_hexes_with_references())));
+  mesh::write_mesh(dir / "quad.mesh", mesh::take_quad_mesh(parse(two_hexes_with_references())));
+  for (const char* name : {"hex.mesh", "quad.mesh"}) {
+    SCOPED_TRACE(name);
+    const mesh::MeshFile back = mesh::read_medit(dir / name);
+    expect_same_references(original, back);
+    // Written again from what was read: the same bytes.
+    mesh::write_medit(dir / "again.mesh", mesh::take_hex_mesh(mesh::read_medit(dir / name)));
+    if (std::string(name) == "hex.mesh") EXPECT_EQ(read_text(dir / "again.mesh"), read_text(dir / name));
+  }
+}
+
+TEST(Medit, AMeshFromAnotherFormatIsWrittenWithZeroReferences) {
+  ScratchDir dir;
+  const mesh::HexMesh m = two_hexes();
+  mesh::write_mesh(dir / "m.vtk", m);
+  mesh::write_mesh(dir / "m.mesh", mesh::take_hex_mesh(mesh::read_mesh_file(dir / "m.vtk")));
+  const mesh::MeshFile back = mesh::read_medit(dir / "m.mesh");
+  expect_same_mesh(m, back, true, "from vtk");
+  EXPECT_EQ(back.groups->vertex_refs, std::vector<int>(12, 0));
+  EXPECT_EQ(back.groups->hex_refs, std::vector<int>(2, 0));
+  EXPECT_TRUE(back.quads.empty());
+  // Exodus blocks become references: each hex gets its block's id.
+  mesh::HexMesh blocks = two_hexes();
+  auto g = std::make_shared<mesh::MeshGroups>();
+  g->format = "exodus";
+  g->num_points = 12;
+  g->blocks = {{5, "a", "HEX8", 8, 0, 1, {}}, {8, "b", "HEX8", 8, 1, 1, {}}};
+  blocks.groups = g;
+  mesh::write_medit(dir / "blocks.mesh", blocks);
+  EXPECT_EQ(mesh::read_medit(dir / "blocks.mesh").groups->hex_refs, (std::vector<int>{5, 8}));
+  // Groups that no longer fit the mesh (points added) are ignored, not misapplied.
+  mesh::HexMesh grown = mesh::take_hex_mesh(parse(two_hexes_with_references()));
+  grown.points.conservativeResize(3, 13);
+  grown.points.col(12) = Eigen::Vector3d(5, 5, 5);
+  mesh::write_medit(dir / "grown.mesh", grown);
+  const mesh::MeshFile f = mesh::read_medit(dir / "grown.mesh");
+  EXPECT_EQ(f.groups->vertex_refs, std::vector<int>(13, 0));
+  EXPECT_TRUE(f.quads.empty());
+}
+
+TEST(Medit, MeshioReadsWhatWeWrite) {
+  if (!python_has("meshio numpy")) GTEST_SKIP() << "no meshio for /usr/bin/python3";
+  ScratchDir dir;
+  mesh::write_medit(dir / "out.mesh", mesh::take_hex_mesh(parse(two_hexes_with_references())));
+  const int status = run_python(dir, "check", R"(
+import meshio, numpy as np
+m = meshio.read("out.mesh")
+assert m.points.shape == (12, 3), m.points.shape
+cells = {c.type: c.data for c in m.cells}
+assert cells["hexahedron"].tolist() == [[0, 1, 4, 3, 6, 7, 10, 9], [1, 2, 5, 4, 7, 8, 11, 10]], cells
+assert cells["quad"].tolist() == [[0, 3, 4, 1], [1, 4, 5, 2], [2, 5, 11, 8]], cells
+refs = {m.cells[i].type: m.cell_data["medit:ref"][i].tolist() for i in range(len(m.cells))}
+assert refs == {"hexahedron": [4, 9], "quad": [21, 22, 23]}, refs
+assert m.point_data["medit:ref"].tolist() == [1, 2, 0] * 4, m.point_data
+print("ok")
+)");
+  EXPECT_EQ(status, 0) << read_text(dir / "check.out");
+}
+
+TEST(Medit, BadReferenceNumbersNameTheLine) {
+  expect_error_at(replaced(kTwoHexes, "2 3 6 5 8 9 12 11 1", "2 3 6 5 8 9 12 11 99999999999"), 21,
+                  "reference number 99999999999 out of range");
+  expect_error_at(replaced(kTwoHexes, "1 0 0 0\n", "1 0 0 x\n"), 7, "");
+}
+
+TEST(Medit, OptimizeMovesNodesAndKeepsTheBoundaryQuads) {
+  ScratchDir dir;
+  // A perturbed 4x4x4 box with its boundary faces as Quadrilaterals (refs 1..6 by side) and
+  // vertex refs 0/1 (interior/boundary).
+  mesh::HexMesh m = mesh::structured_box(4, 4, 4);
+  mesh::PerturbOptions po;
+  po.amplitude = 0.3;
+  mesh::perturb_free_nodes(m, po);
+  const mesh::Topology<8> t = mesh::build_topology(m);
+  auto g = std::make_shared<mesh::MeshGroups>();
+  g->format = "medit";
+  g->num_points = static_cast<std::size_t>(m.num_points());
+  for (int v = 0; v < m.num_points(); ++v) g->vertex_refs.push_back(t.boundary_node[v]);
+  g->hex_refs.assign(m.cells.size(), 3);
+  for (const auto& f : t.boundary_faces) {
+    g->other_quads.push_back(f);
+    g->quad_refs.push_back(static_cast<int>(g->other_quads.size() % 6) + 1);
+  }
+  m.groups = g;
+  mesh::write_medit(dir / "in.mesh", m);
+  const RunResult r = run_hexshape({"optimize", (dir / "in.mesh").string(), (dir / "out.mesh").string(), "--quiet",
+                                    "--converge", "--max-iterations", "20", "--threads", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const mesh::MeshFile in = mesh::read_medit(dir / "in.mesh"), out = mesh::read_medit(dir / "out.mesh");
+  EXPECT_EQ(out.hexes, in.hexes);
+  EXPECT_EQ(out.quads, in.quads);  // the same vertex indices: nodes moved, nothing renumbered
+  EXPECT_EQ(out.quads.size(), 96u);
+  EXPECT_EQ(out.groups->vertex_refs, in.groups->vertex_refs);
+  EXPECT_EQ(out.groups->hex_refs, in.groups->hex_refs);
+  EXPECT_EQ(out.groups->quad_refs, in.groups->quad_refs);
+  EXPECT_GT((out.points - in.points).cwiseAbs().maxCoeff(), 1e-3);  // interior nodes moved
+  for (int v = 0; v < m.num_points(); ++v)
+    if (t.boundary_node[v]) EXPECT_EQ(out.points.col(v), in.points.col(v));
+}
 }  // namespace
 }  // namespace hexshape::testing

@@ -138,6 +138,20 @@ class AgreesWithTheCli(Base):
                 self.assertEqual(strip(summary), strip(expected), (kwargs, threads))
                 self.assertTrue(np.array_equal(mesh.points, hexshape.read(out).points), (kwargs, threads))
 
+    def test_target_is_the_clis_to_the_last_bit(self):
+        path = self.perturbed_box(6)
+        for target in ("ideal", "initial"):
+            out = self.path("cli.vtu")
+            r = cli("optimize", path, out, "--json", "--threads", "1", "--max-iterations", "20", "--target", target)
+            expected = json.loads(r.stdout)
+            self.assertEqual(expected["target"], target)
+            mesh, summary = hexshape.optimize(hexshape.read(path), threads=1, max_iterations=20, target=target)
+            self.assertEqual(strip(summary), strip(expected), target)
+            self.assertTrue(np.array_equal(mesh.points, hexshape.read(out).points), target)
+        with self.assertRaises(hexshape.Error) as e:
+            hexshape.optimize(hexshape.read(path), target="reference")
+        self.assertIn("unknown target 'reference'", str(e.exception))
+
     def test_errors_are_the_clis_lines(self):
         missing = self.path("missing.vtk")
         r = cli("quality", missing, check=False)
