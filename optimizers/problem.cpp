@@ -102,31 +102,23 @@ class CellProblem final : public Problem {
     // the cells that never move.
     const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
     const int m = mesh.num_cells();
-    // With initial targets culling sees each cell's condition against its own target.
-    std::vector<Target> all_targets;
+    // With initial targets culling sees each cell's condition against its own target (the
+    // targets are made again below for the active cells only, so no cell's is stored twice).
+    const bool initial_targets = options.target_matrix == metrics::TargetKind::kInitial;
     std::vector<metrics::ElementQuality> q_target;
-    if (options.target_matrix == metrics::TargetKind::kInitial) {
-      all_targets.resize(m);
+    if (initial_targets) {
       q_target = q;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (m >= kParallelBlocks * kBlock)
       for (int c = 0; c < m; ++c) {
+        if (q[c].tangled) continue;
         alignas(64) double xc[3 * K];
         gather(c, xc);
-        metrics::TargetCondition t;
-        if constexpr (K == 8) {
-          all_targets[c] = metrics::initial_hex_target_soa(xc);
-          t = metrics::hex_target_condition_soa(xc, all_targets[c]);
-        } else {
-          all_targets[c] = metrics::initial_quad_target(xc);
-          t = metrics::quad_target_condition(xc, all_targets[c]);
-        }
-        if (!q[c].tangled) {
-          q_target[c].worst_condition = t.worst;
-          q_target[c].rms_condition = t.rms;
-        }
+        const metrics::TargetCondition t = condition_against(initial_target(xc), xc);
+        q_target[c].worst_condition = t.worst;
+        q_target[c].rms_condition = t.rms;
       }
     }
-    ActiveSet set = cull(mesh, topology_, all_targets.empty() ? q : q_target, options);
+    ActiveSet set = cull(mesh, topology_, initial_targets ? q_target : q, options);
     free_ = std::move(set.free);
     active_ = std::move(set.active_cells);
     int tangled_movable = 0;
@@ -141,8 +133,15 @@ class CellProblem final : public Problem {
       throw InputError("the mesh has " + std::to_string(tangled_movable) +
                        " tangled elements that the optimizer would move; untangle it first");
 
-    for (int c : active_)
-      if (!all_targets.empty()) targets_.push_back(all_targets[c]);
+    if (initial_targets) {
+      targets_.resize(active_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (active_.size() >= kParallelBlocks * kBlock)
+      for (std::size_t s = 0; s < active_.size(); ++s) {
+        alignas(64) double xc[3 * K];
+        gather(active_[s], xc);
+        targets_[s] = initial_target(xc);
+      }
+    }
     x0_.resize(3 * free_.size());
     for (int i = 0; i < free_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_.nodes[i]);
     node_map_ = NodeMap(options.surface, free_);
@@ -466,10 +465,19 @@ class CellProblem final : public Problem {
   // The element condition against the cell's target (by the problem's measure; +infinity when
   // tangled): what the node-local methods compare with initial targets.
   double target_condition(int slot, const double* xc) const {
-    metrics::TargetCondition t;
-    if constexpr (K == 8) t = metrics::hex_target_condition_soa(xc, targets_[slot]);
-    else t = metrics::quad_target_condition(xc, targets_[slot]);
+    const metrics::TargetCondition t = condition_against(targets_[slot], xc);
     return options_.measure == ElementMeasure::kWorstCorner ? t.worst : t.rms;
+  }
+
+  using Target = std::conditional_t<K == 8, metrics::HexTarget, metrics::QuadTarget>;
+
+  static Target initial_target(const double* xc) {
+    if constexpr (K == 8) return metrics::initial_hex_target_soa(xc);
+    else return metrics::initial_quad_target(xc);
+  }
+  static metrics::TargetCondition condition_against(const Target& target, const double* xc) {
+    if constexpr (K == 8) return metrics::hex_target_condition_soa(xc, target);
+    else return metrics::quad_target_condition(xc, target);
   }
 
   static metrics::CellStats stats_of(const double* xc) {
@@ -495,8 +503,6 @@ class CellProblem final : public Problem {
     }
     return sum;
   }
-
-  using Target = std::conditional_t<K == 8, metrics::HexTarget, metrics::QuadTarget>;
 
   std::vector<std::array<int, K>> cells_;
   // Initial targets: W^-1 per corner of each active cell (8 x 9 doubles per hex); empty: ideal.
