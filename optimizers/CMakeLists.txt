@@ -15,6 +15,7 @@ add_library(hexshape_optimizers
   problem_minimizer.cpp
   problem.cpp
   registry.cpp
+  sj_polish.cpp
   smart_laplace.cpp
   untangle.cpp
   untangle_knupp.cpp

@@ -221,6 +221,18 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), result.after);
     if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }
+  if (request.polish_scaled_jacobian && K == 8 && result.after.tangled == 0) {
+    SjPolishOptions polish;
+    polish.surface = surface;
+    polish.time_limit = options.time_limit - result.summary.wall_seconds;
+    polish.interrupt = options.interrupt;
+    const SjPolishReport& p = *(result.sj_polish = polish_scaled_jacobian(mesh, polish));
+    result.after = metrics::summarize(mesh);
+    char line[200];
+    std::snprintf(line, sizeof line, "scaled-Jacobian polish: min SJ %.4g -> %.4g, worst condition %.4g -> %.4g (%ld node moves)",
+                  p.min_sj_before, p.min_sj_after, p.worst_condition_before, p.worst_condition_after, p.moves);
+    result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + std::string(line);
+  }
   report_boundary();
   return result;
 }
@@ -246,6 +258,12 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"do_no_harm", r.no_harm ? nlohmann::json{{"applied", r.no_harm->applied}, {"kept", r.no_harm->t},
                                                     {"reason", r.no_harm->reason}}
                                    : nlohmann::json(nullptr)},
+          {"sj_polish", r.sj_polish ? nlohmann::json{{"min_scaled_jacobian", {{"before", r.sj_polish->min_sj_before}, {"after", r.sj_polish->min_sj_after}}},
+                                                     {"worst_condition", {{"before", r.sj_polish->worst_condition_before}, {"after", r.sj_polish->worst_condition_after}}},
+                                                     {"sweeps", r.sj_polish->sweeps},
+                                                     {"moves", r.sj_polish->moves},
+                                                     {"seconds", r.sj_polish->seconds}}
+                                    : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},
           {"after", metrics::to_json(r.after)},
           {"summary", to_json(r.summary, with_trace)}};

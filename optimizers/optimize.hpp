@@ -6,6 +6,7 @@
 #include "boundary/surface_deviation.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/optimizer.hpp"
+#include "optimizers/sj_polish.hpp"
 #include "optimizers/untangle.hpp"
 
 #include <optional>
@@ -47,6 +48,9 @@ struct OptimizeRequest {
   // conflict (stretched cells) this keeps the start's min SJ and improves kappa as far as that
   // allows. The fast preset sets it; --allow-worse clears it.
   bool do_no_harm = false;
+  // After the shape stage (and do no harm), raise the smallest scaled Jacobians node by node
+  // without raising the worst kappa/n (sj_polish.hpp; hex meshes). The fast preset sets it.
+  bool polish_scaled_jacobian = false;
 };
 
 // What do-no-harm did (OptimizeRequest::do_no_harm).
@@ -80,6 +84,8 @@ struct OptimizeResult {
   std::optional<BoundaryReport> boundary;
   // Set when do_no_harm was asked for and the shape stage ran.
   std::optional<NoHarmReport> no_harm;
+  // Set when the scaled-Jacobian polish ran.
+  std::optional<SjPolishReport> sj_polish;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.

@@ -7,7 +7,7 @@ const Registry<Preset>& presets() {
       "preset",
       {
           {"fast", "worst-cg, floor 0, no culling, never worse than the input: the lowest worst element in the least time",
-           {"worst-cg", 0.0, false, GradientMode::kAnalytic, true}},
+           {"worst-cg", 0.0, false, GradientMode::kAnalytic, true, true}},
           {"paper", "the paper's procedure: paper-cg, the metric's floor (p^2 for condition), culling",
            {"paper-cg", std::nullopt, true, GradientMode::kAnalytic, false}},
       });
@@ -22,6 +22,7 @@ void apply(const Preset& preset, OptimizeRequest& request) {
   request.problem.cull = preset.cull;
   request.problem.gradient = preset.gradient;
   request.do_no_harm = preset.do_no_harm;
+  request.polish_scaled_jacobian = preset.polish_scaled_jacobian;
 }
 
 }  // namespace hexshape::optimizers

@@ -22,6 +22,8 @@ struct Preset {
   // Never return a mesh worse than the start on min scaled Jacobian or worst kappa/n
   // (OptimizeRequest::do_no_harm).
   bool do_no_harm = false;
+  // Polish the smallest scaled Jacobians after the shape stage (OptimizeRequest::polish_scaled_jacobian).
+  bool polish_scaled_jacobian = false;
 };
 using PresetEntry = Registry<Preset>::Entry;
 

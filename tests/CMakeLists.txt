@@ -88,3 +88,10 @@ add_test(NAME Independent.quality
          COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_quality.py"
                  "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
 set_tests_properties(Independent.quality PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The default optimize on a real polycube mesh (screw2, boundary fixed), judged independently:
+# min SJ well above the input's and the peers', worst kappa/3 no higher (check_real_polish.py).
+add_test(NAME Independent.real_polish
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_real_polish.py"
+                 "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
+set_tests_properties(Independent.real_polish PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,0 +1,335 @@
+#include "optimizers/sj_polish.hpp"
+
+#include "mesh/element_geometry.hpp"
+#include "mesh/topology.hpp"
+#include "optimizers/node_map.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+namespace hexshape::optimizers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A corner whose kappa/3 is above this fraction of the cap constrains the ascent direction.
+constexpr double kKappaNear = 0.9;
+// A sweep that lowers the shortfall below the band by less than this fraction ends the stage
+// (unless it raised the min SJ).
+constexpr double kDeficitProgress = 0.01;
+using boundary::NodeKind;
+using mesh::kHexCornerNeighbors;
+
+// Corner k of a hex as T = [x_a - x_k, x_b - x_k, x_c - x_k]: its scaled Jacobian
+// det T / (L_a L_b L_c) and kappa/3 = |T|_F |cof T|_F / (3 det T) (+infinity when det T <= 0).
+struct Corner {
+  double sj, kappa;
+};
+
+Corner corner_of(const Eigen::Matrix<double, 3, 8>& x, int k) {
+  Eigen::Matrix3d T;
+  for (int j = 0; j < 3; ++j) T.col(j) = x.col(kHexCornerNeighbors[k][j]) - x.col(k);
+  const Eigen::Vector3d c0 = T.col(1).cross(T.col(2)), c1 = T.col(2).cross(T.col(0)), c2 = T.col(0).cross(T.col(1));
+  const double det = T.col(0).dot(c0);
+  const double lengths = T.col(0).norm() * T.col(1).norm() * T.col(2).norm();
+  Corner c;
+  c.sj = lengths > 0.0 ? det / lengths : 0.0;
+  c.kappa = det > 0.0 ? T.norm() * std::sqrt(c0.squaredNorm() + c1.squaredNorm() + c2.squaredNorm()) / (3.0 * det) : kInf;
+  return c;
+}
+
+// Chain rule from the corner matrix T to node `local` of the hex: x_k enters every column of
+// T with a minus sign, neighbour j only column j.
+Eigen::Vector3d to_node(const Eigen::Matrix3d& dT, int k, int local) {
+  if (local == k) return -dT.rowwise().sum();
+  for (int j = 0; j < 3; ++j)
+    if (kHexCornerNeighbors[k][j] == local) return dT.col(j);
+  return Eigen::Vector3d::Zero();
+}
+
+Eigen::Matrix3d corner_matrix(const Eigen::Matrix<double, 3, 8>& x, int k) {
+  Eigen::Matrix3d T;
+  for (int j = 0; j < 3; ++j) T.col(j) = x.col(kHexCornerNeighbors[k][j]) - x.col(k);
+  return T;
+}
+
+Eigen::Matrix3d cofactor(const Eigen::Matrix3d& T) {
+  Eigen::Matrix3d C;
+  C.col(0) = T.col(1).cross(T.col(2));
+  C.col(1) = T.col(2).cross(T.col(0));
+  C.col(2) = T.col(0).cross(T.col(1));
+  return C;
+}
+
+}  // namespace
+
+// With L_j the edge lengths and C_j the cofactor columns (d det / d column j),
+//   d SJ / d column j = SJ (C_j / det - T_j / L_j^2).
+Eigen::Vector3d corner_sj_gradient(const Eigen::Matrix<double, 3, 8>& x, int k, int local) {
+  const Eigen::Matrix3d T = corner_matrix(x, k), C = cofactor(T);
+  const double det = T.col(0).dot(C.col(0));
+  const Eigen::Vector3d l = T.colwise().squaredNorm().transpose();
+  const double sj = det / std::sqrt(l.prod());
+  Eigen::Matrix3d d;
+  for (int j = 0; j < 3; ++j) d.col(j) = sj * (C.col(j) / det - T.col(j) / l[j]);
+  return to_node(d, k, local);
+}
+
+// kappa/3 = sqrt(a b) / (3 det) with a = |T|^2 and b = |cof T|^2 = (a^2 - |T^T T|^2) / 2, so
+//   d kappa / d T = kappa (T / a + (a T - T T^T T) / b - C / det).
+Eigen::Vector3d corner_kappa_gradient(const Eigen::Matrix<double, 3, 8>& x, int k, int local) {
+  const Eigen::Matrix3d T = corner_matrix(x, k), C = cofactor(T);
+  const double det = T.col(0).dot(C.col(0));
+  const double a = T.squaredNorm(), b = C.squaredNorm();
+  const double kappa = std::sqrt(a * b) / (3.0 * det);
+  const Eigen::Matrix3d d = kappa * (T / a + (a * T - T * (T.transpose() * T)) / b - C / det);
+  return to_node(d, k, local);
+}
+
+namespace {
+
+// Verdict's centre term of the hex SJ: the determinant of the unit principal axes.
+double centre_sj(const Eigen::Matrix<double, 3, 8>& p) {
+  Eigen::Matrix3d X;
+  X.col(0) = (p.col(1) - p.col(0)) + (p.col(2) - p.col(3)) + (p.col(5) - p.col(4)) + (p.col(6) - p.col(7));
+  X.col(1) = (p.col(3) - p.col(0)) + (p.col(2) - p.col(1)) + (p.col(7) - p.col(4)) + (p.col(6) - p.col(5));
+  X.col(2) = (p.col(4) - p.col(0)) + (p.col(5) - p.col(1)) + (p.col(6) - p.col(2)) + (p.col(7) - p.col(3));
+  for (int j = 0; j < 3; ++j) {
+    const double n = X.col(j).norm();
+    if (!(n > 0.0)) return 0.0;
+    X.col(j) /= n;
+  }
+  return X.determinant();
+}
+
+double cell_sj(const Eigen::Matrix<double, 3, 8>& x) {
+  double sj = centre_sj(x);
+  for (int k = 0; k < 8; ++k) sj = std::min(sj, corner_of(x, k).sj);
+  return sj;
+}
+
+double cell_kappa(const Eigen::Matrix<double, 3, 8>& x) {
+  double kappa = 0.0;
+  for (int k = 0; k < 8; ++k) kappa = std::max(kappa, corner_of(x, k).kappa);
+  return kappa;
+}
+
+// Corners of a hex that depend on local node `local`: the node's own and its three neighbours'.
+bool depends(int k, int local) {
+  return k == local || kHexCornerNeighbors[k][0] == local || kHexCornerNeighbors[k][1] == local ||
+         kHexCornerNeighbors[k][2] == local;
+}
+
+// The shortest vector in the convex hull of the columns of G (Gilbert's algorithm): for every
+// column g, g . z >= |z|^2, so a small step along z raises every active SJ at once.
+Eigen::Vector3d min_norm_point(const std::vector<Eigen::Vector3d>& G) {
+  Eigen::Vector3d z = G.front();
+  for (int it = 0; it < 100; ++it) {
+    int best = 0;
+    double lowest = kInf;
+    for (int i = 0; i < static_cast<int>(G.size()); ++i) {
+      const double d = G[i].dot(z);
+      if (d < lowest) {
+        lowest = d;
+        best = i;
+      }
+    }
+    const double zz = z.squaredNorm();
+    if (zz - lowest <= 1e-12 * zz) break;
+    const Eigen::Vector3d e = z - G[best];
+    const double t = std::clamp(z.dot(e) / e.squaredNorm(), 0.0, 1.0);
+    z -= t * e;
+  }
+  return z;
+}
+
+class Polisher {
+ public:
+  Polisher(mesh::HexMesh& mesh, const SjPolishOptions& options)
+      : mesh_(mesh), options_(options), topology_(mesh::build_topology(mesh)) {
+    const mesh::FreeNodes free = movable_nodes(mesh, topology_, options.surface.get());
+    free_ = free.index;
+  }
+
+  SjPolishReport run() {
+    const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    const int m = mesh_.num_cells();
+    std::vector<double> sj(m);
+    double threshold = kInf, deficit = 0.0;
+    auto measure = [&] {
+      double worst = 0.0, lowest = kInf, below = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : worst) reduction(min : lowest) reduction(+ : below)
+      for (int c = 0; c < m; ++c) {
+        const auto x = mesh::cell_points(mesh_, c);
+        sj[c] = cell_sj(x);
+        worst = std::max(worst, cell_kappa(x));
+        lowest = std::min(lowest, sj[c]);
+        below += std::max(0.0, threshold - sj[c]);
+      }
+      deficit = below;
+      return std::pair{lowest, worst};
+    };
+    SjPolishReport report;
+    std::tie(report.min_sj_before, report.worst_condition_before) = measure();
+    report.min_sj_after = report.min_sj_before;
+    report.worst_condition_after = report.worst_condition_before;
+    cap_ = report.worst_condition_before;
+    if (!(report.min_sj_before > 0.0) || !std::isfinite(cap_)) {
+      report.seconds = elapsed();
+      return report;  // tangled: not this stage's job
+    }
+    double lowest = report.min_sj_before;
+    // Progress: the min SJ, or the total shortfall of the cells below the first sweep's band
+    // (a min SJ pinned by fixed nodes does not stop the rest of the low tail from rising).
+    threshold = lowest + options_.band;
+    measure();
+    std::vector<std::pair<double, int>> order;
+    std::vector<std::uint8_t> queued(mesh_.num_points());
+    for (int sweep = 0; sweep < options_.max_sweeps; ++sweep) {
+      order.clear();
+      std::fill(queued.begin(), queued.end(), 0);
+      std::vector<std::pair<double, int>> cells;
+      for (int c = 0; c < m; ++c)
+        if (sj[c] < lowest + options_.band) cells.push_back({sj[c], c});
+      std::sort(cells.begin(), cells.end());
+      for (const auto& [value, c] : cells)
+        for (int v : mesh_.cells[c])
+          if (free_[v] >= 0 && !queued[v]) {
+            queued[v] = 1;
+            order.push_back({value, v});
+          }
+      bool stopped = false;
+      for (const auto& entry : order) {
+        report.moves += improve(entry.second);
+        if (elapsed() > options_.time_limit || (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed))) {
+          stopped = true;
+          break;
+        }
+      }
+      ++report.sweeps;
+      const double before = lowest, deficit_before = deficit;
+      std::tie(lowest, report.worst_condition_after) = measure();
+      report.min_sj_after = lowest;
+      if (stopped || (lowest - before < options_.tolerance && deficit > (1.0 - kDeficitProgress) * deficit_before)) break;
+    }
+    report.seconds = elapsed();
+    return report;
+  }
+
+ private:
+  struct Local {
+    double sj = kInf;     // smallest SJ that depends on the node (corners and centres)
+    double kappa = 0.0;   // largest kappa/3 that depends on the node
+    bool tangled = false;
+  };
+
+  Local local(int v) const {
+    Local q;
+    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
+      const auto x = mesh::cell_points(mesh_, topology_.node_cells[e]);
+      const int lv = topology_.node_corners[e];
+      for (int k = 0; k < 8; ++k) {
+        if (!depends(k, lv)) continue;
+        const Corner c = corner_of(x, k);
+        q.sj = std::min(q.sj, c.sj);
+        q.kappa = std::max(q.kappa, c.kappa);
+        q.tangled |= !(c.kappa < kInf);
+      }
+      q.sj = std::min(q.sj, centre_sj(x));
+    }
+    return q;
+  }
+
+  // Tangent basis of a sliding node at p (3 columns: the identity, for a free node).
+  Eigen::Matrix3d tangent_projector(int v, const Eigen::Vector3d& p) const {
+    if (!options_.surface) return Eigen::Matrix3d::Identity();
+    const NodeKind kind = options_.surface->kind(v);
+    if (kind != NodeKind::kSurface && kind != NodeKind::kFeature) return Eigen::Matrix3d::Identity();
+    const auto t = options_.surface->tangents(v, p);
+    return t * t.transpose();
+  }
+
+  Eigen::Vector3d place(int v, const Eigen::Vector3d& p) const {
+    return options_.surface ? options_.surface->project(v, p) : p;
+  }
+
+  // Directions are compared as unit vectors: an SJ to raise and a kappa/3 near the cap to keep
+  // below it weigh alike.
+  void add(const Eigen::Vector3d& g) {
+    const double n = g.norm();
+    if (n > 0.0) gradients_.push_back(g / n);
+  }
+
+  // Up to a few ascent steps at node v; returns the number accepted.
+  int improve(int v) {
+    int accepted = 0;
+    double shortest = kInf;
+    for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
+      shortest = std::min(shortest, (mesh_.points.col(topology_.edge_neighbors[e]) - mesh_.points.col(v)).norm());
+    if (!(shortest > 0.0 && shortest < kInf)) return 0;
+    double step = 0.1 * shortest;
+    for (int iteration = 0; iteration < 6; ++iteration) {
+      const Local now = local(v);
+      const Eigen::Vector3d p = mesh_.points.col(v);
+      const Eigen::Matrix3d P = tangent_projector(v, p);
+      const double kappa_cap = std::max(cap_, now.kappa);
+      gradients_.clear();
+      for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
+        const auto x = mesh::cell_points(mesh_, topology_.node_cells[e]);
+        const int lv = topology_.node_corners[e];
+        for (int k = 0; k < 8; ++k) {
+          if (!depends(k, lv)) continue;
+          const Corner c = corner_of(x, k);
+          if (c.sj <= now.sj + options_.active) add(P * corner_sj_gradient(x, k, lv));
+          if (c.kappa >= kKappaNear * kappa_cap) add(-(P * corner_kappa_gradient(x, k, lv)));
+        }
+      }
+      if (gradients_.empty()) return accepted;
+      const Eigen::Vector3d z = min_norm_point(gradients_);
+      const double norm = z.norm();
+      if (!(norm > 1e-9)) return accepted;  // stationary for the local minimum
+      const Eigen::Vector3d direction = z / norm;
+      bool moved = false;
+      for (int trial = 0; trial < 12 && !moved; ++trial, step *= 0.5) {
+        mesh_.points.col(v) = place(v, p + step * direction);
+        const Local next = local(v);
+        if (!next.tangled && next.sj > now.sj && next.kappa <= kappa_cap) moved = true;
+      }
+      if (!moved) {
+        mesh_.points.col(v) = p;
+        return accepted;
+      }
+      ++accepted;
+      step *= 4.0;  // the loop halved it once past the accepted step
+      step = std::min(step, 0.25 * shortest);
+    }
+    return accepted;
+  }
+
+  mesh::HexMesh& mesh_;
+  const SjPolishOptions& options_;
+  mesh::HexTopology topology_;
+  std::vector<int> free_;
+  double cap_ = kInf;
+  std::vector<Eigen::Vector3d> gradients_;
+};
+
+}  // namespace
+
+template <int K>
+SjPolishReport polish_scaled_jacobian(mesh::CellMesh<K>& mesh, const SjPolishOptions& options) {
+  if constexpr (K == 8) {
+    return Polisher(mesh, options).run();
+  } else {
+    return {};
+  }
+}
+
+template SjPolishReport polish_scaled_jacobian(mesh::CellMesh<8>&, const SjPolishOptions&);
+template SjPolishReport polish_scaled_jacobian(mesh::CellMesh<4>&, const SjPolishOptions&);
+
+}  // namespace hexshape::optimizers

@@ -1,0 +1,61 @@
+#pragma once
+// The scaled-Jacobian polish: a stage after the shape stage that raises the smallest scaled
+// Jacobians of a hex mesh without raising its worst condition number. The condition objective
+// (even as an L^q continuation) trades the SJ of a few cells for a lower worst kappa; the field
+// judges a hex mesh first by its minimum SJ, so this stage takes back what can be taken back.
+//
+// Node by node (Gauss-Seidel, worst cells first), over the free nodes of the cells whose SJ is
+// below `band` above the mesh's minimum: the local quality of node v is the smallest SJ over the
+// cells around v (Verdict's hex SJ: the 8 corners and the centre's principal axes). Its ascent
+// direction is the shortest vector in the convex hull of the gradients of the nearly active
+// corner SJs (those within `active` of the local minimum; Freitag and Plassmann's non-smooth
+// max-min step), in the tangent space of its patch or curve for a sliding node. A step is
+// accepted, halving from a fraction of the node's shortest edge, only when the local minimum SJ
+// rises, no cell around v tangles, and the worst kappa/3 around v stays at or below the larger
+// of its value before and the mesh's worst kappa/3 at the start of the stage (the cap). Sliding
+// nodes are projected onto their own patch or curve after each step (SurfaceModel::project).
+//
+// So the mesh's min SJ never decreases, its worst kappa/3 never increases, and no iterate is
+// tangled: the stage only ever improves on what it was given. Hex meshes only (quads: no-op).
+#include "boundary/surface_model.hpp"
+#include "mesh/cell_mesh.hpp"
+
+#include <Eigen/Core>
+
+#include <atomic>
+#include <limits>
+#include <memory>
+
+namespace hexshape::optimizers {
+
+struct SjPolishOptions {
+  int max_sweeps = 40;
+  // A sweep visits the free nodes of the cells whose SJ is below min SJ + band.
+  double band = 0.15;
+  // Corner SJs within this of the local minimum count as active in the ascent direction.
+  double active = 0.02;
+  // Stop when a sweep raises the mesh's min SJ by less than this.
+  double tolerance = 1e-4;
+  double time_limit = std::numeric_limits<double>::infinity();  // wall seconds
+  const std::atomic<bool>* interrupt = nullptr;
+  // Set: boundary nodes slide on it (corners stay); unset: boundary and fixed nodes stay.
+  std::shared_ptr<const boundary::SurfaceModel> surface;
+};
+
+struct SjPolishReport {
+  double min_sj_before = 0, min_sj_after = 0;
+  double worst_condition_before = 0, worst_condition_after = 0;  // worst kappa/3
+  int sweeps = 0;
+  long moves = 0;  // accepted node moves
+  double seconds = 0;
+};
+
+// d (corner k's scaled Jacobian) / d (node `local` of the hex) and the same for its kappa/3
+// (`local` is k or a neighbour of k; zero otherwise), x the hex's nodes in VTK order.
+Eigen::Vector3d corner_sj_gradient(const Eigen::Matrix<double, 3, 8>& x, int k, int local);
+Eigen::Vector3d corner_kappa_gradient(const Eigen::Matrix<double, 3, 8>& x, int k, int local);
+
+template <int K>
+SjPolishReport polish_scaled_jacobian(mesh::CellMesh<K>& mesh, const SjPolishOptions& options);
+
+}  // namespace hexshape::optimizers

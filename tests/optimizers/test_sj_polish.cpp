@@ -1,0 +1,109 @@
+// The scaled-Jacobian polish (sj_polish.hpp): its corner gradients against central differences,
+// and the stage's promise: min SJ never lower, worst kappa/3 never higher, nothing tangled, the
+// boundary where it belongs, and a real rise of the min SJ on a distorted mesh.
+#include "boundary/surface_model.hpp"
+#include "mesh/element_geometry.hpp"
+#include "metrics/quality.hpp"
+#include "optimizers/sj_polish.hpp"
+#include "tests/optimizers/optimizer_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace hexshape::testing {
+namespace {
+
+double corner_sj(const Eigen::Matrix<double, 3, 8>& x, int k) {
+  Eigen::Matrix3d T;
+  for (int j = 0; j < 3; ++j) T.col(j) = x.col(mesh::kHexCornerNeighbors[k][j]) - x.col(k);
+  return T.determinant() / (T.col(0).norm() * T.col(1).norm() * T.col(2).norm());
+}
+
+double corner_kappa(const Eigen::Matrix<double, 3, 8>& x, int k) {
+  Eigen::Matrix3d T;
+  for (int j = 0; j < 3; ++j) T.col(j) = x.col(mesh::kHexCornerNeighbors[k][j]) - x.col(k);
+  return T.norm() * T.inverse().norm() / 3.0;
+}
+
+TEST(SjPolish, CornerGradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  const mesh::HexMesh cube = mesh::structured_box(1, 1, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::Matrix<double, 3, 8> x = mesh::cell_points(cube, 0);
+    for (int k = 0; k < 8; ++k)
+      for (int d = 0; d < 3; ++d) x(d, k) += u(rng);
+    ASSERT_FALSE(mesh::cell_tangled(x));
+    for (int k = 0; k < 8; ++k)
+      for (int local = 0; local < 8; ++local) {
+        const Eigen::Vector3d gs = optimizers::corner_sj_gradient(x, k, local);
+        const Eigen::Vector3d gk = optimizers::corner_kappa_gradient(x, k, local);
+        for (int d = 0; d < 3; ++d) {
+          const double h = 1e-6;
+          Eigen::Matrix<double, 3, 8> xp = x, xm = x;
+          xp(d, local) += h;
+          xm(d, local) -= h;
+          EXPECT_NEAR(gs[d], (corner_sj(xp, k) - corner_sj(xm, k)) / (2 * h), 1e-7) << "SJ corner " << k << " node " << local;
+          EXPECT_NEAR(gk[d], (corner_kappa(xp, k) - corner_kappa(xm, k)) / (2 * h), 1e-6 * std::max(1.0, std::abs(gk[d])))
+              << "kappa corner " << k << " node " << local;
+        }
+      }
+  }
+}
+
+void expect_polished(const mesh::HexMesh& input, const mesh::HexMesh& out, const optimizers::SjPolishReport& r) {
+  const metrics::QualitySummary before = metrics::summarize(input), after = metrics::summarize(out);
+  EXPECT_EQ(after.tangled, 0);
+  EXPECT_GE(after.scaled_jacobian.min, before.scaled_jacobian.min);
+  EXPECT_LE(after.condition.max, before.condition.max * (1 + 1e-12));
+  EXPECT_NEAR(r.min_sj_after, after.scaled_jacobian.min, 1e-12);
+  EXPECT_GT(r.moves, 0);
+}
+
+TEST(SjPolish, RaisesTheMinScaledJacobianWithTheBoundaryFixed) {
+  const mesh::HexMesh input = perturbed_box(6, 0.35, 11);
+  ASSERT_EQ(metrics::summarize(input).tangled, 0);
+  mesh::HexMesh out = input;
+  const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(out, {});
+  expect_polished(input, out, r);
+  EXPECT_GT(r.min_sj_after, r.min_sj_before + 0.05) << "the polish did not raise the min SJ";
+  const mesh::HexTopology t = mesh::build_topology(input);
+  for (int v = 0; v < input.num_points(); ++v)
+    if (t.boundary_node[v]) EXPECT_EQ(out.points.col(v), input.points.col(v)) << "boundary node " << v << " moved";
+}
+
+TEST(SjPolish, SlidingNodesStayOnTheirFacesAndCornersStay) {
+  mesh::HexMesh input = perturbed_box(5, 0.3, 7);
+  // Distort the boundary within its faces: a sliding boundary can undo it, a fixed one cannot.
+  const boundary::SurfaceModel probe(input);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(-0.06, 0.06);
+  for (int v = 0; v < input.num_points(); ++v) {
+    if (probe.kind(v) != boundary::NodeKind::kSurface) continue;
+    for (int d = 0; d < 3; ++d)
+      if (input.points(d, v) > 1e-12 && input.points(d, v) < 1 - 1e-12) input.points(d, v) += u(rng);
+  }
+  ASSERT_EQ(metrics::summarize(input).tangled, 0);
+  auto surface = std::make_shared<const boundary::SurfaceModel>(input);
+  mesh::HexMesh fixed = input, slid = input;
+  const optimizers::SjPolishReport rf = optimizers::polish_scaled_jacobian(fixed, {});
+  optimizers::SjPolishOptions o;
+  o.surface = surface;
+  const optimizers::SjPolishReport rs = optimizers::polish_scaled_jacobian(slid, o);
+  expect_polished(input, slid, rs);
+  EXPECT_GT(rs.min_sj_after, rf.min_sj_after) << "sliding did not help";
+  for (int v = 0; v < input.num_points(); ++v) {
+    switch (surface->kind(v)) {
+      case boundary::NodeKind::kCorner: EXPECT_EQ(slid.points.col(v), input.points.col(v)); break;
+      case boundary::NodeKind::kSurface:
+      case boundary::NodeKind::kFeature:
+        EXPECT_LT((surface->project(v, slid.points.col(v)) - slid.points.col(v)).norm(), 1e-12) << "node " << v;
+        break;
+      default: break;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hexshape::testing
