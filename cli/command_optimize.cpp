@@ -90,7 +90,7 @@ int command_optimize(const Args& argv) {
   std::string preset_name = "fast", optimizer;
   double floor = -1.0;
   bool json = false, quiet = false, no_cull = false, cull = false, in_place = false, to_convergence = false,
-       write_partial = false, paper = false, allow_worse = false;
+       write_partial = false, paper = false, allow_worse = false, no_sj_polish = false;
   Arguments args("optimize", "IN OUT [options]",
                  "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
                  "nodes flagged `fixed` stay. A tangled input is untangled first (like CUBIT), unless\n"
@@ -143,6 +143,9 @@ int command_optimize(const Args& argv) {
             "return the optimizer's result even when its min scaled Jacobian is lower or its worst condition\n"
             "higher than the input's (fast does no harm by default: the move is cut back until neither is worse)",
             &allow_worse);
+  args.flag("--no-sj-polish",
+            "skip the scaled-Jacobian polish after the shape stage (the fast preset's; optimizers/sj_polish.hpp)",
+            &no_sj_polish);
   args.option("--feature-angle", "DEGREES",
               "with --boundary slide: a boundary edge whose faces meet at more than this is a feature (default 35)",
               &request.feature_angle);
@@ -170,6 +173,7 @@ int command_optimize(const Args& argv) {
   optimizers::apply(preset->value, request);
   if (!optimizer.empty()) request.optimizer = optimizer;
   if (allow_worse) request.do_no_harm = false;
+  if (no_sj_polish) request.polish_scaled_jacobian = false;
   if (args.given("--floor")) {
     if (floor < 0) throw UsageError("--floor: must be >= 0");
     request.problem.floor = floor;

@@ -6,7 +6,7 @@ const Registry<Preset>& presets() {
   static const Registry<Preset> r(
       "preset",
       {
-          {"fast", "worst-cg, floor 0, no culling, never worse than the input: the lowest worst element in the least time",
+          {"fast", "worst-cg, floor 0, no culling, never worse than the input, then a scaled-Jacobian polish: the lowest worst element in the least time, the smallest SJs raised",
            {"worst-cg", 0.0, false, GradientMode::kAnalytic, true, true}},
           {"paper", "the paper's procedure: paper-cg, the metric's floor (p^2 for condition), culling",
            {"paper-cg", std::nullopt, true, GradientMode::kAnalytic, false}},

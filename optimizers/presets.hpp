@@ -1,8 +1,9 @@
 #pragma once
 // Named configurations of an optimization, one table for the CLI (--preset) and experiment
 // files ("preset"): which optimizer, which floor, whether to cull, which gradient.
-//   fast:  worst-cg, floor 0, no culling, analytic gradient, do no harm (the CLI's default: the
-//          lowest worst element in the least time, never a worse mesh than the input);
+//   fast:  worst-cg, floor 0, no culling, analytic gradient, do no harm, scaled-Jacobian polish
+//          (the CLI's default: the lowest worst element in the least time, never a worse mesh
+//          than the input, its smallest scaled Jacobians raised);
 //   paper: paper-cg, the metric's default floor (p^2 for the condition metric), culling,
 //          analytic gradient (the paper's procedure, Section 4, whatever it returns).
 #include "mesh/registry.hpp"

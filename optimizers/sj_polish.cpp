@@ -177,8 +177,7 @@ class Polisher {
     std::tie(report.min_sj_before, report.worst_condition_before) = measure();
     report.min_sj_after = report.min_sj_before;
     report.worst_condition_after = report.worst_condition_before;
-    cap_ = report.worst_condition_before;
-    if (!(report.min_sj_before > 0.0) || !std::isfinite(cap_)) {
+    if (!(report.min_sj_before > 0.0) || !std::isfinite(report.worst_condition_before)) {
       report.seconds = elapsed();
       return report;  // tangled: not this stage's job
     }
@@ -276,7 +275,10 @@ class Polisher {
       const Local now = local(v);
       const Eigen::Vector3d p = mesh_.points.col(v);
       const Eigen::Matrix3d P = tangent_projector(v, p);
-      const double kappa_cap = std::max(cap_, now.kappa);
+      // The worst kappa/3 around the node may not rise at all (measured on screw2, swivel2 and
+      // armadillo_out: letting it rise to the mesh's worst gained 0.01-0.04 more min SJ but
+      // raised the mean kappa/3 by 0.01-0.09; bench/README.md).
+      const double kappa_cap = now.kappa;
       gradients_.clear();
       for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
         const auto x = mesh::cell_points(mesh_, topology_.node_cells[e]);
@@ -314,7 +316,6 @@ class Polisher {
   const SjPolishOptions& options_;
   mesh::HexTopology topology_;
   std::vector<int> free_;
-  double cap_ = kInf;
   std::vector<Eigen::Vector3d> gradients_;
 };
 

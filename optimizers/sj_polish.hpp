@@ -11,9 +11,9 @@
 // corner SJs (those within `active` of the local minimum; Freitag and Plassmann's non-smooth
 // max-min step), in the tangent space of its patch or curve for a sliding node. A step is
 // accepted, halving from a fraction of the node's shortest edge, only when the local minimum SJ
-// rises, no cell around v tangles, and the worst kappa/3 around v stays at or below the larger
-// of its value before and the mesh's worst kappa/3 at the start of the stage (the cap). Sliding
-// nodes are projected onto their own patch or curve after each step (SurfaceModel::project).
+// rises, no cell around v tangles, and the worst kappa/3 over the corners that depend on v does
+// not rise (corners near it constrain the direction too). Sliding nodes are projected onto
+// their own patch or curve after each step (SurfaceModel::project).
 //
 // So the mesh's min SJ never decreases, its worst kappa/3 never increases, and no iterate is
 // tangled: the stage only ever improves on what it was given. Hex meshes only (quads: no-op).

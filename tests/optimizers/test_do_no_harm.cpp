@@ -70,7 +70,8 @@ TEST(DoNoHarm, TheCliDoesNoHarmUnlessAllowedWorse) {
   EXPECT_TRUE(k.at("do_no_harm").at("applied").get<bool>());
   EXPECT_GE(k.at("after").at("scaled_jacobian").at("min").get<double>(), k.at("before").at("scaled_jacobian").at("min").get<double>());
   const RunResult worse = run_hexshape({"optimize", in, (scratch / "w.vtk").string(), "--optimizer", "laplace",
-                                        "--converge", "--json", "--quiet", "--threads", "1", "--allow-worse"});
+                                        "--converge", "--json", "--quiet", "--threads", "1", "--allow-worse",
+                                        "--no-sj-polish"});  // the polish would raise the min SJ again
   ASSERT_EQ(worse.exit_code, 0) << worse.err;
   const auto w = nlohmann::json::parse(worse.out);
   EXPECT_TRUE(w.at("do_no_harm").is_null());

@@ -69,8 +69,11 @@ TEST(SjPolish, RaisesTheMinScaledJacobianWithTheBoundaryFixed) {
   expect_polished(input, out, r);
   EXPECT_GT(r.min_sj_after, r.min_sj_before + 0.05) << "the polish did not raise the min SJ";
   const mesh::HexTopology t = mesh::build_topology(input);
-  for (int v = 0; v < input.num_points(); ++v)
-    if (t.boundary_node[v]) EXPECT_EQ(out.points.col(v), input.points.col(v)) << "boundary node " << v << " moved";
+  for (int v = 0; v < input.num_points(); ++v) {
+    if (t.boundary_node[v]) {
+      EXPECT_EQ(out.points.col(v), input.points.col(v)) << "boundary node " << v << " moved";
+    }
+  }
 }
 
 TEST(SjPolish, SlidingNodesStayOnTheirFacesAndCornersStay) {
