@@ -6,6 +6,7 @@
 #include "boundary/surface_deviation.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/optimizer.hpp"
+#include "optimizers/sj_polish.hpp"
 #include "optimizers/untangle.hpp"
 
 #include <optional>
@@ -47,6 +48,9 @@ struct OptimizeRequest {
   // conflict (stretched cells) this keeps the start's min SJ and improves kappa as far as that
   // allows. The fast preset sets it; --allow-worse clears it.
   bool do_no_harm = false;
+  // After the shape stage (and do no harm), raise the smallest scaled Jacobians node by node
+  // without raising the worst kappa/n (sj_polish.hpp; hex meshes). The fast preset sets it.
+  bool polish_scaled_jacobian = false;
 };
 
 // What do-no-harm did (OptimizeRequest::do_no_harm).
@@ -82,6 +86,8 @@ struct OptimizeResult {
   std::optional<NoHarmReport> no_harm;
   // The shape stage's target matrices (ProblemOptions::target_matrix).
   metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
+  // Set when the scaled-Jacobian polish ran.
+  std::optional<SjPolishReport> sj_polish;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.
