@@ -26,6 +26,7 @@ const Configuration kConfigurations[] = {
     {"paper-cg-analytic", "paper-cg", true, true},
     {"paper-cg-plain", "paper-cg", false, true},
     {"lbfgs", "lbfgs", false, true},
+    {"newton-colour", "newton-colour", false, true},
     {"smart-laplace", "smart-laplace", false, false},
     {"laplace", "laplace", false, false},
 };

@@ -83,6 +83,7 @@ Topology<K> build_topology(const CellMesh<K>& mesh) {
     }
     t.edge_offsets[n] = write;
     t.edge_neighbors.resize(write);
+    t.edge_neighbors.shrink_to_fit();  // both directions of every cell edge were 24 ints per hex; about a quarter remain
   }
 
   // Boundary faces: bucket every face by its smallest node, then a face is on the boundary when

@@ -6,6 +6,7 @@ add_library(hexshape_optimizers
   line_search.cpp
   laplace.cpp
   minimizer.cpp
+  newton_colour.cpp
   node_map.cpp
   nlopt_optimizer.cpp
   optimize.cpp

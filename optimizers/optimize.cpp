@@ -216,6 +216,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.summary = optimizer->minimize(*problem, x, options);
   result.shape_stage = true;
   mesh.points = problem->points_at(x.data());
+  problem.reset();  // its arrays are larger than the mesh: freed before the checks below allocate theirs
   result.after = metrics::summarize(mesh);
   if (request.do_no_harm) {
     result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), result.after);

@@ -5,7 +5,6 @@
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
 #include "optimizers/culling.hpp"
-#include "optimizers/node_gradient.hpp"
 
 #include <Eigen/Geometry>
 #include <omp.h>
@@ -23,6 +22,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBlock = 256;
 // Below this many blocks a loop runs on one thread: fork/join costs more than it saves.
 constexpr int kParallelBlocks = 8;
+// Cells per chunk of the gradient (a multiple of kBlock): its buffer is 25 MB for hexes instead of 24 doubles
+// per cell of the mesh; chunks are large because each costs two barriers (slow when a thread is descheduled).
+constexpr int kChunk = 512 * kBlock;
 
 // Where coordinate d of corner k sits in a cell's coordinate buffer: hexes use the metrics'
 // structure-of-arrays layout (all x, then all y, then all z), quads node by node. Gradients
@@ -100,7 +102,7 @@ class CellProblem final : public Problem {
 
     // Qualities of every cell at the start: culling, the tangle check, and the statistics of
     // the cells that never move.
-    const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
+    std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
     const int m = mesh.num_cells();
     ActiveSet set = cull(mesh, topology_, q, options);
     free_ = std::move(set.free);
@@ -116,6 +118,9 @@ class CellProblem final : public Problem {
     if (tangled_movable > 0)
       throw InputError("the mesh has " + std::to_string(tangled_movable) +
                        " tangled elements that the optimizer would move; untangle it first");
+    // Freed before the problem's own arrays are made, which lowers the peak memory.
+    std::vector<metrics::ElementQuality>().swap(q);
+    std::vector<std::uint8_t>().swap(in_e);
 
     x0_.resize(3 * free_.size());
     for (int i = 0; i < free_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_.nodes[i]);
@@ -125,19 +130,24 @@ class CellProblem final : public Problem {
     std::vector<int> slot_of(m, -1);
     for (int s = 0; s < static_cast<int>(active_.size()); ++s) slot_of[active_[s]] = s;
     gather_offsets_.assign(free_.size() + 1, 0);
-    around_offsets_.assign(free_.size() + 1, 0);
-    around_.reserve(topology_.node_cells.size());
-    gather_.reserve(topology_.node_cells.size());
+    std::size_t incidences = 0;
+    for (int v : free_.nodes) incidences += topology_.node_offsets[v + 1] - topology_.node_offsets[v];
+    gather_.reserve(incidences);
     for (int i = 0; i < free_.size(); ++i) {
       const int v = free_.nodes[i];
       for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
         const int c = topology_.node_cells[e];
-        around_.push_back({c, slot_of[c], topology_.node_corners[e]});
         gather_.push_back(slot_of[c] * K + topology_.node_corners[e]);
       }
       gather_offsets_[i + 1] = static_cast<int>(gather_.size());
-      around_offsets_[i + 1] = static_cast<int>(around_.size());
     }
+    // Past this point only the edge lists of the topology are used.
+    std::vector<int>().swap(topology_.node_offsets);
+    std::vector<int>().swap(topology_.node_cells);
+    std::vector<std::uint8_t>().swap(topology_.node_corners);
+    std::vector<typename mesh::Topology<K>::Face>().swap(topology_.boundary_faces);
+    std::vector<std::uint8_t>().swap(topology_.boundary_node);
+    std::vector<int>().swap(slot_of);
 
     // Shortest edge at each free node, for the finite-difference step.
     shortest_edge_.assign(free_.size(), kInf);
@@ -154,7 +164,32 @@ class CellProblem final : public Problem {
 
     if constexpr (K == 4)
       for (int c : active_) reference_normals_.push_back(mesh::quad_normal(mesh::cell_points(mesh, c)));
-    cell_grad_.resize(active_.size() * 3 * K);
+    cell_grad_.resize(std::min<std::size_t>(active_.size(), kChunk) * 3 * K);
+    // The free nodes each chunk of kChunk cells touches, increasing (a node's cells are in
+    // increasing slot order, so its chunks are too).
+    chunk_node_offsets_.assign((active_.size() + kChunk - 1) / kChunk + 1, 0);
+    for (int i = 0; i < free_.size(); ++i) {
+      int previous = -1;
+      for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e)
+        if (const int ch = gather_[e] / K / kChunk; ch != previous) {
+          ++chunk_node_offsets_[ch + 1];
+          previous = ch;
+        }
+    }
+    for (std::size_t ch = 1; ch < chunk_node_offsets_.size(); ++ch) chunk_node_offsets_[ch] += chunk_node_offsets_[ch - 1];
+    chunk_nodes_.resize(chunk_node_offsets_.back());
+    {
+      std::vector<int> fill(chunk_node_offsets_.begin(), chunk_node_offsets_.end() - 1);
+      for (int i = 0; i < free_.size(); ++i) {
+        int previous = -1;
+        for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e)
+          if (const int ch = gather_[e] / K / kChunk; ch != previous) {
+            chunk_nodes_[fill[ch]++] = i;
+            previous = ch;
+          }
+      }
+    }
+    cursor_.resize(free_.size());
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
     cached_x_.reserve(3 * free_.size());
@@ -172,13 +207,16 @@ class CellProblem final : public Problem {
             static_cast<std::size_t>(topology_.edge_offsets[v + 1] - topology_.edge_offsets[v])};
   }
 
+  std::span<const int> cell_nodes(int cell) const override { return {cells_[cell].data(), K}; }
+
   double local_worst_condition(int i, const double* x) const override {
     double worst = 0.0;
     alignas(64) double xc[3 * K];
-    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather_at(around_[a].cell, x, xc);
+    for (int a = gather_offsets_[i]; a < gather_offsets_[i + 1]; ++a) {
+      const int slot = gather_[a] / K;
+      gather_at(active_[slot], x, xc);
       const metrics::ElementQuality q = quality_of<K>(xc);
-      if (q.tangled || flipped(around_[a].slot, xc)) return kInf;
+      if (q.tangled || flipped(slot, xc)) return kInf;
       worst = std::max(worst, element_condition(q, options_.measure));
     }
     return worst;
@@ -187,9 +225,10 @@ class CellProblem final : public Problem {
   double local_value(int i, const double* x) const override {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
-    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather_at(around_[a].cell, x, xc);
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
+    for (int a = gather_offsets_[i]; a < gather_offsets_[i + 1]; ++a) {
+      const int slot = gather_[a] / K;
+      gather_at(active_[slot], x, xc);
+      const double c = flipped(slot, xc) ? kInf : contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -201,32 +240,25 @@ class CellProblem final : public Problem {
     sync(x);
     const int n = static_cast<int>(active_.size());
     const int blocks = static_cast<int>(block_sums_.size());
-    int tangled = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (blocks >= kParallelBlocks)
-    for (int b = 0; b < blocks; ++b) {
-      alignas(64) double xc[3 * K];
-      double sum = 0.0;
-      QualityAccumulator acc;
-      const int end = std::min(n, (b + 1) * kBlock);
-      for (int s = b * kBlock; s < end; ++s) {
-        gather(active_[s], xc);
-        metrics::CellStats stats;
-        const double c = flipped(s, xc) ? kInf
-                                         : contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
-        if (!(c < kInf)) {
-          ++tangled;
-          break;
-        }
-        if (g) acc.add(stats, options_.p, options_.measure);
-        sum += c;
-      }
-      block_sums_[b] = sum;
-      block_quality_[b] = acc;
-    }
     // Statistics come with gradient evaluations (the points optimizers accept), not with every
     // line-search trial.
     if (g) cached_quality_valid_ = false;
-    if (tangled > 0) return kInf;
+    if (g) {
+      // The cells' gradients go through a buffer of kChunk cells at a time, gathered to the nodes
+      // after each chunk: each node adds its cells' terms in increasing cell order, chunk after
+      // chunk, which is the order (and so the rounding) of one gather over all cells, with a
+      // buffer that stays in cache instead of 24 doubles per cell of the mesh.
+      std::fill(g, g + num_variables(), 0.0);
+      std::copy(gather_offsets_.begin(), gather_offsets_.end() - 1, cursor_.begin());
+      const int chunks = static_cast<int>(chunk_node_offsets_.size()) - 1;
+      for (int ch = 0; ch < chunks; ++ch) {
+        const int b0 = ch * (kChunk / kBlock), b1 = std::min(blocks, (ch + 1) * (kChunk / kBlock));
+        if (cell_blocks(b0, b1, n, true) > 0) return kInf;
+        gather_chunk(ch, g);
+      }
+    } else if (cell_blocks(0, blocks, n, false) > 0) {
+      return kInf;
+    }
     if (g) {
       QualityAccumulator all = fixed_quality_;
       for (const auto& q : block_quality_) all.add(q);
@@ -238,11 +270,71 @@ class CellProblem final : public Problem {
     double total = 0.0;
     for (double s : block_sums_) total += s;
     if (g) {
-      gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), 1.0 / n, threads_,
-                            free_.size() >= kParallelBlocks * kBlock, g);
+      const double scale = 1.0 / n;
+      const int nv = num_variables();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (free_.size() >= kParallelBlocks * kBlock)
+      for (int v = 0; v < nv; ++v) g[v] *= scale;
       node_map_.project_gradient(g);
     }
     return total / n - 1.0;
+  }
+
+  // Blocks [b0, b1) of the cells of E: their sums (and with `gradient`, statistics and the
+  // cells' gradients into the chunk buffer, which starts at block b0). Returns the number of
+  // blocks that met a tangled cell.
+  int cell_blocks(int b0, int b1, int n, bool gradient) {
+    int tangled = 0;
+    const int s0 = b0 * kBlock;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (b1 - b0 >= kParallelBlocks)
+    for (int b = b0; b < b1; ++b) {
+      alignas(64) double xc[3 * K];
+      double sum = 0.0;
+      QualityAccumulator acc;
+      const int end = std::min(n, (b + 1) * kBlock);
+      for (int s = b * kBlock; s < end; ++s) {
+        gather(active_[s], xc);
+        metrics::CellStats stats;
+        const double c = flipped(s, xc) ? kInf
+                                         : contribution(xc, gradient ? cell_grad_.data() + 3 * K * (s - s0) : nullptr,
+                                                        gradient ? &stats : nullptr);
+        if (!(c < kInf)) {
+          ++tangled;
+          break;
+        }
+        if (gradient) acc.add(stats, options_.p, options_.measure);
+        sum += c;
+      }
+      block_sums_[b] = sum;
+      block_quality_[b] = acc;
+    }
+    return tangled;
+  }
+
+  // Adds the gradient terms of chunk ch's cells (in the buffer) to the free nodes they touch.
+  void gather_chunk(int ch, double* g) {
+    const int s0 = ch * kChunk, s1 = s0 + kChunk;
+    const int first = chunk_node_offsets_[ch], last = chunk_node_offsets_[ch + 1];
+    const int* __restrict nodes = chunk_nodes_.data();
+    const int* __restrict at = gather_.data();
+    const int* __restrict end = gather_offsets_.data() + 1;
+    int* __restrict cursor = cursor_.data();
+    const double* __restrict buffer = cell_grad_.data() - static_cast<std::ptrdiff_t>(3) * K * s0;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (last - first >= kParallelBlocks * kBlock)
+    for (int t = first; t < last; ++t) {
+      const int i = nodes[t];
+      double gx = g[3 * i], gy = g[3 * i + 1], gz = g[3 * i + 2];
+      int e = cursor[i];
+      for (; e < end[i] && at[e] < s1 * K; ++e) {
+        const double* ge = buffer + 3 * static_cast<std::ptrdiff_t>(at[e]);
+        gx += ge[0];
+        gy += ge[1];
+        gz += ge[2];
+      }
+      cursor[i] = e;
+      g[3 * i] = gx;
+      g[3 * i + 1] = gy;
+      g[3 * i + 2] = gz;
+    }
   }
 
   // Central differences of the local sum around each node (the other cells do not change), so
@@ -309,12 +401,6 @@ class CellProblem final : public Problem {
   }
 
  private:
-  struct Around {
-    int cell;
-    int slot;  // position in active_
-    std::uint8_t corner;
-  };
-
   void sync(const double* x) { node_map_.place(x, free_, points_, threads_, free_.size() >= kParallelBlocks * kBlock); }
 
 
@@ -438,10 +524,11 @@ class CellProblem final : public Problem {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
     const Eigen::Vector3d shifted = node_map_.shifted_position(i, cached_sync_x_, d, h);
-    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather(around_[a].cell, xc);
-      for (int e = 0; e < 3; ++e) xc[at<K>(around_[a].corner, e)] = shifted[e];
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
+    for (int a = gather_offsets_[i]; a < gather_offsets_[i + 1]; ++a) {
+      const int slot = gather_[a] / K, corner = gather_[a] % K;
+      gather(active_[slot], xc);
+      for (int e = 0; e < 3; ++e) xc[at<K>(corner, e)] = shifted[e];
+      const double c = flipped(slot, xc) ? kInf : contribution(xc, nullptr);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -453,11 +540,10 @@ class CellProblem final : public Problem {
   int threads_ = 1;
   std::vector<int> active_;
   std::vector<int> gather_offsets_, gather_;
-  std::vector<int> around_offsets_;
-  std::vector<Around> around_;
   std::vector<double> shortest_edge_;
   std::vector<Eigen::Vector3d> reference_normals_;  // quads: each active cell's starting normal
-  std::vector<double> cell_grad_;
+  std::vector<double> cell_grad_;  // the gradients of one chunk of cells
+  std::vector<int> chunk_node_offsets_, chunk_nodes_, cursor_;
   std::vector<double> block_sums_;
   std::vector<QualityAccumulator> quality_blocks_;
   std::vector<QualityAccumulator> block_quality_;

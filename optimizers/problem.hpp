@@ -120,6 +120,8 @@ class Problem {
   // and the worst element condition (by the problem's measure) among the cells around free
   // node i at x (+infinity when one is tangled).
   virtual std::span<const int> edge_neighbors(int free_node) const = 0;
+  // The mesh nodes of a cell, in the cell's corner order.
+  virtual std::span<const int> cell_nodes(int cell) const = 0;
   Eigen::Vector3d position(int node, const double* x) const;
   virtual double local_worst_condition(int free_node, const double* x) const = 0;
   // sum over the active cells around free node i of their contributions c_n (not normalized).

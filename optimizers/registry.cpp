@@ -36,6 +36,8 @@ Registry<OptimizerInfo>& registry() {
             .minimizes_objective = false}},
           {"smart-laplace", "Laplacian smoothing that keeps only moves that do not worsen the worst element",
            {.make = make_smart_laplace, .check_settings = check_with<SmartLaplaceSettings>(), .minimizes_objective = false}},
+          {"newton-colour", "block Gauss-Seidel: a 3x3 Newton step per free node, node colours in parallel",
+           {.make = make_newton_colour, .check_settings = check_with<NewtonColourSettings>()}},
           {"nlopt:", "any NLopt algorithm (nlopt:LD_LBFGS, nlopt:LD_MMA, nlopt:LN_SBPLX, ...) on the same objective",
            {.make = make_nlopt,
             .check_settings = [](const std::string& name, const nlohmann::json& settings) {

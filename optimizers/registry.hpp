@@ -63,6 +63,7 @@ std::unique_ptr<Optimizer> make_lbfgs(const std::string& name);
 std::unique_ptr<Optimizer> make_worst_cg(const std::string& name);
 std::unique_ptr<Optimizer> make_laplace(const std::string& name);
 std::unique_ptr<Optimizer> make_smart_laplace(const std::string& name);
+std::unique_ptr<Optimizer> make_newton_colour(const std::string& name);
 // "nlopt:<ALGORITHM>"; throws InputError for an unknown or missing algorithm.
 std::unique_ptr<Optimizer> make_nlopt(const std::string& name);
 std::unique_ptr<Optimizer> make_untangle(const std::string& name);  // untangle_optimizer.cpp

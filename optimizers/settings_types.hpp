@@ -99,6 +99,29 @@ struct SmartLaplaceSettings {
   bool IsValid(std::string* why) const { return check_fields(*this, why); }
 };
 
+// newton-colour (newton_colour.cpp): block Gauss-Seidel, a 3x3 Newton step per free node,
+// colours in parallel.
+struct NewtonColourSettings {
+  double tolerance = 1e-9;   // converged when a sweep lowers F by less than this, relative
+  int newton_steps = 1;      // Newton steps per node per visit
+  double max_step = 0.5;     // a node moves at most this many of its shortest edges per step
+  double armijo = 1e-4;      // c1 of the sufficient decrease test on the node's local sum
+  int max_backtracks = 30;   // step halvings before the node stays
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.field("tolerance", s.tolerance, 0.0, 1.0);
+    v.field("newton_steps", s.newton_steps, 1, 100);
+    v.field("max_step", s.max_step, 1e-6, 10.0);
+    v.field("armijo", s.armijo, 1e-12, 0.5);
+    v.field("max_backtracks", s.max_backtracks, 1, 200);
+  }
+  static NewtonColourSettings parse(const nlohmann::json& settings) {
+    return parse_settings<NewtonColourSettings>(settings, "newton-colour");
+  }
+  bool IsValid(std::string* why) const { return check_fields(*this, why); }
+};
+
 // nlopt:<ALGORITHM> (nlopt_optimizer.cpp, which explains each field). Some defaults depend on the
 // algorithm (global algorithms get a box, AUGLAG and MLSL a local algorithm), so the struct is
 // made for one: NloptSettings::parse("nlopt:LD_MMA", json).
