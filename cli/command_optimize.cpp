@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/distributed.hpp"
 #include "cli/help_lists.hpp"
 #include "cli/interrupt.hpp"
 #include "cli/mesh_input.hpp"
@@ -35,6 +36,8 @@ void print_no_harm(const optimizers::OptimizeResult& r) {
   if (r.no_harm && r.no_harm->applied) std::fprintf(stderr, "  %s\n", r.no_harm->reason.c_str());
 }
 
+}  // namespace
+
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
   const auto& s = r.summary;
   if (r.untangle && r.untangle->before.tangled_cells > 0) {
@@ -67,17 +70,23 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
 }
 
 template <int K>
+void write_optimized(const mesh::CellMesh<K>& m, const optimizers::OptimizeResult& result, const std::string& output) {
+  mesh::WriteOptions write;
+  write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+  if (result.boundary) write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
+  mesh::write_mesh(output, m, write);
+}
+template void write_optimized(const mesh::CellMesh<8>&, const optimizers::OptimizeResult&, const std::string&);
+template void write_optimized(const mesh::CellMesh<4>&, const optimizers::OptimizeResult&, const std::string&);
+
+namespace {
+
+template <int K>
 optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeRequest& request,
                                const std::string& output, bool write_partial, bool& wrote) {
   optimizers::OptimizeResult result = optimizers::optimize(m, request);
   wrote = !result.untangle_failed() || write_partial;
-  if (wrote) {
-    mesh::WriteOptions write;
-    write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
-    if (result.boundary)
-      write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
-    mesh::write_mesh(output, m, write);
-  }
+  if (wrote) write_optimized(m, result, output);
   return result;
 }
 
@@ -203,6 +212,11 @@ int command_optimize(const Args& argv) {
     throw UsageError(std::string("--untangle: ") + e.what());
   }
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before reading the mesh
+  if (launched_by_mpirun()) {
+    request.options.progress = request.options.progress && mpi_rank() == 0;
+    const DistributedJob job{input, output, kind, fixed_nodeset, trace, json, quiet, request};
+    if (const std::optional<int> code = optimize_distributed(job)) return *code;
+  }
 
   InputMesh m = load_mesh(input, kind, quiet || json, fixed_nodeset);
   bool wrote = false;

@@ -1,6 +1,7 @@
 // hexshape: shape optimization of hexahedral and quadrilateral meshes (Knupp 2003 and beyond).
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/distributed.hpp"
 #include "cli/help_lists.hpp"
 #include "mesh/error.hpp"
 
@@ -57,10 +58,18 @@ int main(int argc, char** argv) {
     std::cout << "hexshape " << HEXSHAPE_VERSION << "\n";
     return kExitOk;
   }
+  const MpiSession mpi(&argc, &argv);
   const Args args(argv + 2, argv + argc);
   for (const auto& c : kCommands) {
     if (name != c.name) continue;
     try {
+      if (mpi_size() > 1 && name != "optimize") {
+        // Only optimize is distributed; N copies of another command would race on its outputs.
+        if (mpi_rank() == 0)
+          std::cerr << "hexshape: " << name << " runs in one process; under mpirun with " << mpi_size()
+                    << " processes only `optimize` is distributed\n";
+        return kExitUsage;
+      }
       return c.run(args);
     } catch (const UsageError& e) {
       std::cerr << "hexshape: " << e.what() << "\n";

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <stdexcept>
 #include <cmath>
 #include <vector>
 
@@ -31,13 +32,16 @@ class SteepestDescent final : public Direction {
 
 class PolakRibiere final : public Direction {
  public:
+  explicit PolakRibiere(const Reduction& reduce) : reduce_(reduce) {}
   void compute(const Eigen::VectorXd& g, const Eigen::VectorXd& g_prev, Eigen::VectorXd& d) override {
     if (fresh_) {
       d = -g;
     } else {
-      const double beta = g.dot(g - g_prev) / g_prev.dot(g_prev);
+      double terms[2] = {g.dot(g - g_prev), g_prev.dot(g_prev)};
+      reduce_.sum(terms, 2);
+      const double beta = terms[0] / terms[1];
       d = -g + (std::isfinite(beta) ? beta : 0.0) * d;
-      if (!(g.dot(d) < 0.0)) d = -g;
+      if (!(reduce_.dot(g, d) < 0.0)) d = -g;
     }
     fresh_ = false;
   }
@@ -51,13 +55,15 @@ class PolakRibiere final : public Direction {
   }
 
  private:
+  const Reduction& reduce_;
   bool fresh_ = true;
 };
 
 class Lbfgs final : public Direction {
  public:
-  Lbfgs(const DirectionOptions& options, int n)
-      : memory_(options.memory),
+  Lbfgs(const DirectionOptions& options, int n, const Reduction& reduce)
+      : reduce_(reduce),
+        memory_(options.memory),
         ratio_(options.curvature_ratio),
         s_(memory_, Eigen::VectorXd(n)),
         y_(memory_, Eigen::VectorXd(n)),
@@ -73,16 +79,16 @@ class Lbfgs final : public Direction {
     // Two-loop recursion, newest pair first.
     for (int i = 0; i < pairs_; ++i) {
       const int slot = (newest_ - i + memory_) % memory_;
-      alpha_[slot] = rho_[slot] * s_[slot].dot(d);
+      alpha_[slot] = rho_[slot] * reduce_.dot(s_[slot], d);
       d -= alpha_[slot] * y_[slot];
     }
     d *= gamma_;
     for (int i = pairs_ - 1; i >= 0; --i) {
       const int slot = (newest_ - i + memory_) % memory_;
-      const double beta = rho_[slot] * y_[slot].dot(d);
+      const double beta = rho_[slot] * reduce_.dot(y_[slot], d);
       d += (alpha_[slot] - beta) * s_[slot];
     }
-    if (!(g.dot(d) < 0.0)) {
+    if (!(reduce_.dot(g, d) < 0.0)) {
       // Rounding has spoilt the estimate: start it afresh.
       reset();
       steepest_ = true;
@@ -96,18 +102,22 @@ class Lbfgs final : public Direction {
     if (!curvature_met) return;
     s_new_ = x - x_prev;
     y_new_ = g - g_prev;
-    const double sy = s_new_.dot(y_new_);
-    if (!(sy > 1e-300) || (ratio_ > 0.0 && !(sy > ratio_ * s_new_.norm() * y_new_.norm()))) return;
+    // s.y, |s|^2, |y|^2 in one reduction.
+    double products[3] = {s_new_.dot(y_new_), s_new_.squaredNorm(), y_new_.squaredNorm()};
+    reduce_.sum(products, 3);
+    const double sy = products[0];
+    if (!(sy > 1e-300) || (ratio_ > 0.0 && !(sy > ratio_ * std::sqrt(products[1]) * std::sqrt(products[2])))) return;
     newest_ = (newest_ + 1) % memory_;
     s_[newest_].swap(s_new_);
     y_[newest_].swap(y_new_);
     rho_[newest_] = 1.0 / sy;
-    gamma_ = sy / y_[newest_].squaredNorm();
+    gamma_ = sy / products[2];
     pairs_ = std::min(pairs_ + 1, memory_);
   }
   double initial_step(double, double scaled, const StepHistory&) const override { return steepest_ ? scaled : 1.0; }
 
  private:
+  const Reduction& reduce_;
   int memory_;
   double ratio_;
   std::vector<Eigen::VectorXd> s_, y_;  // ring of pairs; newest_ is the last one stored
@@ -204,14 +214,17 @@ bool DirectionOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::unique_ptr<Direction> make_direction(const DirectionOptions& options, int n) {
+std::unique_ptr<Direction> make_direction(const DirectionOptions& options, int n, const Reduction& reduce) {
   switch (options.type) {
     case DirectionType::kSteepestDescent: return std::make_unique<SteepestDescent>();
-    case DirectionType::kPolakRibiere: return std::make_unique<PolakRibiere>();
-    case DirectionType::kLbfgs: return std::make_unique<Lbfgs>(options, n);
-    case DirectionType::kDenseBfgs: return std::make_unique<DenseBfgs>(options, n);
+    case DirectionType::kPolakRibiere: return std::make_unique<PolakRibiere>(reduce);
+    case DirectionType::kLbfgs: return std::make_unique<Lbfgs>(options, n, reduce);
+    case DirectionType::kDenseBfgs:
+      // A dense inverse Hessian needs every variable on one process.
+      if (reduce.distributed()) throw std::invalid_argument("dense-bfgs: not for a distributed objective");
+      return std::make_unique<DenseBfgs>(options, n);
   }
-  return std::make_unique<PolakRibiere>();
+  return std::make_unique<PolakRibiere>(reduce);
 }
 
 }  // namespace hexshape::optimizers

@@ -13,6 +13,8 @@
 //                     For a handful of variables (the node patches of the experiments); d is
 //                     shortened to max_step when fresh or longer.
 // Each direction also proposes the first trial step of its line search.
+#include "optimizers/objective.hpp"
+
 #include <Eigen/Core>
 
 #include <limits>
@@ -61,7 +63,9 @@ class Direction {
   virtual double initial_step(double slope, double scaled, const StepHistory& history) const = 0;
 };
 
-// n: number of variables (the memory of lbfgs and dense-bfgs is allocated here, once).
-std::unique_ptr<Direction> make_direction(const DirectionOptions& options, int n);
+// n: number of variables (the memory of lbfgs and dense-bfgs is allocated here, once). The dot
+// products go through `reduce` (objective.hpp), so a distributed objective gets global ones.
+std::unique_ptr<Direction> make_direction(const DirectionOptions& options, int n,
+                                          const Reduction& reduce = Reduction::local());
 
 }  // namespace hexshape::optimizers

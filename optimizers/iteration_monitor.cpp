@@ -16,12 +16,31 @@ double IterationMonitor::elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
-std::optional<Status> IterationMonitor::check_limits() const {
-  if (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed)) return Status::kInterrupted;
-  if (elapsed() > options_.time_limit) return Status::kTimeLimit;
-  if (options_.max_evaluations > 0 && problem_.evaluations() + summary_.evaluations >= options_.max_evaluations)
-    return Status::kEvaluationLimit;
+namespace {
+
+std::optional<Status> local_limits(bool interrupted, bool out_of_time, bool out_of_evaluations) {
+  if (interrupted) return Status::kInterrupted;
+  if (out_of_time) return Status::kTimeLimit;
+  if (out_of_evaluations) return Status::kEvaluationLimit;
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<Status> IterationMonitor::check_limits() const {
+  bool interrupted = options_.interrupt && options_.interrupt->load(std::memory_order_relaxed);
+  bool out_of_time = elapsed() > options_.time_limit;
+  const bool out_of_evaluations =
+      options_.max_evaluations > 0 && problem_.evaluations() + summary_.evaluations >= options_.max_evaluations;
+  const Reduction& reduce = problem_.reduction();
+  if (reduce.distributed()) {
+    // Clocks and signals differ between processes: they all stop when one of them would.
+    double flags[2] = {interrupted ? 1.0 : 0.0, out_of_time ? 1.0 : 0.0};
+    reduce.max(flags, 2);
+    interrupted = flags[0] > 0.0;
+    out_of_time = flags[1] > 0.0;
+  }
+  return local_limits(interrupted, out_of_time, out_of_evaluations);
 }
 
 std::optional<Status> IterationMonitor::record(int iteration, const double* x, double objective, const double* g) {
@@ -31,10 +50,12 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
   row.iteration = iteration;
   row.objective = objective;
   row.max_gradient = std::numeric_limits<double>::quiet_NaN();
-  if (g) {
+  // A process of a distributed problem may hold no variables (g null) while others do.
+  const bool have_gradient = g != nullptr || problem_.reduction().distributed();
+  if (have_gradient) {
     double m = 0.0;
     for (int i = 0; i < problem_.num_variables(); ++i) m = std::max(m, std::abs(g[i]));
-    row.max_gradient = m;
+    row.max_gradient = problem_.reduction().max_of(m);
   }
   row.mean_condition = last_quality_.mean_condition;
   row.max_condition = last_quality_.max_condition;
@@ -58,7 +79,7 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
   }
 
   if (options_.stop_at_target && last_quality_.max_condition < problem_.target()) return Status::kTargetReached;
-  if (g && row.max_gradient <= options_.gradient_tolerance) return Status::kConverged;
+  if (have_gradient && row.max_gradient <= options_.gradient_tolerance) return Status::kConverged;
   if (options_.objective_tolerance > 0 && std::isfinite(previous_objective_) &&
       previous_objective_ - objective <= options_.objective_tolerance * (std::abs(objective) + 1e-300))
     return Status::kConverged;

@@ -27,12 +27,17 @@ class FeasibleArmijo final : public LineSearch {
                           const std::function<bool()>& abort) override {
     LineSearchResult result;
     result.value = value;
-    const double slope = gradient.dot(direction);
+    const Reduction& reduce = objective.reduction();
+    const double slope = reduce.dot(gradient, direction);
     if (!(slope < 0.0) || !(initial_alpha > 0.0)) return result;
     // Below this step the trial point equals x to rounding.
-    const double resolution = options_.stop_at_resolution ? 1e-15 * (x.cwiseAbs().maxCoeff() + 1e-300) /
-                                                                (direction.cwiseAbs().maxCoeff() + 1e-300)
-                                                          : 0.0;
+    double resolution = 0.0;
+    if (options_.stop_at_resolution) {
+      double largest[2] = {x.size() > 0 ? x.cwiseAbs().maxCoeff() : 0.0,
+                           direction.size() > 0 ? direction.cwiseAbs().maxCoeff() : 0.0};
+      reduce.max(largest, 2);
+      resolution = 1e-15 * (largest[0] + 1e-300) / (largest[1] + 1e-300);
+    }
     Eigen::VectorXd& trial = work.trial;
     double alpha = initial_alpha;
     for (int t = 0; t < options_.max_trials && alpha > resolution; ++t) {
@@ -114,7 +119,7 @@ class StrongWolfe final : public LineSearch {
   LineSearchResult search(Objective& objective, const Eigen::VectorXd& x, double value, const Eigen::VectorXd& gradient,
                           const Eigen::VectorXd& direction, double initial_alpha, LineSearchWorkspace& work,
                           const std::function<bool()>& abort) override {
-    Run run{options_, objective, x, direction, value, gradient.dot(direction), work, abort};
+    Run run{options_, objective, x, direction, value, objective.reduction().dot(gradient, direction), work, abort};
     LineSearchResult result;
     const Point p = run.bracket(initial_alpha, result.curvature_met);
     result.alpha = p.a;
@@ -152,7 +157,9 @@ class StrongWolfe final : public LineSearch {
       work.trial = x + a * d;
       const double f = objective.value_and_gradient(work.trial.data(), work.trial_gradient.data());
       ++trials;
-      return {a, f, std::isfinite(f) ? work.trial_gradient.dot(d) : std::numeric_limits<double>::quiet_NaN()};
+      // Every process evaluates the same trials, so the reduction is taken whether or not f is finite.
+      const double slope = objective.reduction().dot(work.trial_gradient, d);
+      return {a, f, std::isfinite(f) ? slope : std::numeric_limits<double>::quiet_NaN()};
     }
     bool sufficient(const Point& p) const { return std::isfinite(p.f) && p.f <= f0 + options.armijo * p.a * slope0; }
     bool curvature(const Point& p) const { return std::abs(p.slope) <= -options.curvature * slope0; }

@@ -23,6 +23,7 @@ class CountingObjective final : public Objective {
     ++summary_.gradient_evaluations;
     return inner_.value_and_gradient(x, g);
   }
+  const Reduction& reduction() const override { return inner_.reduction(); }
 
  private:
   Objective& inner_;
@@ -99,7 +100,8 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
       return done(*stop, "", true, f);
   if (f <= options.value_lower_bound) return done(Status::kConverged, "F is at its lower bound", false, f);
 
-  const auto direction = make_direction(options.direction, n);
+  const Reduction& reduce = objective.reduction();
+  const auto direction = make_direction(options.direction, n, reduce);
   const auto line_search = make_line_search(options.line_search);
   LineSearchWorkspace work;
   line_search->reserve(work, n);
@@ -125,10 +127,10 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
 
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     direction->compute(g, g_prev, d);
-    double slope = g.dot(d);
+    double slope = reduce.dot(g, d);
     // Every direction falls back to -g, so a non-descent d means g = 0.
     if (!(slope < 0.0)) return done(Status::kConverged, "zero gradient (stationary point)", false, f);
-    double scaled = options.initial_step_length / (d.cwiseAbs().maxCoeff() + 1e-300);
+    double scaled = options.initial_step_length / (reduce.max_abs(d) + 1e-300);
     LineSearchResult step =
         line_search->search(counted, x, f, g, d, direction->initial_step(slope, scaled, history), work, abort);
     int trials = step.trials;
@@ -138,8 +140,8 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
       ++summary.restarts;
       direction->reset();
       direction->compute(g, g_prev, d);
-      slope = g.dot(d);
-      scaled = options.initial_step_length / (d.cwiseAbs().maxCoeff() + 1e-300);
+      slope = reduce.dot(g, d);
+      scaled = options.initial_step_length / (reduce.max_abs(d) + 1e-300);
       step = line_search->search(counted, x, f, g, d, direction->initial_step(slope, scaled, StepHistory{}), work, abort);
       trials += step.trials;
       if (step.aborted) return done(*limit, "", true, f);

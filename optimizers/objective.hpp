@@ -4,7 +4,46 @@
 // the untangling objectives are finite everywhere). The shape Problem, the untangling objectives
 // and the node patches of the experiments all implement it; nothing else about them reaches the
 // minimizer. Evaluation may count calls or reuse scratch space, hence non-const.
+//
+// A distributed objective (a Problem over one piece of a partitioned mesh) holds on each process
+// only the variables that process owns, and its value is already the global F (+infinity on one
+// process is +infinity on all). The minimizer then needs its vector reductions (dot products, the
+// largest entry) taken over all processes, so that every process takes the same decisions and the
+// same step: it asks the objective's Reduction, which on one process is the identity.
+#include <Eigen/Core>
+
 namespace hexshape::optimizers {
+
+class Reduction {
+ public:
+  virtual ~Reduction() = default;
+  // In place: the element-wise sum / max over all processes of `count` values.
+  virtual void sum(double* values, int count) const { (void)values, (void)count; }
+  virtual void max(double* values, int count) const { (void)values, (void)count; }
+  virtual bool distributed() const { return false; }
+
+  double dot(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+    double s = a.dot(b);
+    sum(&s, 1);
+    return s;
+  }
+  // max |v_i| over all processes (0 for no entries anywhere).
+  double max_abs(const Eigen::VectorXd& v) const {
+    double m = v.size() > 0 ? v.cwiseAbs().maxCoeff() : 0.0;
+    max(&m, 1);
+    return m;
+  }
+  double max_of(double v) const {
+    max(&v, 1);
+    return v;
+  }
+
+  // The identity: one process.
+  static const Reduction& local() {
+    static const Reduction r;
+    return r;
+  }
+};
 
 class Objective {
  public:
@@ -14,6 +53,8 @@ class Objective {
   virtual double value(const double* x) = 0;
   // F(x) and dF/dx into g (num_variables() entries; unspecified when F is +infinity).
   virtual double value_and_gradient(const double* x, double* g) = 0;
+  // Reductions over the processes sharing the variables (the identity on one process).
+  virtual const Reduction& reduction() const { return Reduction::local(); }
 };
 
 }  // namespace hexshape::optimizers

@@ -16,9 +16,50 @@ bool worse(const metrics::QualitySummary& q, const metrics::QualitySummary& star
          q.condition.max > start.condition.max;
 }
 
-// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (quality `after`); moves it
-// back towards `start` to the largest fraction t of the move that is no worse than the start on
-// either measure: t on a grid of sixteenths, then refined by bisection towards the next worse t.
+nlohmann::json boundary_json(const OptimizeResult& r) {
+  if (!r.boundary) return {{"mode", "fixed"}};
+  const BoundaryReport& b = *r.boundary;
+  return {{"mode", "slide"},
+          {"feature_angle", b.feature_angle},
+          {"patches", b.patches},
+          {"curves", b.curves},
+          {"corners", b.corners},
+          {"sliding_nodes", b.sliding_nodes},
+          {"released_nodes", b.released_nodes},
+          {"deviation",
+           {{"max", b.deviation.max},
+            {"mean", b.deviation.mean},
+            {"max_forward", b.deviation.max_forward},
+            {"max_backward", b.deviation.max_backward},
+            {"diagonal", b.deviation.diagonal}}}};
+}
+
+}  // namespace
+
+std::string to_string(UntangleMode m) {
+  switch (m) {
+    case UntangleMode::kAuto: return "auto";
+    case UntangleMode::kAlways: return "always";
+    case UntangleMode::kNever: return "never";
+  }
+  return "auto";
+}
+
+std::string to_string(BoundaryMode m) { return m == BoundaryMode::kSlide ? "slide" : "fixed"; }
+
+BoundaryMode parse_boundary_mode(const std::string& text) {
+  if (text == "fixed") return BoundaryMode::kFixed;
+  if (text == "slide") return BoundaryMode::kSlide;
+  throw InputError("boundary: expected 'fixed' or 'slide', got '" + text + "'");
+}
+
+UntangleMode parse_untangle_mode(const std::string& text) {
+  if (text == "auto") return UntangleMode::kAuto;
+  if (text == "always") return UntangleMode::kAlways;
+  if (text == "never") return UntangleMode::kNever;
+  throw InputError("untangle: expected 'auto', 'always' or 'never', got '" + text + "'");
+}
+
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
                            const metrics::QualitySummary& start_quality, const boundary::SurfaceModel* surface,
@@ -75,49 +116,10 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
   return report;
 }
 
-nlohmann::json boundary_json(const OptimizeResult& r) {
-  if (!r.boundary) return {{"mode", "fixed"}};
-  const BoundaryReport& b = *r.boundary;
-  return {{"mode", "slide"},
-          {"feature_angle", b.feature_angle},
-          {"patches", b.patches},
-          {"curves", b.curves},
-          {"corners", b.corners},
-          {"sliding_nodes", b.sliding_nodes},
-          {"released_nodes", b.released_nodes},
-          {"deviation",
-           {{"max", b.deviation.max},
-            {"mean", b.deviation.mean},
-            {"max_forward", b.deviation.max_forward},
-            {"max_backward", b.deviation.max_backward},
-            {"diagonal", b.deviation.diagonal}}}};
-}
-
-}  // namespace
-
-std::string to_string(UntangleMode m) {
-  switch (m) {
-    case UntangleMode::kAuto: return "auto";
-    case UntangleMode::kAlways: return "always";
-    case UntangleMode::kNever: return "never";
-  }
-  return "auto";
-}
-
-std::string to_string(BoundaryMode m) { return m == BoundaryMode::kSlide ? "slide" : "fixed"; }
-
-BoundaryMode parse_boundary_mode(const std::string& text) {
-  if (text == "fixed") return BoundaryMode::kFixed;
-  if (text == "slide") return BoundaryMode::kSlide;
-  throw InputError("boundary: expected 'fixed' or 'slide', got '" + text + "'");
-}
-
-UntangleMode parse_untangle_mode(const std::string& text) {
-  if (text == "auto") return UntangleMode::kAuto;
-  if (text == "always") return UntangleMode::kAlways;
-  if (text == "never") return UntangleMode::kNever;
-  throw InputError("untangle: expected 'auto', 'always' or 'never', got '" + text + "'");
-}
+template NoHarmReport keep_no_worse(mesh::CellMesh<8>&, const Eigen::Matrix3Xd&, const metrics::QualitySummary&,
+                                    const boundary::SurfaceModel*, metrics::QualitySummary&);
+template NoHarmReport keep_no_worse(mesh::CellMesh<4>&, const Eigen::Matrix3Xd&, const metrics::QualitySummary&,
+                                    const boundary::SurfaceModel*, metrics::QualitySummary&);
 
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {

@@ -90,6 +90,15 @@ struct OptimizeResult {
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
 
+// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (quality `after`); moves it
+// back towards `start` to the largest fraction t of the move that is no worse than the start on
+// either measure: t on a grid of sixteenths, then refined by bisection towards the next worse t.
+// `after` becomes the quality of the mesh returned. (A distributed run applies it on rank 0.)
+template <int K>
+NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
+                           const metrics::QualitySummary& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualitySummary& after);
+
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,
 //  cpu_seconds, active_cells, free_nodes, total_seconds (untangling included), interrupted,
 //  untangle (null when it did not run), boundary ({mode: fixed} or the slide's report),

@@ -84,6 +84,33 @@ struct QualityAccumulator {
   }
 };
 
+// Distributed (distribution.hpp): the free nodes are those this process owns (its culling is right
+// for them, all their cells being in the piece); E holds the own cells with a free node anywhere
+// (each non-owned node's status comes from its owner in one exchange) and the ghost cells around
+// an own free node, which the gradient needs.
+template <int K>
+ActiveSet restrict_to_owned(const mesh::CellMesh<K>& mesh, const ActiveSet& set, const Distribution& d, bool cull) {
+  const int np = mesh.num_points();
+  ActiveSet out;
+  out.free.index.assign(np, -1);
+  Eigen::Matrix3Xd free_anywhere = Eigen::Matrix3Xd::Zero(3, np);
+  for (int v : set.free.nodes)
+    if (d.owned[v]) {
+      out.free.index[v] = out.free.size();
+      out.free.nodes.push_back(v);
+      free_anywhere(0, v) = 1.0;
+    }
+  d.group->exchange(free_anywhere);
+  for (int c = 0; c < mesh.num_cells(); ++c) {
+    const auto& cell = mesh.cells[c];
+    const bool in_e =
+        c < d.own_cells ? !cull || std::any_of(cell.begin(), cell.end(), [&](int v) { return free_anywhere(0, v) != 0.0; })
+                        : std::any_of(cell.begin(), cell.end(), [&](int v) { return out.free.index[v] >= 0; });
+    if (in_e) out.active_cells.push_back(c);
+  }
+  return out;
+}
+
 template <int K>
 class CellProblem final : public Problem {
  public:
@@ -103,18 +130,31 @@ class CellProblem final : public Problem {
     const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
     const int m = mesh.num_cells();
     ActiveSet set = cull(mesh, topology_, q, options);
+    const Distribution* distribution = options.distribution.get();
+    if (distribution) {
+      if (options.surface) throw InputError("boundary slide: not available in a distributed run (use --boundary fixed)");
+      set = restrict_to_owned(mesh, set, *distribution, options.cull);
+    }
     free_ = std::move(set.free);
     active_ = std::move(set.active_cells);
-    int tangled_movable = 0;
+    // Own cells come first in a piece, so the own cells of E are its first own_active_ slots.
+    const int own_cells = distribution ? distribution->own_cells : m;
+    own_active_ = static_cast<int>(std::lower_bound(active_.begin(), active_.end(), own_cells) - active_.begin());
+    double tangled_movable = 0;
     std::vector<std::uint8_t> in_e(m, 0);
-    for (int c : active_) {
-      in_e[c] = 1;
-      tangled_movable += q[c].tangled;
+    for (int s = 0; s < static_cast<int>(active_.size()); ++s) {
+      in_e[active_[s]] = 1;
+      if (s < own_active_) tangled_movable += q[active_[s]].tangled;
     }
-    for (int c = 0; c < m; ++c)
+    for (int c = 0; c < own_cells; ++c)
       if (!in_e[c]) fixed_quality_.add(q[c], options.p, options.measure);
+    double counts[2] = {tangled_movable, static_cast<double>(own_active_)};
+    reduction().sum(counts, 2);
+    tangled_movable = counts[0];
+    normalizer_ = counts[1];
+    total_active_cells_ = static_cast<long>(normalizer_);
     if (tangled_movable > 0)
-      throw InputError("the mesh has " + std::to_string(tangled_movable) +
+      throw InputError("the mesh has " + std::to_string(static_cast<long>(tangled_movable)) +
                        " tangled elements that the optimizer would move; untangle it first");
 
     x0_.resize(3 * free_.size());
@@ -146,11 +186,11 @@ class CellProblem final : public Problem {
       for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
         shortest_edge_[i] = std::min(shortest_edge_[i], (points_.col(topology_.edge_neighbors[e]) - points_.col(v)).norm());
     }
-    if (free_.size() > 0) {
-      double sum = 0.0;
-      for (double h : shortest_edge_) sum += h;
-      typical_edge_ = sum / free_.size();
-    }
+    double edges[2] = {0.0, static_cast<double>(free_.size())};
+    for (double h : shortest_edge_) edges[0] += h;
+    reduction().sum(edges, 2);
+    if (edges[1] > 0) typical_edge_ = edges[0] / edges[1];
+    total_variables_ = 3 * static_cast<long>(edges[1]);
 
     if constexpr (K == 4)
       for (int c : active_) reference_normals_.push_back(mesh::quad_normal(mesh::cell_points(mesh, c)));
@@ -217,6 +257,7 @@ class CellProblem final : public Problem {
           ++tangled;
           break;
         }
+        if (s >= own_active_) continue;  // a ghost cell: its owner counts it
         if (g) acc.add(stats, options_.p, options_.measure);
         sum += c;
       }
@@ -226,6 +267,7 @@ class CellProblem final : public Problem {
     // Statistics come with gradient evaluations (the points optimizers accept), not with every
     // line-search trial.
     if (g) cached_quality_valid_ = false;
+    if (options_.distribution) return finish_distributed(x, g, tangled > 0);
     if (tangled > 0) return kInf;
     if (g) {
       QualityAccumulator all = fixed_quality_;
@@ -245,13 +287,58 @@ class CellProblem final : public Problem {
     return total / n - 1.0;
   }
 
+  // The global F (one reduction; two more for the statistics with a gradient), reached by every
+  // process in the same evaluation: +infinity on one process is +infinity on all.
+  double finish_distributed(const double* x, double* g, bool tangled) {
+    double sums[6] = {0.0};
+    for (double s : block_sums_) sums[0] += s;
+    if (tangled) sums[0] = kInf;
+    QualityAccumulator all = fixed_quality_;
+    if (g) {
+      for (const auto& q : block_quality_) all.add(q);
+      reduce(all, sums);
+    } else {
+      reduction().sum(sums, 1);
+    }
+    if (!(sums[0] < kInf)) return kInf;
+    if (g) {
+      cached_quality_ = finish_quality(all);
+      cached_x_.assign(x, x + num_variables());
+      cached_quality_valid_ = true;
+      gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), normalizer_ > 0 ? 1.0 / normalizer_ : 0.0,
+                            threads_, free_.size() >= kParallelBlocks * kBlock, g);
+      node_map_.project_gradient(g);
+    }
+    return normalizer_ > 0 ? sums[0] / normalizer_ - 1.0 : 0.0;
+  }
+
+  // The statistics over all processes: sums[0] carries another value to add (F) in the same reduction.
+  void reduce(QualityAccumulator& a, double* sums) const {
+    sums[1] = a.sum_worst;
+    sums[2] = a.sum_rms;
+    sums[3] = a.untangled;
+    sums[4] = a.tangled;
+    sums[5] = a.above;
+    reduction().sum(sums, 6);
+    double maxima[3] = {a.max_worst, a.max_rms, -a.min_sj};
+    reduction().max(maxima, 3);
+    a.sum_worst = sums[1];
+    a.sum_rms = sums[2];
+    a.untangled = static_cast<int>(sums[3]);
+    a.tangled = static_cast<int>(sums[4]);
+    a.above = static_cast<int>(sums[5]);
+    a.max_worst = maxima[0];
+    a.max_rms = maxima[1];
+    a.min_sj = -maxima[2];
+  }
+
   // Central differences of the local sum around each node (the other cells do not change), so
   // one gradient costs 6 local sums per free node instead of 6 global evaluations.
   void numerical_gradient(const double* x, double* g) override {
     sync(x);
     cached_sync_x_ = x;
     const int nf = free_.size();
-    const double scale = active_.empty() ? 0.0 : 1.0 / static_cast<double>(active_.size());
+    const double scale = normalizer_ > 0 ? 1.0 / normalizer_ : 0.0;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock / 8)
     for (int i = 0; i < nf; ++i) {
       for (int d = 0; d < 3; ++d) {
@@ -271,9 +358,16 @@ class CellProblem final : public Problem {
   }
 
   IterateQuality compute_quality(const double* x) override {
-    if (cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x)) return cached_quality_;
+    bool cached = cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x);
+    if (options_.distribution) {
+      // Every process must take the same branch (the other one reduces).
+      double missed = cached ? 0.0 : 1.0;
+      reduction().max(&missed, 1);
+      cached = missed == 0.0;
+    }
+    if (cached) return cached_quality_;
     sync(x);
-    const int t = static_cast<int>(active_.size());
+    const int t = own_active_;
     const int blocks = static_cast<int>(quality_blocks_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
@@ -290,6 +384,10 @@ class CellProblem final : public Problem {
     }
     QualityAccumulator all = fixed_quality_;
     for (const auto& b : quality_blocks_) all.add(b);
+    if (options_.distribution) {
+      double sums[6] = {0.0};
+      reduce(all, sums);
+    }
     return finish_quality(all);
   }
 
@@ -315,7 +413,11 @@ class CellProblem final : public Problem {
     std::uint8_t corner;
   };
 
-  void sync(const double* x) { node_map_.place(x, free_, points_, threads_, free_.size() >= kParallelBlocks * kBlock); }
+  // The positions at x; distributed, the halo exchange brings the nodes other processes own.
+  void sync(const double* x) {
+    node_map_.place(x, free_, points_, threads_, free_.size() >= kParallelBlocks * kBlock);
+    if (options_.distribution) options_.distribution->group->exchange(points_);
+  }
 
 
   void gather(int cell, double* xc) const {
@@ -388,6 +490,8 @@ class CellProblem final : public Problem {
   }
 
   std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
+    if (options_.distribution)
+      throw InputError("node-by-node smoothing (smart Laplace, worst-cg's presmoothing) is not available in a distributed run");
     const int n = static_cast<int>(active_.size());
     std::vector<std::uint8_t> bad(n, 0);
 #pragma omp parallel for schedule(static) num_threads(threads_) if (n >= kParallelBlocks * kBlock)
@@ -410,6 +514,15 @@ class CellProblem final : public Problem {
   }
 
   double max_distortion(const double* x) const override {
+    if (options_.distribution) {
+      // The nodes other processes own are read from points_, which must be at x.
+      const_cast<CellProblem*>(this)->sync(x);
+      return reduction().max_of(local_max_distortion(x));
+    }
+    return local_max_distortion(x);
+  }
+
+  double local_max_distortion(const double* x) const {
     double worst = 0.0;
     alignas(64) double xc[3 * K];
     const metrics::ElementObjective element(*metric_, 0.0);
@@ -452,6 +565,8 @@ class CellProblem final : public Problem {
   mesh::Topology<K> topology_;
   int threads_ = 1;
   std::vector<int> active_;
+  int own_active_ = 0;     // the first own_active_ cells of E are summed (all but a piece's ghosts)
+  double normalizer_ = 0;  // N = |E| over all processes
   std::vector<int> gather_offsets_, gather_;
   std::vector<int> around_offsets_;
   std::vector<Around> around_;

@@ -25,6 +25,7 @@
 #include "mesh/cell_mesh.hpp"
 #include "mesh/topology.hpp"
 #include "metrics/element_objective.hpp"
+#include "optimizers/distribution.hpp"
 #include "optimizers/node_map.hpp"
 
 #include <Eigen/Core>
@@ -61,6 +62,11 @@ struct ProblemOptions {
   // Set: boundary nodes slide on this surface (made from the same mesh; node_map.hpp), except
   // its corners and fixed nodes. Unset: the boundary is fixed.
   std::shared_ptr<const boundary::SurfaceModel> surface;
+  // Set: the mesh is one piece of a partitioned mesh and F, its gradient and the quality are
+  // those of the whole mesh (distribution.hpp); every process must then make the same calls.
+  // The node-local queries (Laplace-type methods, worst-cg's presmoothing) and a sliding boundary
+  // are not available then.
+  std::shared_ptr<const Distribution> distribution;
 };
 
 // Quality of the whole mesh at an iterate (all elements, not only E).
@@ -81,6 +87,13 @@ class Problem {
   virtual ~Problem() = default;
 
   int num_variables() const { return 3 * free_.size(); }
+  // Over all processes of a distributed problem (num_variables() on one process).
+  long total_variables() const { return total_variables_; }
+  long total_active_cells() const { return total_active_cells_; }  // |E| over all processes
+  // The reductions over the processes sharing the variables (the identity on one process).
+  const Reduction& reduction() const {
+    return options_.distribution ? static_cast<const Reduction&>(*options_.distribution->group) : Reduction::local();
+  }
   int num_free_nodes() const { return free_.size(); }
   const mesh::FreeNodes& free_nodes() const { return free_; }
   const Eigen::VectorXd& initial_point() const { return x0_; }
@@ -146,6 +159,7 @@ class Problem {
   Eigen::Matrix3Xd points_;  // the mesh's points; free columns overwritten at each evaluation
   NodeMap node_map_;         // variables -> positions (sliding boundary nodes projected)
   long evaluations_ = 0, gradient_evaluations_ = 0;
+  long total_variables_ = 0, total_active_cells_ = 0;
 };
 
 // Builds the problem for a mesh and a metric (by registry name). Throws InputError when an

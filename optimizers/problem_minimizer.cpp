@@ -22,7 +22,7 @@ class MonitorCallback final : public MinimizerCallback {
 Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,
                          const MinimizerOptions& minimizer, const std::string& optimizer) {
   IterationMonitor monitor(problem, options, optimizer);
-  if (problem.num_variables() == 0) {
+  if (problem.total_variables() == 0) {
     Eigen::VectorXd g(0);
     const double f = problem.value_and_gradient(x.data(), g.data());
     monitor.record(0, x.data(), f, g.data());

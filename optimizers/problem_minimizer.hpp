@@ -19,6 +19,7 @@ class ProblemObjective final : public Objective {
   int num_variables() const override { return problem_.num_variables(); }
   double value(const double* x) override { return problem_.value(x); }
   double value_and_gradient(const double* x, double* g) override { return problem_.value_and_gradient(x, g); }
+  const Reduction& reduction() const override { return problem_.reduction(); }
 
  private:
   Problem& problem_;

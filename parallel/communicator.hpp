@@ -24,8 +24,9 @@ class Communicator {
   double max(double v) const;
   double min(double v) const;
   bool any(bool v) const;
-  // Element-wise sum in place.
+  // Element-wise sum / max in place.
   void sum(double* values, int count) const;
+  void max(double* values, int count) const;
   // Reductions performed so far (a measure of the synchronisation cost of an iteration).
   long reductions() const { return reductions_; }
 

@@ -80,6 +80,17 @@ if(TARGET hexshape_mpi)
     set_tests_properties(Mpi.halo_np${np} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS ${np}
                          ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none")
   endforeach()
+  # `mpirun -np N hexshape optimize` against the single process (tests/mpi/distributed_optimize.py).
+  set(distributed_check /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/mpi/distributed_optimize.py"
+      "$<TARGET_FILE:hexshape>" "${MPIEXEC_EXECUTABLE}")
+  foreach(np 1 2 3 4)
+    add_test(NAME Mpi.optimize_matches_single_process_np${np} COMMAND ${distributed_check} match ${np})
+    set_tests_properties(Mpi.optimize_matches_single_process_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np})
+  endforeach()
+  add_test(NAME Mpi.optimize_refuses_nlopt COMMAND ${distributed_check} nlopt)
+  add_test(NAME Mpi.optimize_killed_rank_ends_cleanly COMMAND ${distributed_check} kill)
+  set_tests_properties(Mpi.optimize_refuses_nlopt Mpi.optimize_killed_rank_ends_cleanly
+                       PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2)
 endif()
 
 # hexshape's quality figures against an independent numpy implementation (scripts/), on every

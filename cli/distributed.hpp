@@ -1,0 +1,52 @@
+#pragma once
+// `mpirun -np N hexshape optimize IN OUT [options]`: the same command over N processes. Rank 0
+// reads the mesh, partitions its cells with METIS and sends each rank its piece (own cells, one
+// ghost layer; parallel/partition.hpp); every rank optimizes its own free nodes with the same
+// optimizer, every decision reduced over all ranks (optimizers/distribution.hpp); rank 0 gathers
+// the positions, applies do-no-harm and writes OUT through a temporary file, and prints the
+// summary or the JSON (with "ranks", "elements_per_rank" and "mpi": the reductions and halo
+// traffic). Progress on stderr comes from rank 0 only.
+//
+// Not distributed (refused with one line under np > 1; with one process under mpirun they run
+// as without it): NLopt's serial algorithms, the node-by-node smoothers, worst-cg's
+// presmoothing, the untangling stage and the sliding boundary.
+#include "cli/commands.hpp"
+#include "optimizers/optimize.hpp"
+
+#include <optional>
+#include <string>
+
+namespace hexshape::cli {
+
+// Started by mpirun (Open MPI's or a PMI launcher's environment). Without MPI compiled in: false.
+bool launched_by_mpirun();
+
+// MPI_Init in the constructor and MPI_Finalize in the destructor, when launched by mpirun.
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+
+// Processes of the MPI run (1 when not under mpirun) and this one's rank.
+int mpi_size();
+int mpi_rank();
+
+struct DistributedJob {
+  std::string input, output, kind, fixed_nodeset, trace;
+  bool json = false, quiet = false;
+  optimizers::OptimizeRequest request;
+};
+
+// The exit code of the distributed run; nullopt when it should run as a single process (one
+// process under mpirun and a request that is not distributed).
+std::optional<int> optimize_distributed(const DistributedJob& job);
+
+// Shared with the single-process command (command_optimize.cpp).
+void print_summary(const optimizers::OptimizeResult& r, const std::string& output);
+template <int K>
+void write_optimized(const mesh::CellMesh<K>& mesh, const optimizers::OptimizeResult& result, const std::string& output);
+
+}  // namespace hexshape::cli
