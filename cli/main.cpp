@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
       if (mpi_size() > 1 && name != "optimize") {
         // Only optimize is distributed; N copies of another command would race on its outputs.
         if (mpi_rank() == 0)
-          std::cerr << "hexshape: " << name << " runs in one process; under mpirun with " << mpi_size()
-                    << " processes only `optimize` is distributed\n";
+          std::cerr << "hexshape: " << name << " is not distributed: under mpirun with " << mpi_size()
+                    << " processes only `optimize` is (run it without mpirun)\n";
         return kExitUsage;
       }
       return c.run(args);

@@ -6,7 +6,7 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              1e-9 relative, nothing tangled, "ranks" = NP, "elements_per_rank" sums to the cells
              with every rank holding some, and the halo/reduction counters are present; for
              paper-cg (the paper's preset: culling, floor), lbfgs and worst-cg without presmoothing
-  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file
+  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` the same
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
 """
@@ -92,6 +92,10 @@ with tempfile.TemporaryDirectory() as tmp:
               f"nlopt under np 2: stderr {r.stderr!r}")
         check(r.stdout == "", f"nlopt under np 2: stdout {r.stdout!r}")
         check(not os.path.exists(out), "nlopt under np 2 wrote OUT")
+        # `run` (experiments) is not distributed: refused the same way.
+        r = run(["run", os.path.join(tmp, "missing.json")], ranks=2, quiet_mpirun=True)
+        lines = [l for l in r.stderr.splitlines() if l.strip()]
+        check(r.returncode == 2 and len(lines) == 1 and "not distributed" in lines[0], f"run under np 2: {r.stderr!r}")
 
     elif CHECK == "kill":
         out = os.path.join(tmp, "killed.vtu")

@@ -47,7 +47,7 @@ class HalfReduction final : public Reduction {
   int rank_;
 };
 
-// F = sum_i w_i (x_i - c_i)^2 + (x_i - c_i)^4 / 4 over variables first .. first + count - 1 (the
+// F = sum_i 1 + w_i (x_i - c_i)^2 + (x_i - c_i)^4 / 4 over variables first .. first + count - 1 (the
 // partial sum reduced over the holders), w_i = 1 + i/2, c_i = 2.5 - 0.3 i: separable, so the
 // halves are coupled through the reductions only. +infinity when some x_i > 3 (a feasibility
 // bound the line search must respect).
@@ -66,7 +66,7 @@ class Separable : public Objective {
       const int i = first_ + j;
       const double w = 1.0 + 0.5 * i, c = 2.5 - 0.3 * i, e = x[j] - c;
       if (x[j] > 3.0) f = kInf;
-      f += w * e * e + 0.25 * e * e * e * e;
+      f += 1.0 + w * e * e + 0.25 * e * e * e * e;
       if (g) g[j] = 2.0 * w * e + e * e * e;
     }
     reduce_.sum(&f, 1);
@@ -95,7 +95,7 @@ void expect_same_as_one_process(const MinimizerOptions& options) {
   Solve(options, left, a.x, nullptr, &a.summary);
   other.join();
 
-  EXPECT_GT(one.summary.iterations, 3);
+  EXPECT_EQ(one.summary.iterations, 8);
   EXPECT_EQ(a.summary.iterations, one.summary.iterations);
   EXPECT_EQ(b.summary.iterations, one.summary.iterations);
   EXPECT_EQ(a.summary.status, one.summary.status);
@@ -113,7 +113,7 @@ MinimizerOptions configuration(DirectionType direction, LineSearchType search) {
   o.direction.type = direction;
   o.line_search.type = search;
   o.initial_step_length = 6.0;  // long enough that first trials cross the bound x <= 3
-  o.max_iterations = 40;
+  o.max_iterations = 8;  // far from the minimum, where x is determined beyond the rounding of F
   return o;
 }
 
