@@ -7,6 +7,7 @@ add_library(hexshape_experiments
   json_reader.cpp
   level_sets.cpp
   mesh_source.cpp
+  mesh_study.cpp
   node_patch.cpp
   provenance.cpp
   runner.cpp

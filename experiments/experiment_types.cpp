@@ -2,6 +2,7 @@
 
 #include "experiments/convexity.hpp"
 #include "experiments/level_sets.hpp"
+#include "experiments/mesh_study.hpp"
 #include "experiments/runner.hpp"
 
 #include <any>
@@ -41,7 +42,12 @@ Registry<ExperimentType>& experiment_types() {
        {"convexity", "are the sublevel sets of F convex? random patches, one or two free nodes",
         study(parse_convexity_spec, [](const ConvexitySpec& s) { return run_convexity(s); }, write_convexity)},
        {"segment", "F along one segment of one patch (re-runs a saved convexity counterexample)",
-        study(parse_segment_spec, [](const SegmentSpec& s) { return run_segment(s); }, write_segment)}});
+        study(parse_segment_spec, [](const SegmentSpec& s) { return run_segment(s); }, write_segment)},
+       {"mesh-study", "mesh files x optimizers x boundary modes x metrics, each beside its published result",
+        {[](ExperimentSpec& spec) { spec.study = parse_mesh_study(spec.raw, spec.base_dir, spec.name); },
+         [](const ExperimentSpec& spec, const RunContext& context) {
+           return run_mesh_study(std::any_cast<const MeshStudySpec&>(spec.study), context);
+         }}}});
   return registry;
 }
 

@@ -76,6 +76,20 @@ def captions(out, fig):
                    f" Numbers: [compare-metrics.md]({fig}/compare-metrics.md).",
          ["hexshape run experiments/compare-metrics.json --out OUT/compare-metrics",
           f"{PY} plots/compare_metrics.py OUT/compare-metrics/results.json --out OUT/{fig}"]),
+        ("real-meshes-quality.png", "Real-mesh study: min SJ and worst κ/3 per mesh and method",
+         lambda n: "Every optimizer × boundary (circle fixed, triangle slide) × objective (filled condition, hollow "
+                   "scaled Jacobian) of experiments/real-meshes.json per mesh (rows): min scaled Jacobian (left) and "
+                   "worst κ/3 over untangled cells (right, log); x = could not untangle, grey bar = the input, black "
+                   "star = the published result. Independent check of the headline figures: "
+                   f"[real-meshes-independent.md]({fig}/real-meshes-independent.md).",
+         [repro.replace("--out OUT", "--only real-meshes --out OUT"),
+          f"{PY} plots/real_meshes.py OUT/real-meshes/results.json --out OUT/{fig}"]),
+        ("real-meshes-sj-*.png", "Real-mesh study: per-cell scaled Jacobian before and after",
+         lambda n: f"Histogram (log counts) of the scaled Jacobian of every cell of {n[len('real-meshes-sj-'):-4]}: "
+                   "the input (grey), the published result where there is one (black), the best fixed-boundary and "
+                   "the best sliding-boundary run (the untangled run with the highest min SJ).",
+         [repro.replace("--out OUT", "--only real-meshes --out OUT"),
+          f"{PY} plots/real_meshes.py OUT/real-meshes/results.json --out OUT/{fig}"]),
         ("level_sets.png", "Level sets of the quad objective (paper Figs. 2–3), all panels",
          lambda n: "Contours of F as one free node moves, for the three boundary configurations side by side; "
                    "infeasible region hatched, the minimum marked.",

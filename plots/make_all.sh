@@ -3,7 +3,8 @@
 # experiments the figures need that the reproductions do not run, into subfolders of OUT:
 #   OUT/plots-histograms/   hexshape run experiments/plots-histograms.json (meshes before and after)
 #   OUT/compare-metrics/    hexshape run experiments/compare-metrics.json  (~1.5 min on 2 cores)
-#   OUT/figures/            every PNG and SVG, the compare-metrics tables, and (from
+#   OUT/figures/            every PNG and SVG, the compare-metrics tables, the real-mesh study's
+#                           figures and independent check (from OUT/real-meshes/), and (from
 #                           plots/make_figures.sh) the level sets, convexity study and hex gallery
 #   OUT/figures.md          a Markdown section linking each PNG with a caption and its command
 # usage: plots/make_all.sh OUT
@@ -61,6 +62,11 @@ histograms() {
   run_experiment experiments/plots-histograms.json "$out/plots-histograms" &&
     "$python" plots/quality_histograms.py "$out/plots-histograms/results.json" --hexshape "$hexshape" --out "$figures"
 }
+real_meshes() {
+  [[ -f "$out/real-meshes/results.json" ]] ||
+    { echo "make_all.sh: $out/real-meshes/results.json: no such file (hexshape reproduce runs the study)" >&2; return 1; }
+  "$python" plots/real_meshes.py "$out/real-meshes/results.json" --out "$figures"
+}
 compare() {
   run_experiment experiments/compare-metrics.json "$out/compare-metrics" &&
     "$python" plots/compare_metrics.py "$out/compare-metrics/results.json" --out "$figures"
@@ -75,6 +81,9 @@ step "Table IV" "$python" plots/table4_scaling.py "$report" --out "$figures"
 step "Table III" "$python" plots/table3_trace.py "$table3" --runs all --out "$figures"
 # Quality histograms before and after, per optimizer.
 step "quality histograms" histograms
+# The real-mesh study (issue 12): min SJ and worst kappa/3 per mesh and method, per-cell SJ
+# histograms, and the independent check of its headline figures.
+step "real-mesh study" real_meshes
 # Metric x optimizer comparison: chart, Markdown table, CSV.
 step "compare-metrics" compare
 # Level sets (Figs. 2-3), convexity study, counterexample segments, hex gallery (Fig. 1 / Table II).

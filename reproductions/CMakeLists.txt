@@ -1,7 +1,7 @@
 # The paper's numbers, the known failures, each reproduction's experiments.json and report.md
 # template, and the experiment files the reproductions run are compiled in (embedded_files.cpp is
 # regenerated whenever one of them changes), so the binary runs from any folder.
-set(reproduction_ids section5 table3 table4)
+set(reproduction_ids real-meshes section5 table3 table4)
 set(embedded
   reproductions/paper/laplace.json
   reproductions/paper/peers.json
@@ -10,6 +10,7 @@ set(embedded
   reproductions/paper/table4.json
   reproductions/known_failures.json
   reproductions/report.md
+  experiments/real-meshes.json
   experiments/section5-perturbed.json
   experiments/section5-uniform.json
   experiments/table3-converged.json
@@ -41,6 +42,7 @@ add_library(hexshape_reproductions
   check.cpp
   embedded.cpp
   experiment_set.cpp
+  real-meshes/real-meshes.cpp
   report.cpp
   reproduction.cpp
   shared_meshes.cpp

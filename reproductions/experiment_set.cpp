@@ -75,6 +75,19 @@ experiments::ExperimentResult Experiments::run(const std::string& key, const jso
   return result;
 }
 
+json Experiments::run_study(const std::string& key) {
+  const experiments::ExperimentSpec parsed = experiments::parse_experiment(spec(key), {}, "reproduction");
+  experiments::RunContext context;
+  if (!options_.out_dir.empty()) context.out_dir = options_.out_dir / parsed.name;
+  context.threads = options_.threads;
+  context.quiet = options_.quiet;
+  context.interrupt = options_.interrupt;
+  const experiments::RunOutcome outcome = experiments::record_experiment(parsed, context);
+  const json& result = outcome.results["result"];
+  interrupted_ = interrupted_ || outcome.status == "interrupted";
+  return result;
+}
+
 std::string Experiments::output_link(const json& spec, const std::string& file) const {
   if (options_.out_dir.empty()) return "";
   return spec.value("name", std::string("reproduction")) + "/" + file;

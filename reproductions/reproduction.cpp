@@ -9,6 +9,7 @@
 namespace hexshape::reproductions {
 
 // Defined in reproductions/<id>/<id>.cpp.
+Reproduction real_meshes_reproduction();
 Reproduction section5_reproduction();
 Reproduction table3_reproduction();
 Reproduction table4_reproduction();
@@ -17,6 +18,8 @@ const Registry<Reproduction>& reproductions() {
   static const Registry<Reproduction> registry(
       "reproduction",
       {
+          {"real-meshes", "Issue 12: real hex meshes, every optimizer x boundary fixed | slide x objective, beside published results",
+           real_meshes_reproduction()},
           {"section5", "Section 5: the uniform and the perturbed unit-cube grid", section5_reproduction()},
           {"table3", "Table III: an unstructured mesh with a few bad elements", table3_reproduction()},
           {"table4", "Table IV: CPU time against mesh size", table4_reproduction()},

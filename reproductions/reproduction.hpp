@@ -74,6 +74,10 @@ class Experiments {
   // Runs spec(key), or `spec` (an edited spec(key)); remembers whether a run was interrupted.
   experiments::ExperimentResult run(const std::string& key);
   experiments::ExperimentResult run(const std::string& key, const nlohmann::json& spec);
+  // Runs spec(key) when its type is not "optimize" (a study: "mesh-study", ...) through its
+  // experiment type, results.json beside its files as `hexshape run` writes them; returns the
+  // type's result (results.json's "result").
+  nlohmann::json run_study(const std::string& key);
   bool interrupted() const { return interrupted_; }
   // "table3-meshes/trace-000.csv" when there is an output folder, else "".
   std::string output_link(const nlohmann::json& spec, const std::string& file) const;

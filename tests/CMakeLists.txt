@@ -44,7 +44,7 @@ hexshape_tests(reproductions "reproduction" hexshape_reproductions)
 # scripts run with): a PNG is written, and a missing input is one line. Skipped (exit 77) when that
 # Python or its matplotlib is missing.
 set(HEXSHAPE_PLOTS_PYTHON /usr/bin/python3)
-foreach(plot table4 table3 histograms compare figures_md)
+foreach(plot table4 table3 histograms compare real_meshes figures_md)
   if(EXISTS "${HEXSHAPE_PLOTS_PYTHON}")
     add_test(NAME Plots.${plot}
              COMMAND "${HEXSHAPE_PLOTS_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py"

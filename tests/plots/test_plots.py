@@ -3,7 +3,7 @@
 hexshape commands write, a few rows each): it must exit 0 and write a PNG (and SVG). Then the same
 script on a missing input: exit 1 and one line on stderr naming the file, no traceback.
 
-usage: test_plots.py PLOTS_DIR NAME   (NAME: table4 | table3 | histograms | compare | figures_md)
+usage: test_plots.py PLOTS_DIR NAME   (NAME: table4 | table3 | histograms | compare | real_meshes | figures_md)
 Exits 77 (ctest's skip code) when this Python has no matplotlib or numpy.
 """
 import json
@@ -103,6 +103,47 @@ def compare(d):
     return [os.path.join(d, "results.json")], ["compare-metrics", "compare-metrics-quad"]
 
 
+def real_meshes(d):
+    """A mesh study on two unit cubes side by side (exact figures: SJ 1, κ/3 1), written by meshio
+    for the independent check; per-cell CSVs with a few values."""
+    import meshio
+    import numpy as np
+    points = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1, 2)], dtype=float)
+    def node(x, y, z):
+        return x + 3 * y + 6 * z
+    hexes = np.array([[node(i, 0, 0), node(i + 1, 0, 0), node(i + 1, 1, 0), node(i, 1, 0),
+                       node(i, 0, 1), node(i + 1, 0, 1), node(i + 1, 1, 1), node(i, 1, 1)] for i in (0, 1)])
+    os.makedirs(d, exist_ok=True)
+    perfect = {"cells": 2, "tangled": 0, "min_scaled_jacobian": 1.0, "worst_condition": 1.0, "mean_condition": 1.0}
+    meshes, runs = [], []
+    for label, published in (("toy", True), ("other", False)):
+        meshio.write(os.path.join(d, f"{label}.vtu"), meshio.Mesh(points, [("hexahedron", hexes)]))
+        m = {"label": label, "file": os.path.join(d, f"{label}.vtu"), "cells": 2, "input": perfect, "cells_file": f"cells-{label}.csv"}
+        cols = ["input"]
+        if published:
+            m["published"] = {"file": os.path.join(d, f"{label}.vtu"), "by": "someone", "figures": perfect,
+                              "deviation": {"max": 0.01, "mean": 0.001}}
+            cols.append("published")
+        for k, (opt, boundary, metric) in enumerate((("worst-cg", "fixed", "condition"), ("worst-cg", "slide", "condition"),
+                                                     ("lbfgs", "slide", "scaled-jacobian"))):
+            rid = f"{len(runs):03d}"
+            meshio.write(os.path.join(d, f"mesh-{rid}.vtu"), meshio.Mesh(points, [("hexahedron", hexes)]))
+            cannot = boundary == "fixed" and label == "toy"
+            runs.append({"id": rid, "mesh": label, "optimizer": opt, "boundary": boundary, "metric": metric,
+                         "outcome": "cannot untangle" if cannot else "optimized",
+                         "after": dict(perfect, tangled=1, min_scaled_jacobian=-0.1) if cannot else perfect,
+                         "deviation": {"max": 0.0, "mean": 0.0}, "files": [f"mesh-{rid}.vtu"]})
+            cols.append(f"{opt}/{boundary}/{metric}")
+        # The input and "cannot untangle" rows: a tangled cell; the rest perfect.
+        lines = ["cell," + ",".join(cols)] + [f"{c}," + ",".join("-0.2" if (n == "input" or n.endswith("fixed/condition")) and c == 0
+                                                                 else "1" for n in cols) for c in range(2)]
+        write(os.path.join(d, f"cells-{label}.csv"), "\n".join(lines) + "\n")
+        meshes.append(m)
+    write(os.path.join(d, "results.json"), {"status": "complete", "type": "mesh-study",
+                                            "result": {"meshes": meshes, "runs": runs, "skipped": []}})
+    return [os.path.join(d, "results.json")], ["real-meshes-quality", "real-meshes-sj-toy", "real-meshes-sj-other"]
+
+
 def run(script, args, cwd):
     return subprocess.run([sys.executable, script] + args, cwd=cwd, capture_output=True, text=True, timeout=120)
 
@@ -118,10 +159,30 @@ def check_missing_input(plots, script, args, d):
     return ok
 
 
+def check_independent_disagreement(plots, script, args, d):
+    """The independent check agrees on the exact toy figures; a wrong figure makes it exit 1 with one line."""
+    with open(os.path.join(d, "out", "real-meshes-independent.json")) as f:
+        checked = json.load(f)
+    if checked["disagreements"] != 0 or not checked["rows"]:
+        print(f"FAIL: {script}: the independent check disagrees on exact figures: {checked}")
+        return False
+    with open(args[0]) as f:
+        results = json.load(f)
+    results["result"]["meshes"][0]["input"]["mean_condition"] = 1.5  # the file says 1
+    write(args[0], results)
+    done = run(os.path.join(plots, script), args + ["--out", os.path.join(d, "out2")], d)
+    lines = done.stderr.strip().splitlines()
+    if done.returncode != 1 or len(lines) != 1 or "independent" not in lines[0]:
+        print(f"FAIL: {script} with a wrong figure: exit {done.returncode}, stderr:\n{done.stderr}")
+        return False
+    return True
+
+
 def main():
     plots, name = os.path.abspath(sys.argv[1]), sys.argv[2]
     makers = {"table4": ("table4_scaling.py", table4), "table3": ("table3_trace.py", table3),
-              "histograms": ("quality_histograms.py", histograms), "compare": ("compare_metrics.py", compare)}
+              "histograms": ("quality_histograms.py", histograms), "compare": ("compare_metrics.py", compare),
+              "real_meshes": ("real_meshes.py", real_meshes)}
     with tempfile.TemporaryDirectory(prefix="hexshape-plots-test-") as d:
         os.environ["MPLCONFIGDIR"] = os.path.join(d, "mpl")  # no writes to $HOME
         if name == "figures_md":
@@ -163,6 +224,8 @@ def main():
                     print(f"FAIL: {stem}.png is not a PNG")
                     return 1
         if not check_missing_input(plots, script, args, d):
+            return 1
+        if name == "real_meshes" and not check_independent_disagreement(plots, script, args, d):
             return 1
         print(f"{script}: wrote {', '.join(s + '.png' for s in stems)}; one-line error on a missing input")
         return 0

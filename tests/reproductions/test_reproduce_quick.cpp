@@ -66,6 +66,21 @@ const reproductions::Check* find_check(const reproductions::ReproductionResult& 
 
 TEST(ReproductionQuick, Section5) { run_quick("section5"); }
 
+// The real-mesh study's quick subset: dragon_in (tangled, with the published output) and screw2
+// (untangled, with the peers' figures), one optimizer, both boundaries; every check family runs.
+TEST(ReproductionQuick, RealMeshes) {
+  const auto report = run_quick("real-meshes");
+  ASSERT_EQ(report.results.size(), 1u);
+  const auto& r = report.results[0];
+  for (const char* id : {"real-meshes.dragon.nothing-tangles", "real-meshes.dragon.slide-untangles",
+                         "real-meshes.dragon.beats-published", "real-meshes.screw2.nothing-tangles",
+                         "real-meshes.screw2.do-no-harm", "real-meshes.screw2.fixed-beats-peers"})
+    EXPECT_NE(find_check(r, id), nullptr) << id;
+  // The fixed run on dragon_in is in the table with its outcome, not dropped.
+  EXPECT_NE(r.markdown.find("worst-cg / fixed / condition"), std::string::npos);
+  EXPECT_NE(r.markdown.find("published (Livesu et al. 2015)"), std::string::npos);
+}
+
 TEST(ReproductionQuick, Table4) {
   const auto report = run_quick("table4");
   ASSERT_EQ(report.results.size(), 1u);
@@ -224,6 +239,19 @@ TEST(ReproductionData, QuickPatchesOnlyShortenTheSweeps) {
         expect_subset(quick.spec(key)["sweep"], full.spec(key)["sweep"], where + ": sweep");
     }
   }
+  // The real-mesh study's quick subset keeps meshes, optimizers, boundaries and metrics of the full one.
+  {
+    reproductions::ReproduceOptions full_options, quick_options;
+    quick_options.quick = true;
+    const nlohmann::json full = reproductions::Experiments("real-meshes", full_options).spec("study");
+    const nlohmann::json quick = reproductions::Experiments("real-meshes", quick_options).spec("study");
+    for (const char* axis : {"meshes", "optimizers", "boundary", "metrics"}) {
+      EXPECT_LE(quick[axis].size(), full[axis].size()) << axis;
+      for (const auto& q : quick[axis])
+        EXPECT_TRUE(std::find(full[axis].begin(), full[axis].end(), q) != full[axis].end()) << axis << ": " << q.dump();
+    }
+    EXPECT_LT(quick["meshes"].size(), full["meshes"].size());
+  }
   // The quick run's numerical-gradient run is as long as the rows its check compares.
   reproductions::ReproduceOptions quick_options;
   quick_options.quick = true;
@@ -254,7 +282,8 @@ TEST(ReproduceCommand, WritesTheReportAndExitsByTheChecks) {
   EXPECT_TRUE(std::filesystem::exists(dir / "section5-perturbed" / "summary.csv"));
   const RunResult bad = run_hexshape({"reproduce", "--only", "table5", "--out", dir.path().string()});
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.err.find("unknown reproduction 'table5' (known: section5, table3, table4)"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("unknown reproduction 'table5' (known: real-meshes, section5, table3, table4)"), std::string::npos)
+      << bad.err;
 }
 
 }  // namespace
