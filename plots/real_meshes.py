@@ -13,7 +13,8 @@ mesh-<run>.vtu). Writes into --out:
                                       the input, black star = the published mesh
   real-meshes-sj-<mesh>.png/.svg      per-cell scaled Jacobian: the input (grey), the published mesh,
                                       the best fixed and the best slide run (best = untangled with
-                                      the highest min SJ), log counts
+                                      the highest min SJ; when none untangled, the run that left the
+                                      fewest tangled cells, labelled so), log counts
   real-meshes-independent.md/.json    the headline figures (tangled, min SJ, worst and mean κ/3 of the
                                       input, the published mesh and the best runs) recomputed by
                                       scripts/independent_quality.py (numpy, no shared code) from
@@ -159,11 +160,16 @@ def histogram_figures(folder, meshes, runs, out):
             series.append((f"published ({m['published']['by']})", cols["published"], "black", False))
         for boundary, color in (("fixed", "#1b6ca8"), ("slide", "#f28e2b")):
             b = best(mine, boundary)
-            if b is None:
-                continue
+            what = "best"
+            if b is None:  # nothing untangled: the run that left the fewest tangled cells, said so
+                left = [r for r in mine if r["boundary"] == boundary and isinstance(r.get("after"), dict)]
+                if not left:
+                    continue
+                b = min(left, key=lambda r: (r["after"]["tangled"], -value(r["after"]["min_scaled_jacobian"])))
+                what = f"cannot untangle, {b['after']['tangled']} tangled left"
             key = f"{b['optimizer']}/{b['boundary']}/{b['metric']}"
             if key in cols:
-                series.append((f"best {boundary}: {b['optimizer']}, {b['metric']}", cols[key], color, False))
+                series.append((f"{boundary} ({what}): {b['optimizer']}, {b['metric']}", cols[key], color, False))
         lo = min(float(np.nanmin(s[1])) for s in series)
         bins = np.linspace(min(0.0, math.floor(lo * 20) / 20), 1.0 + 1e-9, 61)
         fig, ax = plt.subplots(figsize=(10, 4.8))

@@ -77,7 +77,20 @@ json measure(Experiments& ex) {
   v["untangled_inputs"] = json::array();
   v["peer_meshes"] = json::array();
   v["interrupted"] = result.value("status", std::string()) == "interrupted";
-  v["skipped"] = result["skipped"];
+  // The skip rules once each (the result lists every combination they left out).
+  v["skipped"] = json::array();
+  for (const json& sk : result["skipped"]) {
+    bool seen = false;
+    for (json& rule : v["skipped"])
+      if (rule["optimizer"] == sk.value("optimizer", json()) && rule["metric"] == sk.value("metric", json()) &&
+          rule["reason"] == sk["reason"]) {
+        rule["runs"] = rule["runs"].get<int>() + 1;
+        seen = true;
+      }
+    if (!seen)
+      v["skipped"].push_back({{"optimizer", sk.value("optimizer", json())}, {"metric", sk.value("metric", json())},
+                              {"reason", sk["reason"]}, {"runs", 1}});
+  }
   v["runs"] = result["runs"].size();
   for (const json& m : result["meshes"]) {
     const std::string label = m["label"].get<std::string>();
