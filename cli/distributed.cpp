@@ -148,11 +148,13 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   const optimizers::OptimizerEntry entry = optimizers::optimizer_entry(name);
   if (name.rfind("nlopt:", 0) == 0) return "optimize: " + name + " is one of NLopt's serial algorithms and" + where + "; use paper-cg, lbfgs or worst-cg";
   if (entry.value.untangles_only) return "optimize: the untangling stage (" + name + ")" + where + "; untangle with one process";
-  if (name == "laplace" || name == "smart-laplace")
+  if (name == "laplace" || name == "smart-laplace" || name == "newton-colour")
     return "optimize: " + name + " moves one node at a time (Gauss-Seidel) and" + where + "; use paper-cg, lbfgs or worst-cg";
   if (name == "worst-cg" && optimizers::WorstCgSettings::parse(request.options.settings).presmooth_sweeps > 0)
     return "optimize: worst-cg's presmoothing moves one node at a time and" + where +
            "; add --settings '{\"presmooth_sweeps\": 0}' or use --optimizer paper-cg or lbfgs";
+  if (request.polish_scaled_jacobian)
+    return "optimize: the scaled-Jacobian polish (the fast preset's) moves one node at a time and" + where + "; add --no-sj-polish";
   if (request.boundary == optimizers::BoundaryMode::kSlide) return "optimize: --boundary slide" + where + "; use --boundary fixed";
   if (request.untangle == optimizers::UntangleMode::kAlways) return "optimize: --untangle always" + where;
   return "";

@@ -13,6 +13,7 @@
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
 #include "optimizers/optimize.hpp"
+#include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
 
 #include <pybind11/numpy.h>
@@ -230,6 +231,7 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   request.feature_angle = a.feature_angle;
   // As the CLI's presets: fast does no harm, paper returns what the method returns.
   request.do_no_harm = !a.paper && !a.allow_worse;
+  request.polish_scaled_jacobian = optimizers::preset(a.paper ? "paper" : "fast").polish_scaled_jacobian;
   request.untangling.method = optimizers::parse_untangle_method(a.untangle_method);
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before any work
   return request;

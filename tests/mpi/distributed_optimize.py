@@ -42,8 +42,8 @@ def relative(a, b):
 
 CONFIGURATIONS = {
     "paper-cg": ["--preset", "paper"],
-    "lbfgs": ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3"],
-    "worst-cg": ["--optimizer", "worst-cg", "--settings", '{"presmooth_sweeps": 0}', "--p", "1.3"],
+    "lbfgs": ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"],
+    "worst-cg": ["--optimizer", "worst-cg", "--settings", '{"presmooth_sweeps": 0}', "--p", "1.3", "--no-sj-polish"],
 }
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -102,7 +102,7 @@ with tempfile.TemporaryDirectory() as tmp:
         env = dict(ENV, HEXSHAPE_TEST_KILL="1:40")
         start = time.monotonic()
         try:
-            r = run(["optimize", grid, out, "--optimizer", "lbfgs", "--no-cull", "--converge", "--quiet"], ranks=2,
+            r = run(["optimize", grid, out, "--optimizer", "lbfgs", "--no-cull", "--converge", "--no-sj-polish", "--quiet"], ranks=2,
                     timeout=60, env=env, quiet_mpirun=True)
             code = r.returncode
             lines = [l for l in r.stderr.splitlines() if l.strip()]
