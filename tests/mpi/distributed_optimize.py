@@ -6,7 +6,8 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              1e-9 relative, nothing tangled, "ranks" = NP, "elements_per_rank" sums to the cells
              with every rank holding some, and the halo/reduction counters are present; for
              paper-cg (the paper's preset: culling, floor), lbfgs and worst-cg without presmoothing
-  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` the same
+  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and the
+             scaled-Jacobian polish the same
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
 """
@@ -96,6 +97,12 @@ with tempfile.TemporaryDirectory() as tmp:
         r = run(["run", os.path.join(tmp, "missing.json")], ranks=2, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
         check(r.returncode == 2 and len(lines) == 1 and "not distributed" in lines[0], f"run under np 2: {r.stderr!r}")
+        # The fast preset's scaled-Jacobian polish moves one node at a time: refused, naming the flag.
+        out = os.path.join(tmp, "polish.vtu")
+        r = run(["optimize", grid, out, "--optimizer", "lbfgs", "--quiet"], ranks=2, quiet_mpirun=True)
+        lines = [l for l in r.stderr.splitlines() if l.strip()]
+        check(r.returncode == 2 and len(lines) == 1 and "--no-sj-polish" in lines[0], f"polish under np 2: {r.stderr!r}")
+        check(not os.path.exists(out), "polish under np 2 wrote OUT")
 
     elif CHECK == "kill":
         out = os.path.join(tmp, "killed.vtu")
