@@ -73,7 +73,7 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
   wrote = !result.untangle_failed() || write_partial;
   if (wrote) {
     mesh::WriteOptions write;
-    write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+    write.cell_fields = metrics::quality_fields(result.after_cells);  // assessed once, in optimize
     if (result.boundary)
       write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
     mesh::write_mesh(output, m, write);

@@ -28,7 +28,8 @@ void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3X
                          const optimizers::OptimizeRequest& request, RunRecord& rec) {
   optimizers::ProblemOptions options = request.problem;
   options.floor = 0.0;
-  const std::unique_ptr<optimizers::Problem> problem = optimizers::make_problem(initial, request.metric, options);
+  const std::unique_ptr<optimizers::Problem> problem =
+      optimizers::make_problem(initial, request.metric, options, &rec.result.before_cells);
   if (problem->num_active_cells() == 0) return;
   Eigen::VectorXd x = problem->initial_point();
   rec.unfloored_initial = problem->value(x.data());
@@ -37,10 +38,12 @@ void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3X
   rec.unfloored_final = problem->value(x.data());
 }
 
+// `qualities`: the mesh's cell qualities from its one assessment (OptimizeResult).
 template <int K>
-void write_run_mesh(const std::filesystem::path& path, const mesh::CellMesh<K>& m) {
+void write_run_mesh(const std::filesystem::path& path, const mesh::CellMesh<K>& m,
+                    const std::vector<metrics::ElementQuality>& qualities) {
   mesh::WriteOptions write;
-  write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+  write.cell_fields = metrics::quality_fields(qualities);
   mesh::write_mesh(path, m, write);
 }
 
@@ -60,11 +63,11 @@ void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::O
     const std::string ext = "." + outputs.format;
     if (outputs.meshes == "initial-and-final") {
       const std::string name = "mesh-" + rec.id + "-initial" + ext;
-      write_run_mesh(context.out_dir / name, initial);
+      write_run_mesh(context.out_dir / name, initial, rec.result.before_cells);
       rec.files.push_back(name);
     }
     const std::string name = "mesh-" + rec.id + ext;
-    write_run_mesh(context.out_dir / name, m);
+    write_run_mesh(context.out_dir / name, m, rec.result.after_cells);
     rec.files.push_back(name);
   }
   if (context.keep_meshes) {

@@ -4,11 +4,19 @@
 #include "metrics/cell_stats.hpp"
 #include "metrics/kernel_metric.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace hexshape::metrics {
 namespace {
+
+std::atomic<long> passes{0};
+
+// Below this many cells a pass runs on one thread: fork/join costs more than it saves.
+constexpr int kParallelCells = 2048;
 
 void finish(ElementQuality& q, double sum_mu, int corners) {
   if (q.tangled) {
@@ -73,6 +81,7 @@ ElementQuality quad_quality(const Eigen::Matrix<double, 3, 4>& x) {
 
 template <int K>
 std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<K>& mesh) {
+  passes.fetch_add(1, std::memory_order_relaxed);
   std::vector<ElementQuality> q(mesh.cells.size());
   const int m = mesh.num_cells();
 #pragma omp parallel for schedule(static)
@@ -82,6 +91,30 @@ std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<K>& mesh) {
   }
   return q;
 }
+
+template <int K>
+void update_cell_qualities(const Eigen::Matrix3Xd& points, const std::vector<std::array<int, K>>& cells,
+                           std::span<const int> which, std::vector<ElementQuality>& qualities, int threads) {
+  passes.fetch_add(1, std::memory_order_relaxed);
+  const int n = static_cast<int>(which.size());
+  const int t = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(t) if (n >= kParallelCells)
+  for (int s = 0; s < n; ++s) {
+    const std::array<int, K>& cell = cells[which[s]];
+    if constexpr (K == 8) {
+      alignas(64) double soa[24];
+      for (int k = 0; k < 8; ++k)
+        for (int d = 0; d < 3; ++d) soa[8 * d + k] = points(d, cell[k]);
+      qualities[which[s]] = hex_quality_soa(soa);
+    } else {
+      Eigen::Matrix<double, 3, 4> x;
+      for (int k = 0; k < 4; ++k) x.col(k) = points.col(cell[k]);
+      qualities[which[s]] = quad_quality(x);
+    }
+  }
+}
+
+long assessment_passes() { return passes.load(std::memory_order_relaxed); }
 
 QualitySummary summarize(const std::vector<ElementQuality>& qualities, int nodes) {
   QualitySummary s;
@@ -134,6 +167,14 @@ QualitySummary summarize(const mesh::CellMesh<K>& mesh) {
   return summarize(cell_qualities(mesh), mesh::count_used_nodes(mesh));
 }
 
+template <int K>
+QualityAssessment assess(const mesh::CellMesh<K>& mesh) {
+  QualityAssessment a;
+  a.cells = cell_qualities(mesh);
+  a.summary = summarize(a.cells, mesh::count_used_nodes(mesh));
+  return a;
+}
+
 namespace {
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 nlohmann::json stats_json(const Stats& s) {
@@ -175,6 +216,12 @@ template std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<8>&);
 template std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<4>&);
 template QualitySummary summarize(const mesh::CellMesh<8>&);
 template QualitySummary summarize(const mesh::CellMesh<4>&);
+template QualityAssessment assess(const mesh::CellMesh<8>&);
+template QualityAssessment assess(const mesh::CellMesh<4>&);
+template void update_cell_qualities<8>(const Eigen::Matrix3Xd&, const std::vector<std::array<int, 8>>&, std::span<const int>,
+                                    std::vector<ElementQuality>&, int);
+template void update_cell_qualities<4>(const Eigen::Matrix3Xd&, const std::vector<std::array<int, 4>>&, std::span<const int>,
+                                    std::vector<ElementQuality>&, int);
 
 }  // namespace hexshape::metrics
 

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <span>
 #include <vector>
 
 namespace hexshape::metrics {
@@ -31,8 +33,17 @@ ElementQuality hex_quality(const Eigen::Matrix<double, 3, 8>& x);
 ElementQuality hex_quality_soa(const double* x);
 ElementQuality quad_quality(const Eigen::Matrix<double, 3, 4>& x);
 
+// Every cell's quality (one assessment pass over the mesh).
 template <int K>
 std::vector<ElementQuality> cell_qualities(const mesh::CellMesh<K>& mesh);
+// Recomputes qualities[c] for the cells c in `which` from `points` (one assessment pass over
+// those cells; the others keep theirs). threads 0: OpenMP's default.
+template <int K>
+void update_cell_qualities(const Eigen::Matrix3Xd& points, const std::vector<std::array<int, K>>& cells,
+                           std::span<const int> which, std::vector<ElementQuality>& qualities, int threads = 0);
+// Assessment passes made in this process (cell_qualities and update_cell_qualities calls), so a
+// test can check that each mesh state is assessed once.
+long assessment_passes();
 
 struct Stats {
   double min = 0, mean = 0, max = 0;
@@ -59,6 +70,15 @@ struct QualitySummary {
 QualitySummary summarize(const std::vector<ElementQuality>& qualities, int nodes);
 template <int K>
 QualitySummary summarize(const mesh::CellMesh<K>& mesh);
+
+// The quality of one mesh state, computed once and read by everything that reports it: the
+// optimizers' before/after summary, do-no-harm, and the per-cell output arrays.
+struct QualityAssessment {
+  std::vector<ElementQuality> cells;
+  QualitySummary summary;
+};
+template <int K>
+QualityAssessment assess(const mesh::CellMesh<K>& mesh);
 
 // Keys: cells, nodes, tangled, condition {min, mean, max}, rms_condition, shape,
 // scaled_jacobian, objective (null when infinite), histogram [{lo, hi, count}].

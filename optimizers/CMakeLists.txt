@@ -7,6 +7,7 @@ add_library(hexshape_optimizers
   laplace.cpp
   minimizer.cpp
   node_map.cpp
+  node_neighbourhood.cpp
   nlopt_optimizer.cpp
   optimize.cpp
   optimizer.cpp

@@ -26,7 +26,8 @@ std::optional<Status> IterationMonitor::check_limits() const {
 
 std::optional<Status> IterationMonitor::record(int iteration, const double* x, double objective, const double* g) {
   if (options_.on_iterate) options_.on_iterate(x);
-  last_quality_ = problem_.quality(x);
+  // The run's first row is the assessment of the start (the one optimize() reports as before).
+  last_quality_ = have_initial_ ? problem_.quality(x) : problem_.assessed_quality(x);
   TraceRow row;
   row.iteration = iteration;
   row.objective = objective;
@@ -49,7 +50,7 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
     summary_.initial_objective = objective;
     have_initial_ = true;
   }
-  const bool run_start = iteration == 0 && options_.first_iteration == 0;
+  const bool run_start = iteration == 0 && !options_.start_printed;
   if (options_.progress && (run_start || (iteration > 0 && row.seconds - last_progress_ >= 0.5))) {
     std::fprintf(stderr, "  iteration %6d  F %.6g  worst %.6g  min SJ %.4f  evaluations %ld  %.2f s\n",
                  options_.first_iteration + iteration, objective, row.max_condition, row.min_scaled_jacobian,
@@ -86,7 +87,7 @@ Summary IterationMonitor::finish(Status status, std::string reason, const double
   Summary s = std::move(summary_);
   s.status = status;
   s.reason = reason.empty() ? describe(status) : std::move(reason);
-  s.final = problem_.quality(x);
+  s.final = problem_.assessed_quality(x);  // the assessment optimize() reports as after
   s.final_objective = objective;
   if (!have_initial_) {
     s.initial = s.final;

@@ -17,6 +17,7 @@
 // Trace: one row every `record_every` sweeps (and at the last one), with F (+infinity while the
 // mesh is tangled) and the mesh's quality; the target p stops it when stop_at_target is set.
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/node_neighbourhood.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 
@@ -45,6 +46,7 @@ class Laplace final : public Optimizer {
     if (auto stop = monitor.record(0, x.data(), f, nullptr)) return finish(problem, monitor, *stop, "", x, f);
 
     const double move_tolerance = tolerance * problem.typical_edge();
+    const NodeNeighbourhood& nodes = problem.neighbourhood();
     Eigen::VectorXd previous = jacobi ? x : Eigen::VectorXd();
     int first_tangled_sweep = 0;
     for (int sweep = 1;; ++sweep) {
@@ -52,10 +54,7 @@ class Laplace final : public Optimizer {
       const double* from = jacobi ? previous.data() : x.data();
       double largest = 0.0;
       for (int i = 0; i < nf; ++i) {
-        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        const auto neighbors = problem.edge_neighbors(i);
-        for (int v : neighbors) sum += problem.position(v, from);
-        const Eigen::Vector3d centroid = sum / static_cast<double>(neighbors.size());
+        const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, from);
         Eigen::Map<Eigen::Vector3d> xi(x.data() + 3 * i);
         largest = std::max(largest, (centroid - xi).norm());
         xi = centroid;

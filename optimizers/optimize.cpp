@@ -16,17 +16,19 @@ bool worse(const metrics::QualitySummary& q, const metrics::QualitySummary& star
          q.condition.max > start.condition.max;
 }
 
-// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (quality `after`); moves it
-// back towards `start` to the largest fraction t of the move that is no worse than the start on
-// either measure: t on a grid of sixteenths, then refined by bisection towards the next worse t.
+// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (assessed as `after`); moves
+// it back towards `start` to the largest fraction t of the move that is no worse than the start
+// on either measure: t on a grid of sixteenths, then refined by bisection towards the next worse
+// t. Each trial is assessed once; `after` becomes the assessment of the mesh kept.
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
-                           const metrics::QualitySummary& start_quality, const boundary::SurfaceModel* surface,
-                           metrics::QualitySummary& after) {
+                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualityAssessment& after) {
   NoHarmReport report;
-  if (!worse(after, start_quality)) return report;
+  const metrics::QualitySummary& at_start = start_quality.summary;
+  if (!worse(after.summary, at_start)) return report;
   const Eigen::Matrix3Xd end = mesh.points;
-  auto place = [&](double t) {
+  auto move_to = [&](double t) {
     mesh.points = start + t * (end - start);
     if (surface)
       for (int v = 0; v < mesh.num_points(); ++v) {
@@ -34,41 +36,45 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
         if (k == boundary::NodeKind::kSurface || k == boundary::NodeKind::kFeature)
           mesh.points.col(v) = surface->project(v, mesh.points.col(v));
       }
-    return metrics::summarize(mesh);
+  };
+  auto place = [&](double t) {
+    move_to(t);
+    return metrics::assess(mesh);
   };
   double good = 0.0, bad = 1.0;
-  metrics::QualitySummary best = start_quality;
+  metrics::QualityAssessment best;
   for (int k = 15; k >= 1; --k) {
-    const metrics::QualitySummary q = place(k / 16.0);
-    if (!worse(q, start_quality)) {
+    metrics::QualityAssessment q = place(k / 16.0);
+    if (!worse(q.summary, at_start)) {
       good = k / 16.0;
-      best = q;
+      best = std::move(q);
       bad = (k + 1) / 16.0;
       break;
     }
   }
   for (int i = 0; i < 4 && good > 0.0; ++i) {
     const double t = 0.5 * (good + bad);
-    const metrics::QualitySummary q = place(t);
-    if (worse(q, start_quality)) {
+    metrics::QualityAssessment q = place(t);
+    if (worse(q.summary, at_start)) {
       bad = t;
     } else {
       good = t;
-      best = q;
+      best = std::move(q);
     }
   }
   if (good > 0.0) {
-    place(good);
+    move_to(good);
   } else {
     mesh.points = start;
+    best = start_quality;
   }
   char line[320];
   std::snprintf(line, sizeof line,
                 "do no harm: the optimizer's result had min scaled Jacobian %.4g and worst condition %.4g against "
                 "%.4g and %.4g at the start, so %.0f%% of its move was kept (--allow-worse keeps it all)",
-                after.scaled_jacobian.min, after.condition.max, start_quality.scaled_jacobian.min,
-                start_quality.condition.max, 100.0 * good);
-  after = best;
+                after.summary.scaled_jacobian.min, after.summary.condition.max, at_start.scaled_jacobian.min,
+                at_start.condition.max, 100.0 * good);
+  after = std::move(best);
   report.applied = true;
   report.t = good;
   report.reason = line;
@@ -122,7 +128,15 @@ UntangleMode parse_untangle_mode(const std::string& text) {
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
   OptimizeResult result;
-  result.before = metrics::summarize(mesh);
+  // Each mesh state is assessed once (metrics::assess, Problem::assessment): the input here, the
+  // untangled mesh when untangling ran, the result (and each do-no-harm trial).
+  metrics::QualityAssessment initial = metrics::assess(mesh);
+  result.before = initial.summary;
+  const auto finish = [&](metrics::QualityAssessment after) {
+    result.after = std::move(after.summary);
+    result.after_cells = std::move(after.cells);
+    result.before_cells = std::move(initial.cells);
+  };
   std::unique_ptr<Optimizer> optimizer = make_optimizer(request.optimizer);
   // An untangling optimizer is the untangling stage alone.
   const auto* untangler = dynamic_cast<const UntangleOptimizer*>(optimizer.get());
@@ -194,16 +208,19 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
       result.summary = result.untangle->summary;
       result.summary.reason =
           (result.untangle->success() ? "untangled: " : "could not untangle: ") + result.untangle->summary.reason;
-      result.after = metrics::summarize(mesh);
+      finish(metrics::assess(mesh));
       report_boundary();
       return result;
     }
     options.time_limit -= result.untangle->summary.wall_seconds;
   }
 
+  std::optional<metrics::QualityAssessment> untangled;
+  if (result.untangle) untangled = metrics::assess(mesh);
+  const metrics::QualityAssessment& start_quality = untangled ? *untangled : initial;
   std::unique_ptr<Problem> problem;
   try {
-    problem = make_problem(mesh, request.metric, problem_options);
+    problem = make_problem(mesh, request.metric, problem_options, &start_quality.cells);
   } catch (const InputError& e) {
     if (request.untangle != UntangleMode::kNever) throw;
     throw InputError(std::string(e.what()) + " (--untangle never)");
@@ -212,15 +229,15 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.free_nodes = problem->num_free_nodes();
   Eigen::VectorXd x = problem->initial_point();
   const Eigen::Matrix3Xd start = mesh.points;
-  const metrics::QualitySummary start_quality = result.untangle ? metrics::summarize(mesh) : result.before;
   result.summary = optimizer->minimize(*problem, x, options);
   result.shape_stage = true;
   mesh.points = problem->points_at(x.data());
-  result.after = metrics::summarize(mesh);
+  metrics::QualityAssessment after = problem->assessment(x.data());
   if (request.do_no_harm) {
-    result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), result.after);
+    result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), after);
     if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }
+  finish(std::move(after));
   report_boundary();
   return result;
 }

@@ -68,7 +68,11 @@ struct BoundaryReport {
 
 struct OptimizeResult {
   Summary summary;
+  // The input's and the returned mesh's quality: each from one assessment of that mesh state
+  // (metrics::QualityAssessment), the summary here and every cell's measures (the output arrays,
+  // metrics::quality_fields).
   metrics::QualitySummary before, after;
+  std::vector<metrics::ElementQuality> before_cells, after_cells;
   int active_cells = 0;  // elements in the objective after culling
   int free_nodes = 0;    // nodes that could move after culling
   // Set when the untangling stage ran.

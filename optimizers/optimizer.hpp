@@ -52,10 +52,11 @@ struct OptimizerOptions {
   bool stop_at_target = true;  // stop as soon as the worst element condition is below p
   bool progress = false;       // one line per iteration on stderr (at most every 0.5 s)
   // For an optimizer that runs another in stages (worst-cg): where the stage starts within the
-  // whole run, so progress lines count iterations and seconds from the run's start and the
-  // stage's starting point (the previous stage's end) is not printed again.
+  // whole run, so progress lines count iterations and seconds from the run's start, and that the
+  // stage's starting point (the previous stage's end) was printed already.
   int first_iteration = 0;
   double start_seconds = 0.0;
+  bool start_printed = false;
   const std::atomic<bool>* interrupt = nullptr;
   // Called by IterationMonitor::record with every iterate it records (the starting point and
   // each accepted iterate), before the stopping tests; x has problem.num_variables() entries.

@@ -22,19 +22,23 @@ class PaperCg final : public Optimizer {
   std::string name() const override { return "paper-cg"; }
 
   Summary minimize(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options) override {
-    const PaperCgSettings settings = PaperCgSettings::parse(options.settings);
-    MinimizerOptions minimizer;
-    minimizer.direction.type = DirectionType::kPolakRibiere;
-    minimizer.line_search.type = LineSearchType::kFeasibleArmijo;
-    minimizer.line_search.armijo = settings.armijo;
-    minimizer.line_search.max_trials = settings.max_line_search;
-    minimizer.initial_step_length = settings.initial_step * problem.typical_edge();
-    minimizer.stationary_decrease = kRoundingDecrease;
-    return minimize_problem(problem, x, options, minimizer, name());
+    return minimize_problem(problem, x, options, paper_cg_minimizer(PaperCgSettings::parse(options.settings), problem),
+                            name());
   }
 };
 
 }  // namespace
+
+MinimizerOptions paper_cg_minimizer(const PaperCgSettings& settings, const Problem& problem) {
+  MinimizerOptions minimizer;
+  minimizer.direction.type = DirectionType::kPolakRibiere;
+  minimizer.line_search.type = LineSearchType::kFeasibleArmijo;
+  minimizer.line_search.armijo = settings.armijo;
+  minimizer.line_search.max_trials = settings.max_line_search;
+  minimizer.initial_step_length = settings.initial_step * problem.typical_edge();
+  minimizer.stationary_decrease = kRoundingDecrease;
+  return minimizer;
+}
 
 std::unique_ptr<Optimizer> make_paper_cg(const std::string&) { return std::make_unique<PaperCg>(); }
 

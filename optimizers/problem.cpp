@@ -4,15 +4,19 @@
 #include "mesh/error.hpp"
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
+#include "optimizers/cell_coordinates.hpp"
 #include "optimizers/culling.hpp"
 #include "optimizers/node_gradient.hpp"
+#include "optimizers/node_neighbourhood.hpp"
 
 #include <Eigen/Geometry>
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <stdexcept>
 
 namespace hexshape::optimizers {
 namespace {
@@ -23,28 +27,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBlock = 256;
 // Below this many blocks a loop runs on one thread: fork/join costs more than it saves.
 constexpr int kParallelBlocks = 8;
-
-// Where coordinate d of corner k sits in a cell's coordinate buffer: hexes use the metrics'
-// structure-of-arrays layout (all x, then all y, then all z), quads node by node. Gradients
-// are node by node for both.
-template <int K>
-constexpr int at(int k, int d) {
-  return K == 8 ? 8 * d + k : 3 * k + d;
-}
-
-template <int K>
-Eigen::Matrix<double, 3, K> as_matrix(const double* xc) {
-  Eigen::Matrix<double, 3, K> m;
-  for (int k = 0; k < K; ++k)
-    for (int d = 0; d < 3; ++d) m(d, k) = xc[at<K>(k, d)];
-  return m;
-}
-
-template <int K>
-metrics::ElementQuality quality_of(const double* xc) {
-  if constexpr (K == 8) return metrics::hex_quality_soa(xc);
-  else return metrics::quad_quality(as_matrix<4>(xc));
-}
 
 // Statistics over a set of cells, combinable in a fixed order.
 struct QualityAccumulator {
@@ -87,7 +69,8 @@ struct QualityAccumulator {
 template <int K>
 class CellProblem final : public Problem {
  public:
-  CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options)
+  CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options,
+              const std::vector<metrics::ElementQuality>* qualities)
       : cells_(mesh.cells), topology_(mesh::build_topology(mesh)) {
     options_ = options;
     if (!(options.p >= 1.0)) throw InputError("p must be >= 1 (it bounds kappa/n, which is >= 1)");
@@ -98,9 +81,12 @@ class CellProblem final : public Problem {
     threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
     points_ = mesh.points;
 
-    // Qualities of every cell at the start: culling, the tangle check, and the statistics of
-    // the cells that never move.
-    const std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
+    // Qualities of every cell at the start: culling, the tangle check, the statistics of the
+    // cells that never move, and the assessment at the initial point.
+    assessment_.cells = qualities ? *qualities : metrics::cell_qualities(mesh);
+    if (assessment_.cells.size() != mesh.cells.size()) throw std::logic_error("make_problem: qualities of another mesh");
+    const std::vector<metrics::ElementQuality>& q = assessment_.cells;
+    used_nodes_ = mesh::count_used_nodes(mesh);
     const int m = mesh.num_cells();
     ActiveSet set = cull(mesh, topology_, q, options);
     free_ = std::move(set.free);
@@ -158,7 +144,9 @@ class CellProblem final : public Problem {
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
     cached_x_.reserve(3 * free_.size());
-    quality_blocks_.resize((active_.size() + kBlock - 1) / kBlock);
+    if constexpr (K == 4) flipped_.assign(active_.size(), 0);  // each quad against its own start
+    assessed_quality_ = accumulate_active();
+    mark_assessed(x0_.data());
   }
 
   int num_cells() const override { return static_cast<int>(cells_.size()); }
@@ -166,38 +154,15 @@ class CellProblem final : public Problem {
   int corners_per_cell() const override { return K; }
   const std::vector<int>& active_cells() const override { return active_; }
 
-  std::span<const int> edge_neighbors(int i) const override {
-    const int v = free_.nodes[i];
-    return {topology_.edge_neighbors.data() + topology_.edge_offsets[v],
-            static_cast<std::size_t>(topology_.edge_offsets[v + 1] - topology_.edge_offsets[v])};
-  }
-
-  double local_worst_condition(int i, const double* x) const override {
-    double worst = 0.0;
-    alignas(64) double xc[3 * K];
-    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather_at(around_[a].cell, x, xc);
-      const metrics::ElementQuality q = quality_of<K>(xc);
-      if (q.tangled || flipped(around_[a].slot, xc)) return kInf;
-      worst = std::max(worst, element_condition(q, options_.measure));
-    }
-    return worst;
-  }
-
-  double local_value(int i, const double* x) const override {
-    double sum = 0.0;
-    alignas(64) double xc[3 * K];
-    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather_at(around_[a].cell, x, xc);
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
-      if (!(c < kInf)) return kInf;
-      sum += c;
-    }
-    return sum;
+  const NodeNeighbourhood& neighbourhood() const override {
+    if (!neighbourhood_)
+      neighbourhood_ = make_node_neighbourhood<K>(cells_, topology_, points_, free_, node_map_, active_, reference_normals_,
+                                               options_.measure, threads_);
+    return *neighbourhood_;
   }
 
  protected:
-  double evaluate(const double* x, double* g) override {
+  double evaluate(const double* x, double* g, metrics::Power power) override {
     sync(x);
     const int n = static_cast<int>(active_.size());
     const int blocks = static_cast<int>(block_sums_.size());
@@ -211,8 +176,9 @@ class CellProblem final : public Problem {
       for (int s = b * kBlock; s < end; ++s) {
         gather(active_[s], xc);
         metrics::CellStats stats;
-        const double c = flipped(s, xc) ? kInf
-                                         : contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, g ? &stats : nullptr);
+        const double c =
+            flipped(s, xc) ? kInf
+                           : contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, power, g ? &stats : nullptr);
         if (!(c < kInf)) {
           ++tangled;
           break;
@@ -247,7 +213,7 @@ class CellProblem final : public Problem {
 
   // Central differences of the local sum around each node (the other cells do not change), so
   // one gradient costs 6 local sums per free node instead of 6 global evaluations.
-  void numerical_gradient(const double* x, double* g) override {
+  void numerical_gradient(const double* x, double* g, metrics::Power power) override {
     sync(x);
     cached_sync_x_ = x;
     const int nf = free_.size();
@@ -256,13 +222,13 @@ class CellProblem final : public Problem {
     for (int i = 0; i < nf; ++i) {
       for (int d = 0; d < 3; ++d) {
         const double h = options_.fd_step * shortest_edge_[i];
-        const double plus = shifted_local_sum(i, d, h);
-        const double minus = shifted_local_sum(i, d, -h);
+        const double plus = shifted_local_sum(i, d, h, power);
+        const double minus = shifted_local_sum(i, d, -h, power);
         double derivative;
         if (plus < kInf && minus < kInf) {
           derivative = (plus - minus) / (2 * h);
         } else {
-          const double centre = shifted_local_sum(i, d, 0.0);
+          const double centre = shifted_local_sum(i, d, 0.0, power);
           derivative = plus < kInf ? (plus - centre) / h : minus < kInf ? (centre - minus) / h : 0.0;
         }
         g[3 * i + d] = derivative * scale;
@@ -270,26 +236,39 @@ class CellProblem final : public Problem {
     }
   }
 
-  IterateQuality compute_quality(const double* x) override {
-    if (cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x)) return cached_quality_;
+  const IterateQuality* fused_quality(const double* x) const override {
+    return cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x) ? &cached_quality_ : nullptr;
+  }
+
+  void assess(const double* x) override {
     sync(x);
-    const int t = static_cast<int>(active_.size());
-    const int blocks = static_cast<int>(quality_blocks_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
-    for (int b = 0; b < blocks; ++b) {
-      QualityAccumulator acc;
+    metrics::update_cell_qualities<K>(points_, cells_, active_, assessment_.cells, threads_);
+    if constexpr (K == 4) {
       alignas(64) double xc[3 * K];
+      for (int s = 0; s < static_cast<int>(active_.size()); ++s) {
+        gather(active_[s], xc);
+        flipped_[s] = flipped(s, xc);
+      }
+    }
+    assessed_quality_ = accumulate_active();
+  }
+
+  // The statistics of assessment_.cells: the cells outside E (fixed_quality_), then E in blocks.
+  // A quad flipped against its starting normal counts as tangled here (the optimizers must not
+  // accept it) while its cell quality stays the metrics' own, as `hexshape quality` reports it.
+  IterateQuality accumulate_active() const {
+    const int t = static_cast<int>(active_.size());
+    QualityAccumulator all = fixed_quality_;
+    for (int b = 0; b * kBlock < t; ++b) {
+      QualityAccumulator acc;
       const int end = std::min(t, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
-        gather(active_[s], xc);
-        metrics::ElementQuality q = quality_of<K>(xc);
-        if (flipped(s, xc)) q.tangled = true;
+        metrics::ElementQuality q = assessment_.cells[active_[s]];
+        if (K == 4 && flipped_[s]) q.tangled = true;
         acc.add(q, options_.p, options_.measure);
       }
-      quality_blocks_[b] = acc;
+      all.add(acc);
     }
-    QualityAccumulator all = fixed_quality_;
-    for (const auto& b : quality_blocks_) all.add(b);
     return finish_quality(all);
   }
 
@@ -338,28 +317,20 @@ class CellProblem final : public Problem {
     }
   }
 
-  // Quads are measured in their own plane, where a quad mirrored as a whole looks as good as
-  // the original; against its starting normal every corner area of such a quad is negative.
+  // Against the quad's starting normal (cell_coordinates.hpp).
   bool flipped(int slot, const double* xc) const {
-    if constexpr (K == 4) {
-      const Eigen::Matrix<double, 3, 4> m = as_matrix<4>(xc);
-      const Eigen::Vector3d& n = reference_normals_[slot];
-      for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3d e1 = m.col(mesh::kQuadCornerNeighbors[k][0]) - m.col(k);
-        const Eigen::Vector3d e2 = m.col(mesh::kQuadCornerNeighbors[k][1]) - m.col(k);
-        if (!(e1.cross(e2).dot(n) > 0.0)) return true;
-      }
-    }
+    if constexpr (K == 4) return quad_flipped(xc, reference_normals_[slot]);
     (void)slot;
     (void)xc;
     return false;
   }
 
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
-  double contribution(const double* xc, double* grad, metrics::CellStats* stats = nullptr) const {
+  double contribution(const double* xc, double* grad, metrics::Power power,
+                      metrics::CellStats* stats = nullptr) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     // In RMS mode the power applies to the floored element value, so the corners are summed plain.
-    const metrics::Power corner_power = corner_floor ? power_ : metrics::Power{};
+    const metrics::Power corner_power = corner_floor ? power : metrics::Power{};
     const metrics::ElementObjective element(*metric_, corner_floor ? floor_ : 0.0, corner_power);
     double sum;
     if constexpr (K == 8) {
@@ -376,37 +347,15 @@ class CellProblem final : public Problem {
         c = floor_;
         factor = 0.0;
       }
-      if (power_.exponent != 1.0 || power_.scale != 1.0) {
-        const double powered = std::pow(c / power_.scale, power_.exponent);
-        factor *= power_.exponent * powered / c;
+      if (power.exponent != 1.0 || power.scale != 1.0) {
+        const double powered = std::pow(c / power.scale, power.exponent);
+        factor *= power.exponent * powered / c;
         c = powered;
       }
     }
     if (grad)
       for (int j = 0; j < 3 * K; ++j) grad[j] *= factor;
     return c;
-  }
-
-  std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
-    const int n = static_cast<int>(active_.size());
-    std::vector<std::uint8_t> bad(n, 0);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= kParallelBlocks * kBlock)
-    for (int s = 0; s < n; ++s) {
-      alignas(64) double xc[3 * K];
-      gather_at(active_[s], x, xc);
-      const metrics::CellStats c = stats_of(xc);
-      const double condition = options_.measure == ElementMeasure::kWorstCorner ? c.worst_condition : c.rms_condition;
-      bad[s] = !(condition < threshold) || flipped(s, xc);
-    }
-    std::vector<std::uint8_t> marked(free_.size(), 0);
-    for (int s = 0; s < n; ++s)
-      if (bad[s])
-        for (int v : cells_[active_[s]])
-          if (free_.index[v] >= 0) marked[free_.index[v]] = 1;
-    std::vector<int> nodes;
-    for (int i = 0; i < free_.size(); ++i)
-      if (marked[i]) nodes.push_back(i);
-    return nodes;
   }
 
   double max_distortion(const double* x) const override {
@@ -434,14 +383,14 @@ class CellProblem final : public Problem {
   }
 
   // The local sum around free node i with its coordinate d moved by h (points_ in sync with x).
-  double shifted_local_sum(int i, int d, double h) const {
+  double shifted_local_sum(int i, int d, double h, metrics::Power power) const {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
     const Eigen::Vector3d shifted = node_map_.shifted_position(i, cached_sync_x_, d, h);
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
       gather(around_[a].cell, xc);
       for (int e = 0; e < 3; ++e) xc[at<K>(around_[a].corner, e)] = shifted[e];
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr);
+      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr, power);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -459,7 +408,6 @@ class CellProblem final : public Problem {
   std::vector<Eigen::Vector3d> reference_normals_;  // quads: each active cell's starting normal
   std::vector<double> cell_grad_;
   std::vector<double> block_sums_;
-  std::vector<QualityAccumulator> quality_blocks_;
   std::vector<QualityAccumulator> block_quality_;
   QualityAccumulator fixed_quality_;
   // The quality at the last feasible evaluated point, so monitors need no extra pass.
@@ -467,29 +415,58 @@ class CellProblem final : public Problem {
   IterateQuality cached_quality_;
   bool cached_quality_valid_ = false;
   const double* cached_sync_x_ = nullptr;  // the x of numerical_gradient's shifts
+  std::vector<std::uint8_t> flipped_;  // quads: per cell of E, flipped at the assessed x
+  mutable std::unique_ptr<NodeNeighbourhood> neighbourhood_;  // built when first asked for
 };
 
 }  // namespace
 
-double Problem::value(const double* x) {
+Problem::~Problem() = default;
+
+double Problem::value(const double* x, metrics::Power power) {
   ++evaluations_;
-  return evaluate(x, nullptr);
+  return evaluate(x, nullptr, power);
 }
 
-double Problem::value_and_gradient(const double* x, double* g) {
+double Problem::value_and_gradient(const double* x, double* g, metrics::Power power) {
   ++evaluations_;
   ++gradient_evaluations_;
-  if (options_.gradient == GradientMode::kAnalytic) return evaluate(x, g);
-  const double f = evaluate(x, nullptr);
-  if (f < std::numeric_limits<double>::infinity()) numerical_gradient(x, g);
+  if (options_.gradient == GradientMode::kAnalytic) return evaluate(x, g, power);
+  const double f = evaluate(x, nullptr, power);
+  if (f < std::numeric_limits<double>::infinity()) numerical_gradient(x, g, power);
   return f;
 }
 
-IterateQuality Problem::quality(const double* x) { return compute_quality(x); }
+IterateQuality Problem::quality(const double* x) {
+  if (const IterateQuality* fused = fused_quality(x)) return *fused;
+  assess_at(x);
+  return assessed_quality_;
+}
 
-Eigen::Vector3d Problem::position(int node, const double* x) const {
-  const int i = free_.index[node];
-  return i >= 0 ? node_map_.position(i, x) : Eigen::Vector3d(points_.col(node));
+const metrics::QualityAssessment& Problem::assessment(const double* x) {
+  assess_at(x);
+  if (!summary_valid_) {
+    assessment_.summary = metrics::summarize(assessment_.cells, used_nodes_);
+    summary_valid_ = true;
+  }
+  return assessment_;
+}
+
+IterateQuality Problem::assessed_quality(const double* x) {
+  assess_at(x);
+  return assessed_quality_;
+}
+
+void Problem::assess_at(const double* x) {
+  if (assessed_ && std::equal(assessed_x_.begin(), assessed_x_.end(), x)) return;
+  assess(x);
+  mark_assessed(x);
+}
+
+void Problem::mark_assessed(const double* x) {
+  assessed_x_.assign(x, x + num_variables());
+  assessed_ = true;
+  summary_valid_ = false;
 }
 
 Eigen::Matrix3Xd Problem::points_at(const double* x) const {
@@ -516,11 +493,14 @@ GradientMode parse_gradient_mode(const std::string& text) {
 
 template <int K>
 std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
-                                      const ProblemOptions& options) {
-  return std::make_unique<CellProblem<K>>(mesh, metric, options);
+                                      const ProblemOptions& options,
+                                      const std::vector<metrics::ElementQuality>* qualities) {
+  return std::make_unique<CellProblem<K>>(mesh, metric, options, qualities);
 }
 
-template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<8>&, const std::string&, const ProblemOptions&);
-template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<4>&, const std::string&, const ProblemOptions&);
+template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<8>&, const std::string&, const ProblemOptions&,
+                                               const std::vector<metrics::ElementQuality>*);
+template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<4>&, const std::string&, const ProblemOptions&,
+                                               const std::vector<metrics::ElementQuality>*);
 
 }  // namespace hexshape::optimizers

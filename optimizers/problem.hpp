@@ -25,6 +25,7 @@
 #include "mesh/cell_mesh.hpp"
 #include "mesh/topology.hpp"
 #include "metrics/element_objective.hpp"
+#include "metrics/quality.hpp"
 #include "optimizers/node_map.hpp"
 
 #include <Eigen/Core>
@@ -32,7 +33,6 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -76,9 +76,11 @@ struct IterateQuality {
   int above_target = 0;  // elements whose condition is >= p
 };
 
+class NodeNeighbourhood;
+
 class Problem {
  public:
-  virtual ~Problem() = default;
+  virtual ~Problem();
 
   int num_variables() const { return 3 * free_.size(); }
   int num_free_nodes() const { return free_.size(); }
@@ -88,12 +90,6 @@ class Problem {
   double floor() const { return floor_; }
   double target() const { return options_.p; }
 
-  // Raise every floored corner distortion (element value in RMS mode) to a power before
-  // summing: c_n = (1/K) sum_k (max(mu_k, floor) / scale)^exponent. Exponent 1, scale 1 is the
-  // paper's objective; larger exponents weigh the worst corners more (an L^q norm that tends to
-  // the max). Continuation optimizers change it between stages.
-  void set_power(metrics::Power power) { power_ = power; }
-  metrics::Power power() const { return power_; }
   // The largest corner distortion mu over E at x (+infinity when tangled).
   virtual double max_distortion(const double* x) const = 0;
   // Mean shortest edge at the free nodes: the length scale for initial steps.
@@ -106,53 +102,78 @@ class Problem {
   virtual const std::vector<int>& active_cells() const = 0;
 
   // F(x); +infinity when an element that can move is tangled.
-  double value(const double* x);
+  double value(const double* x) { return value(x, {}); }
   // F(x) and dF/dx (analytic or numerical per the options); g has num_variables() entries.
-  double value_and_gradient(const double* x, double* g);
+  double value_and_gradient(const double* x, double* g) { return value_and_gradient(x, g, {}); }
+  // The same with every floored corner distortion (element value in RMS mode) raised to a power
+  // before summing: c_n = (1/K) sum_k (max(mu_k, floor) / scale)^exponent. Exponent 1, scale 1
+  // is the paper's objective above; larger exponents weigh the worst corners more (an L^q norm
+  // that tends to the max). worst-cg's stages are Objectives with their own power over this.
+  double value(const double* x, metrics::Power power);
+  double value_and_gradient(const double* x, double* g, metrics::Power power);
   bool feasible(const double* x) { return value(x) < std::numeric_limits<double>::infinity(); }
+
+  // The mesh's quality at x (all cells, not only E), for the monitor: from the statistics of a
+  // gradient evaluation at x when there was one (they come with it), else from assessment(x).
   IterateQuality quality(const double* x);
+  // The one assessment of the whole mesh at x (metrics::QualityAssessment: every cell, the
+  // summary): the cells of E are measured again (one pass, metrics::update_cell_qualities), the
+  // others keep the qualities the problem was built with; asked again at the same x it is not
+  // recomputed. Valid until the next call with another x.
+  const metrics::QualityAssessment& assessment(const double* x);
+  // The iterate statistics of assessment(x) (the same cells; not those of a gradient evaluation,
+  // which may differ in the last bits): the monitor's first and last rows, so that the Summary's
+  // initial and final quality are the before/after assessments'.
+  IterateQuality assessed_quality(const double* x);
 
   long evaluations() const { return evaluations_; }
   long gradient_evaluations() const { return gradient_evaluations_; }
 
-  // Node-local access for node-by-node methods (Laplace, smart Laplace, local Newton):
-  // the edge neighbours (mesh node ids) of free node i, the position of any mesh node at x,
-  // and the worst element condition (by the problem's measure) among the cells around free
-  // node i at x (+infinity when one is tangled).
-  virtual std::span<const int> edge_neighbors(int free_node) const = 0;
-  Eigen::Vector3d position(int node, const double* x) const;
-  virtual double local_worst_condition(int free_node, const double* x) const = 0;
-  // sum over the active cells around free node i of their contributions c_n (not normalized).
-  virtual double local_value(int free_node, const double* x) const = 0;
-  // The free nodes (increasing) of the cells whose condition (by the problem's measure) is at
-  // or above `threshold` at x, tangled cells included.
-  virtual std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const = 0;
+  // What node-by-node methods (laplace, smart-laplace, worst-cg's presmoothing) see: edge
+  // neighbours, positions and the element condition around each free node (node_neighbourhood.hpp).
+  virtual const NodeNeighbourhood& neighbourhood() const = 0;
 
   // The full point set at x (fixed nodes from the mesh).
   Eigen::Matrix3Xd points_at(const double* x) const;
 
  protected:
-  virtual double evaluate(const double* x, double* g) = 0;
-  virtual void numerical_gradient(const double* x, double* g) = 0;
-  virtual IterateQuality compute_quality(const double* x) = 0;
+  virtual double evaluate(const double* x, double* g, metrics::Power power) = 0;
+  virtual void numerical_gradient(const double* x, double* g, metrics::Power power) = 0;
+  // The statistics of the last gradient evaluation when it was at x and feasible, else null.
+  virtual const IterateQuality* fused_quality(const double* x) const = 0;
+  // Measures the cells of E at x into assessment_.cells and their statistics into
+  // assessed_quality_.
+  virtual void assess(const double* x) = 0;
 
   ProblemOptions options_;
   std::unique_ptr<metrics::ShapeMetric> metric_;
   double floor_ = 0;
   double typical_edge_ = 1.0;
-  metrics::Power power_;
   mesh::FreeNodes free_;
   Eigen::VectorXd x0_;
   Eigen::Matrix3Xd points_;  // the mesh's points; free columns overwritten at each evaluation
   NodeMap node_map_;         // variables -> positions (sliding boundary nodes projected)
   long evaluations_ = 0, gradient_evaluations_ = 0;
+  metrics::QualityAssessment assessment_;
+  IterateQuality assessed_quality_;
+  int used_nodes_ = 0;  // nodes used by some cell, for the summary
+  void mark_assessed(const double* x);  // assessment_ now holds the mesh at x
+
+ private:
+  void assess_at(const double* x);  // assess(x) unless assessed_x_ is x
+
+  std::vector<double> assessed_x_;
+  bool assessed_ = false;
+  bool summary_valid_ = false;  // assessment_.summary is that of assessed_x_
 };
 
 // Builds the problem for a mesh and a metric (by registry name). Throws InputError when an
 // element that can move is tangled (untangle first). A mesh already below the target after
-// culling gives a problem with no variables.
+// culling gives a problem with no variables. `qualities`: the mesh's cell qualities when the
+// caller has assessed it (metrics::assess), so that they are not computed again.
 template <int K>
 std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
-                                      const ProblemOptions& options);
+                                      const ProblemOptions& options,
+                                      const std::vector<metrics::ElementQuality>* qualities = nullptr);
 
 }  // namespace hexshape::optimizers

@@ -21,14 +21,19 @@ class MonitorCallback final : public MinimizerCallback {
 
 Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,
                          const MinimizerOptions& minimizer, const std::string& optimizer) {
+  ProblemObjective objective(problem);
+  return minimize_problem(problem, objective, x, options, minimizer, optimizer);
+}
+
+Summary minimize_problem(Problem& problem, Objective& objective, Eigen::VectorXd& x, const OptimizerOptions& options,
+                         const MinimizerOptions& minimizer, const std::string& optimizer) {
   IterationMonitor monitor(problem, options, optimizer);
   if (problem.num_variables() == 0) {
     Eigen::VectorXd g(0);
-    const double f = problem.value_and_gradient(x.data(), g.data());
+    const double f = objective.value_and_gradient(x.data(), g.data());
     monitor.record(0, x.data(), f, g.data());
     return monitor.finish(Status::kTargetReached, "no element above p: nothing to move", x.data(), f);
   }
-  ProblemObjective objective(problem);
   MonitorCallback callback(monitor);
   MinimizerSummary summary;
   Solve(minimizer, objective, x, &callback, &summary);

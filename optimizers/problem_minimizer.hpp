@@ -12,16 +12,18 @@
 
 namespace hexshape::optimizers {
 
-// A shape Problem seen as an Objective.
+// A shape Problem seen as an Objective: the paper's F, or with `power` its L^q variant
+// (Problem::value with a power; worst-cg's stages). The problem is not changed.
 class ProblemObjective final : public Objective {
  public:
-  explicit ProblemObjective(Problem& problem) : problem_(problem) {}
+  explicit ProblemObjective(Problem& problem, metrics::Power power = {}) : problem_(problem), power_(power) {}
   int num_variables() const override { return problem_.num_variables(); }
-  double value(const double* x) override { return problem_.value(x); }
-  double value_and_gradient(const double* x, double* g) override { return problem_.value_and_gradient(x, g); }
+  double value(const double* x) override { return problem_.value(x, power_); }
+  double value_and_gradient(const double* x, double* g) override { return problem_.value_and_gradient(x, g, power_); }
 
  private:
   Problem& problem_;
+  metrics::Power power_;
 };
 
 // A decrease of F below this fraction of 1 + |F| is rounding (MinimizerOptions::stationary_decrease):
@@ -31,5 +33,13 @@ inline constexpr double kRoundingDecrease = 1e-13;
 // x starts at the problem's initial point and ends at the last accepted iterate.
 Summary minimize_problem(Problem& problem, Eigen::VectorXd& x, const OptimizerOptions& options,
                          const MinimizerOptions& minimizer, const std::string& optimizer);
+// The same minimizing `objective`, a function of the problem's variables (a ProblemObjective
+// with a power); the monitor still reports the problem's quality.
+Summary minimize_problem(Problem& problem, Objective& objective, Eigen::VectorXd& x, const OptimizerOptions& options,
+                         const MinimizerOptions& minimizer, const std::string& optimizer);
+
+struct PaperCgSettings;
+// paper-cg's configuration of the minimizer (paper_cg.cpp), for the optimizers built on it.
+MinimizerOptions paper_cg_minimizer(const PaperCgSettings& settings, const Problem& problem);
 
 }  // namespace hexshape::optimizers

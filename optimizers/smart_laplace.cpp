@@ -1,8 +1,8 @@
 // smart-laplace: Laplacian smoothing that only accepts moves that do no harm. Each free node in
 // turn (Gauss-Seidel, increasing id) is tried at the centroid of its edge neighbours, and the
 // move is kept only when no element around the node tangles and the worst element condition
-// around the node (Problem::local_worst_condition: worst corner kappa/n or RMS, the problem's
-// measure) does not get worse; otherwise the node stays. One sweep is one iteration; it has
+// around the node (NodeNeighbourhood::worst_condition_around: worst corner kappa/n or RMS, the
+// problem's measure) does not get worse; otherwise the node stays. One sweep is one iteration; it has
 // converged when the largest accepted move in a sweep is below `tolerance` times the typical edge
 // (in particular when no move is accepted).
 //
@@ -11,6 +11,7 @@
 //
 // Trace: one row every `record_every` sweeps (and at the last one).
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/node_neighbourhood.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 
@@ -38,6 +39,7 @@ class SmartLaplace final : public Optimizer {
     if (auto stop = monitor.record(0, x.data(), f, nullptr)) return monitor.finish(*stop, "", x.data(), f);
 
     const double move_tolerance = tolerance * problem.typical_edge();
+    const NodeNeighbourhood& nodes = problem.neighbourhood();
     long accepted_total = 0, rejected_total = 0;
     auto counts = [&] {
       return "; " + std::to_string(accepted_total) + " moves accepted, " + std::to_string(rejected_total) + " rejected";
@@ -45,17 +47,14 @@ class SmartLaplace final : public Optimizer {
     for (int sweep = 1;; ++sweep) {
       double largest = 0.0;
       for (int i = 0; i < nf; ++i) {
-        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        const auto neighbors = problem.edge_neighbors(i);
-        for (int v : neighbors) sum += problem.position(v, x.data());
-        const Eigen::Vector3d centroid = sum / static_cast<double>(neighbors.size());
+        const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, x.data());
         Eigen::Map<Eigen::Vector3d> xi(x.data() + 3 * i);
         const Eigen::Vector3d old = xi;
         const double move = (centroid - old).norm();
         if (move == 0.0) continue;
-        const double before = problem.local_worst_condition(i, x.data());
+        const double before = nodes.worst_condition_around(i, x.data());
         xi = centroid;
-        const double after = problem.local_worst_condition(i, x.data());
+        const double after = nodes.worst_condition_around(i, x.data());
         if (after <= before) {  // false when `after` is +infinity (tangled)
           largest = std::max(largest, move);
           ++accepted_total;

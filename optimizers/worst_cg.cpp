@@ -4,7 +4,9 @@
 // `exponents` (default 1, 2, 4, 8, 16, 32) and m_s the largest corner distortion at the start of
 // the stage (so the powers stay finite): an L^q norm of the corner distortions, which tends to
 // their maximum as q grows. Each stage starts where the previous one ended; the iterate with
-// the lowest worst element condition is returned. Floor and culling still apply.
+// the lowest worst element condition is returned. Floor and culling still apply. Each stage is
+// paper-cg's minimizer on its own Objective (ProblemObjective with the stage's power); the
+// Problem itself is never changed.
 //
 // Before the first stage, a few cheap sweeps over the nodes of the worst elements (condition at
 // or above `presmooth_above`) move each such node to the centroid of its edge neighbours when
@@ -12,6 +14,8 @@
 // Near-degenerate elements otherwise set the step length of every global iteration; measured
 // on perturbed grids, the pass removes most CG iterations before the worst element is below 2.
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/node_neighbourhood.hpp"
+#include "optimizers/problem_minimizer.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 
@@ -33,11 +37,10 @@ class WorstCg final : public Optimizer {
     const double presmooth_above = settings.presmooth_above;
     const int presmooth_sweeps = settings.presmooth_sweeps;
 
-    const auto cg = make_optimizer("paper-cg");
+    const MinimizerOptions cg = paper_cg_minimizer(PaperCgSettings{}, problem);
     IterationMonitor monitor(problem, options, name());
     for (int sweep = 0; sweep < presmooth_sweeps; ++sweep)
-      if (presmooth(problem, x, presmooth_above) == 0) break;
-    const metrics::Power saved = problem.power();
+      if (presmooth(problem.neighbourhood(), x, presmooth_above) == 0) break;
     Eigen::VectorXd best = x;
     double best_worst = problem.quality(x.data()).max_condition;
     Summary total;
@@ -45,7 +48,7 @@ class WorstCg final : public Optimizer {
     std::string reason;
     double exponent = 1.0;
     for (int stage = 0; stage < stages; ++stage, exponent *= growth) {
-      problem.set_power({exponent, exponent == 1.0 ? 1.0 : problem.max_distortion(x.data())});
+      ProblemObjective objective(problem, {exponent, exponent == 1.0 ? 1.0 : problem.max_distortion(x.data())});
       OptimizerOptions inner = options;
       inner.settings = nlohmann::json::object();
       inner.max_iterations = std::min(options.max_iterations, stage_iterations);
@@ -53,7 +56,8 @@ class WorstCg final : public Optimizer {
       inner.time_limit = options.time_limit - monitor.elapsed();
       inner.first_iteration = options.first_iteration + total.iterations;
       inner.start_seconds = options.start_seconds + monitor.elapsed();
-      const Summary s = cg->minimize(problem, x, inner);
+      inner.start_printed = options.start_printed || stage > 0;
+      const Summary s = minimize_problem(problem, objective, x, inner, cg, "paper-cg");
       append(total, s, monitor.elapsed() - s.wall_seconds);
       const double worst = s.final.max_condition;
       if (worst < best_worst) {
@@ -66,7 +70,6 @@ class WorstCg final : public Optimizer {
         break;
       x = best;
     }
-    problem.set_power(saved);
     x = best;
     if (status != Status::kTargetReached && status != Status::kTimeLimit && status != Status::kInterrupted &&
         status != Status::kEvaluationLimit) {
@@ -86,17 +89,14 @@ class WorstCg final : public Optimizer {
  private:
   // One smart-Laplace sweep over the nodes of the cells at or above `threshold`; returns the
   // number of nodes moved.
-  static int presmooth(Problem& problem, Eigen::VectorXd& x, double threshold) {
+  static int presmooth(const NodeNeighbourhood& nodes, Eigen::VectorXd& x, double threshold) {
     int moved = 0;
-    for (int i : problem.free_nodes_of_cells_above(x.data(), threshold)) {
-      const auto neighbors = problem.edge_neighbors(i);
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (int v : neighbors) centroid += problem.position(v, x.data());
-      centroid /= static_cast<double>(neighbors.size());
-      const double before = problem.local_worst_condition(i, x.data());
+    for (int i : nodes.free_nodes_of_cells_above(x.data(), threshold)) {
+      const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, x.data());
+      const double before = nodes.worst_condition_around(i, x.data());
       const Eigen::Vector3d saved = x.segment<3>(3 * i);
       x.segment<3>(3 * i) = centroid;
-      if (problem.local_worst_condition(i, x.data()) <= before) {
+      if (nodes.worst_condition_around(i, x.data()) <= before) {
         ++moved;
       } else {
         x.segment<3>(3 * i) = saved;

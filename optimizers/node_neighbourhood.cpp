@@ -1,0 +1,140 @@
+#include "optimizers/node_neighbourhood.hpp"
+
+#include "optimizers/cell_coordinates.hpp"
+#include "optimizers/culling.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+namespace hexshape::optimizers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Below this many cells the scan for bad cells runs on one thread.
+constexpr int kParallelCells = 2048;
+
+template <int K>
+class CellNeighbourhood final : public NodeNeighbourhood {
+ public:
+  CellNeighbourhood(const std::vector<std::array<int, K>>& cells, const mesh::Topology<K>& topology,
+                    const Eigen::Matrix3Xd& points, const mesh::FreeNodes& free, const NodeMap& node_map,
+                    const std::vector<int>& active_cells, const std::vector<Eigen::Vector3d>& reference_normals,
+                    ElementMeasure measure, int threads)
+      : cells_(cells), topology_(topology), points_(points), free_(free), node_map_(node_map), active_(active_cells),
+        normals_(reference_normals), measure_(measure), threads_(threads) {
+    std::vector<int> slot_of(cells.size(), -1);
+    for (int s = 0; s < static_cast<int>(active_.size()); ++s) slot_of[active_[s]] = s;
+    around_offsets_.assign(free_.size() + 1, 0);
+    for (int i = 0; i < free_.size(); ++i) {
+      const int v = free_.nodes[i];
+      for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
+        around_.push_back({topology_.node_cells[e], slot_of[topology_.node_cells[e]]});
+      around_offsets_[i + 1] = static_cast<int>(around_.size());
+    }
+  }
+
+  std::span<const int> edge_neighbors(int i) const override {
+    const int v = free_.nodes[i];
+    return {topology_.edge_neighbors.data() + topology_.edge_offsets[v],
+            static_cast<std::size_t>(topology_.edge_offsets[v + 1] - topology_.edge_offsets[v])};
+  }
+
+  Eigen::Vector3d position(int node, const double* x) const override {
+    const int i = free_.index[node];
+    return i >= 0 ? node_map_.position(i, x) : Eigen::Vector3d(points_.col(node));
+  }
+
+  double worst_condition_around(int i, const double* x) const override {
+    double worst = 0.0;
+    alignas(64) double xc[3 * K];
+    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
+      gather_at(around_[a].cell, x, xc);
+      const metrics::ElementQuality q = quality_of<K>(xc);
+      if (q.tangled || flipped(around_[a].slot, xc)) return kInf;
+      worst = std::max(worst, element_condition(q, measure_));
+    }
+    return worst;
+  }
+
+  std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
+    const int n = static_cast<int>(active_.size());
+    std::vector<std::uint8_t> bad(n, 0);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= kParallelCells)
+    for (int s = 0; s < n; ++s) {
+      alignas(64) double xc[3 * K];
+      gather_at(active_[s], x, xc);
+      const metrics::ElementQuality q = quality_of<K>(xc);
+      const double condition = q.tangled ? kInf : element_condition(q, measure_);
+      bad[s] = !(condition < threshold) || flipped(s, xc);
+    }
+    std::vector<std::uint8_t> marked(free_.size(), 0);
+    for (int s = 0; s < n; ++s)
+      if (bad[s])
+        for (int v : cells_[active_[s]])
+          if (free_.index[v] >= 0) marked[free_.index[v]] = 1;
+    std::vector<int> nodes;
+    for (int i = 0; i < free_.size(); ++i)
+      if (marked[i]) nodes.push_back(i);
+    return nodes;
+  }
+
+ private:
+  struct Around {
+    int cell;
+    int slot;  // position in active_
+  };
+
+  void gather_at(int cell, const double* x, double* xc) const {
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d p = position(cells_[cell][k], x);
+      for (int d = 0; d < 3; ++d) xc[at<K>(k, d)] = p[d];
+    }
+  }
+
+  bool flipped(int slot, const double* xc) const {
+    if constexpr (K == 4) return quad_flipped(xc, normals_[slot]);
+    (void)slot;
+    (void)xc;
+    return false;
+  }
+
+  const std::vector<std::array<int, K>>& cells_;
+  const mesh::Topology<K>& topology_;
+  const Eigen::Matrix3Xd& points_;
+  const mesh::FreeNodes& free_;
+  const NodeMap& node_map_;
+  const std::vector<int>& active_;
+  const std::vector<Eigen::Vector3d>& normals_;
+  ElementMeasure measure_;
+  int threads_;
+  std::vector<int> around_offsets_;
+  std::vector<Around> around_;
+};
+
+}  // namespace
+
+Eigen::Vector3d NodeNeighbourhood::neighbour_centroid(int i, const double* x) const {
+  const std::span<const int> neighbors = edge_neighbors(i);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int v : neighbors) sum += position(v, x);
+  return sum / static_cast<double>(neighbors.size());
+}
+
+template <int K>
+std::unique_ptr<NodeNeighbourhood> make_node_neighbourhood(
+    const std::vector<std::array<int, K>>& cells, const mesh::Topology<K>& topology, const Eigen::Matrix3Xd& points,
+    const mesh::FreeNodes& free, const NodeMap& node_map, const std::vector<int>& active_cells,
+    const std::vector<Eigen::Vector3d>& reference_normals, ElementMeasure measure, int threads) {
+  return std::make_unique<CellNeighbourhood<K>>(cells, topology, points, free, node_map, active_cells,
+                                                reference_normals, measure, threads);
+}
+
+template std::unique_ptr<NodeNeighbourhood> make_node_neighbourhood<8>(
+    const std::vector<std::array<int, 8>>&, const mesh::Topology<8>&, const Eigen::Matrix3Xd&, const mesh::FreeNodes&,
+    const NodeMap&, const std::vector<int>&, const std::vector<Eigen::Vector3d>&, ElementMeasure, int);
+template std::unique_ptr<NodeNeighbourhood> make_node_neighbourhood<4>(
+    const std::vector<std::array<int, 4>>&, const mesh::Topology<4>&, const Eigen::Matrix3Xd&, const mesh::FreeNodes&,
+    const NodeMap&, const std::vector<int>&, const std::vector<Eigen::Vector3d>&, ElementMeasure, int);
+
+}  // namespace hexshape::optimizers

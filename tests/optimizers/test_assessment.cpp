@@ -1,0 +1,107 @@
+// One assessment per mesh state (metrics::QualityAssessment, Problem::assessment): optimize()
+// measures the input once and the result once, and the monitor's first and last rows, the
+// before/after summaries and the per-cell output arrays all read those assessments. Counted with
+// metrics::assessment_passes(), so a second pass over the same state fails the test.
+#include "optimizers/optimize.hpp"
+#include "optimizers/registry.hpp"
+#include "tests/optimizers/optimizer_test_util.hpp"
+#include "tests/optimizers/test_untangle_meshes.hpp"
+
+#include <gtest/gtest.h>
+
+namespace hexshape::testing {
+namespace {
+
+optimizers::OptimizeRequest request_for(const std::string& optimizer) {
+  optimizers::OptimizeRequest request;
+  request.optimizer = optimizer;
+  request.problem.threads = 1;
+  request.problem.cull = false;
+  request.problem.floor = 0.0;
+  request.options.max_iterations = 20;
+  return request;
+}
+
+void expect_equal_cells(const std::vector<metrics::ElementQuality>& a, const std::vector<metrics::ElementQuality>& b,
+                        const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t c = 0; c < a.size(); ++c) {
+    EXPECT_EQ(a[c].worst_condition, b[c].worst_condition) << what << " cell " << c;
+    EXPECT_EQ(a[c].scaled_jacobian, b[c].scaled_jacobian) << what << " cell " << c;
+    EXPECT_EQ(a[c].tangled, b[c].tangled) << what << " cell " << c;
+  }
+}
+
+// paper-cg and lbfgs measure every accepted iterate with its gradient evaluation, so the only
+// passes are the input's and the result's.
+TEST(Assessment, GradientOptimizersAssessInputAndResultOnceEach) {
+  for (const std::string optimizer : {"paper-cg", "lbfgs"}) {
+    mesh::HexMesh m = perturbed_box(5, 0.3, 4);
+    const mesh::HexMesh input = m;
+    const long before = metrics::assessment_passes();
+    const optimizers::OptimizeResult r = optimizers::optimize(m, request_for(optimizer));
+    EXPECT_EQ(metrics::assessment_passes() - before, 2) << optimizer;
+    ASSERT_TRUE(r.shape_stage) << optimizer;
+    EXPECT_GT(r.summary.iterations, 0) << optimizer;
+    // The reports are those of the meshes: measured again here, they agree bit for bit.
+    expect_equal_cells(r.before_cells, metrics::cell_qualities(input), optimizer + " before");
+    expect_equal_cells(r.after_cells, metrics::cell_qualities(m), optimizer + " after");
+    EXPECT_EQ(r.after.condition.max, metrics::summarize(m).condition.max) << optimizer;
+    EXPECT_EQ(r.summary.initial.max_worst_corner, r.before.condition.max) << optimizer;
+    EXPECT_EQ(r.summary.final.max_worst_corner, r.after.condition.max) << optimizer;
+    EXPECT_EQ(r.summary.final.min_scaled_jacobian, r.after.scaled_jacobian.min) << optimizer;
+  }
+}
+
+// Every registered optimizer: whatever it measures per iterate, optimize() adds no pass of its
+// own over a state the optimizer measured already, and its reports are the returned mesh's.
+TEST(Assessment, EveryOptimizersReportsAreTheReturnedMeshs) {
+  const auto optimizers =
+      registered_optimizers([](const optimizers::OptimizerInfo&) { return true; }, {{"nlopt:", {"nlopt:LD_LBFGS"}}});
+  for (const std::string& optimizer : optimizers) {
+    mesh::HexMesh m = perturbed_box(4, 0.3, 5);
+    const optimizers::OptimizeResult r = optimizers::optimize(m, request_for(optimizer));
+    expect_equal_cells(r.after_cells, metrics::cell_qualities(m), optimizer);
+    EXPECT_EQ(r.after.scaled_jacobian.min, metrics::summarize(m).scaled_jacobian.min) << optimizer;
+    if (r.after.tangled == 0) EXPECT_EQ(r.summary.final.max_worst_corner, r.after.condition.max) << optimizer;
+  }
+}
+
+// A tangled input: three states (input, untangled, result), three passes.
+TEST(Assessment, UntangledStartIsAssessedOnce) {
+  mesh::HexMesh m = tangled_box(5, 0.45, 3);
+  ASSERT_GT(metrics::summarize(m).tangled, 0);
+  optimizers::OptimizeRequest request = request_for("paper-cg");
+  request.options.stop_at_target = false;  // so that the result is another state than the start
+  const long before = metrics::assessment_passes();
+  const optimizers::OptimizeResult r = optimizers::optimize(m, request);
+  ASSERT_TRUE(r.untangle.has_value());
+  ASSERT_TRUE(r.shape_stage);
+  ASSERT_GT(r.summary.iterations, 0);
+  EXPECT_EQ(metrics::assessment_passes() - before, 3);
+  expect_equal_cells(r.after_cells, metrics::cell_qualities(m), "after untangling");
+}
+
+// The problem's assessment: built from the caller's qualities it measures nothing at the start,
+// and asked twice at the same point it measures once.
+TEST(Assessment, ProblemReusesAnAssessmentAtTheSamePoint) {
+  const mesh::HexMesh m = perturbed_box(4, 0.3, 6);
+  const metrics::QualityAssessment start = metrics::assess(m);
+  optimizers::ProblemOptions o;
+  o.cull = false;
+  o.threads = 1;
+  const long before = metrics::assessment_passes();
+  const auto problem = optimizers::make_problem(m, "condition", o, &start.cells);
+  Eigen::VectorXd x = problem->initial_point();
+  EXPECT_EQ(problem->assessment(x.data()).summary.condition.max, start.summary.condition.max);
+  EXPECT_EQ(metrics::assessment_passes() - before, 0);
+  x *= 1.0 + 1e-3;
+  const double moved = problem->assessment(x.data()).summary.condition.max;
+  problem->quality(x.data());
+  EXPECT_EQ(problem->assessment(x.data()).summary.condition.max, moved);
+  EXPECT_EQ(metrics::assessment_passes() - before, 1);
+  EXPECT_NE(moved, start.summary.condition.max);
+}
+
+}  // namespace
+}  // namespace hexshape::testing
