@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/distributed.hpp"
 #include "cli/help_lists.hpp"
 #include "cli/interrupt.hpp"
 #include "cli/mesh_input.hpp"
@@ -35,6 +36,8 @@ void print_no_harm(const optimizers::OptimizeResult& r) {
   if (r.no_harm && r.no_harm->applied) std::fprintf(stderr, "  %s\n", r.no_harm->reason.c_str());
 }
 
+}  // namespace
+
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output) {
   const auto& s = r.summary;
   if (r.untangle && r.untangle->before.tangled_cells > 0) {
@@ -62,22 +65,32 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
                r.before.condition.max, r.after.condition.max, r.before.condition.mean, r.after.condition.mean,
                r.before.scaled_jacobian.min, r.after.scaled_jacobian.min, r.before.tangled, r.after.tangled);
   print_boundary(r);
+  if (r.target_matrix == metrics::TargetKind::kInitial)
+    std::fprintf(stderr, "  target: initial (each corner against its cell's starting shape; figures above against the ideal)\n");
   print_no_harm(r);
   if (!output.empty()) std::fprintf(stderr, "  wrote %s\n", output.c_str());
 }
+
+template <int K>
+void write_optimized(const mesh::CellMesh<K>& m, const optimizers::OptimizeResult& result, const std::string& output) {
+  mesh::WriteOptions write;
+  // Assessed once, in optimize; a distributed run's result holds no whole-mesh cells.
+  const bool assessed = result.after_cells.size() == m.cells.size();
+  write.cell_fields = metrics::quality_fields(assessed ? result.after_cells : metrics::cell_qualities(m));
+  if (result.boundary) write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
+  mesh::write_mesh(output, m, write);
+}
+template void write_optimized(const mesh::CellMesh<8>&, const optimizers::OptimizeResult&, const std::string&);
+template void write_optimized(const mesh::CellMesh<4>&, const optimizers::OptimizeResult&, const std::string&);
+
+namespace {
 
 template <int K>
 optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeRequest& request,
                                const std::string& output, bool write_partial, bool& wrote) {
   optimizers::OptimizeResult result = optimizers::optimize(m, request);
   wrote = !result.untangle_failed() || write_partial;
-  if (wrote) {
-    mesh::WriteOptions write;
-    write.cell_fields = metrics::quality_fields(result.after_cells);  // assessed once, in optimize
-    if (result.boundary)
-      write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
-    mesh::write_mesh(output, m, write);
-  }
+  if (wrote) write_optimized(m, result, output);
   return result;
 }
 
@@ -85,12 +98,12 @@ optimizers::OptimizeResult run(mesh::CellMesh<K>& m, const optimizers::OptimizeR
 
 int command_optimize(const Args& argv) {
   std::string input, output, kind = "auto", trace, settings_text, measure = "worst", gradient = "analytic";
-  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset, boundary = "fixed";
+  std::string untangle = "auto", untangle_method = "auto", untangle_settings, fixed_nodeset, boundary = "fixed", target = "ideal";
   optimizers::OptimizeRequest request;
   std::string preset_name = "fast", optimizer;
   double floor = -1.0;
   bool json = false, quiet = false, no_cull = false, cull = false, in_place = false, to_convergence = false,
-       write_partial = false, paper = false, allow_worse = false;
+       write_partial = false, paper = false, allow_worse = false, no_sj_polish = false;
   Arguments args("optimize", "IN OUT [options]",
                  "Improves the shape of a hex (or quad) mesh by moving its interior nodes; boundary nodes and\n"
                  "nodes flagged `fixed` stay. A tangled input is untangled first (like CUBIT), unless\n"
@@ -139,10 +152,17 @@ int command_optimize(const Args& argv) {
               "fixed (default): boundary nodes never move; slide: they move on the input's boundary surface,\n"
               "feature curves and corners kept, in untangling too (hex meshes; the deviation is reported)",
               &boundary);
+  args.option("--target", "ideal|initial",
+              "the corners' target shapes: ideal (default): a cube corner; initial: each cell's own shape at\n"
+              "the start (a stretched boundary layer stays stretched, its distortion is removed)",
+              &target);
   args.flag("--allow-worse",
             "return the optimizer's result even when its min scaled Jacobian is lower or its worst condition\n"
             "higher than the input's (fast does no harm by default: the move is cut back until neither is worse)",
             &allow_worse);
+  args.flag("--no-sj-polish",
+            "skip the scaled-Jacobian polish after the shape stage (the fast preset's; optimizers/sj_polish.hpp)",
+            &no_sj_polish);
   args.option("--feature-angle", "DEGREES",
               "with --boundary slide: a boundary edge whose faces meet at more than this is a feature (default 35)",
               &request.feature_angle);
@@ -170,6 +190,7 @@ int command_optimize(const Args& argv) {
   optimizers::apply(preset->value, request);
   if (!optimizer.empty()) request.optimizer = optimizer;
   if (allow_worse) request.do_no_harm = false;
+  if (no_sj_polish) request.polish_scaled_jacobian = false;
   if (args.given("--floor")) {
     if (floor < 0) throw UsageError("--floor: must be >= 0");
     request.problem.floor = floor;
@@ -197,12 +218,22 @@ int command_optimize(const Args& argv) {
   if (!(request.feature_angle >= 1.0 && request.feature_angle <= 179.0))
     throw UsageError("--feature-angle: expected degrees in [1, 179]");
   try {
+    request.problem.target_matrix = metrics::parse_target_kind(target);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--target: ") + e.what());
+  }
+  try {
     request.untangle = optimizers::parse_untangle_mode(untangle);
     request.untangling.method = optimizers::parse_untangle_method(untangle_method);
   } catch (const InputError& e) {
     throw UsageError(std::string("--untangle: ") + e.what());
   }
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before reading the mesh
+  if (launched_by_mpirun()) {
+    request.options.progress = request.options.progress && mpi_rank() == 0;
+    const DistributedJob job{input, output, kind, fixed_nodeset, trace, json, quiet, request};
+    if (const std::optional<int> code = optimize_distributed(job)) return *code;
+  }
 
   InputMesh m = load_mesh(input, kind, quiet || json, fixed_nodeset);
   bool wrote = false;

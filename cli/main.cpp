@@ -1,6 +1,7 @@
 // hexshape: shape optimization of hexahedral and quadrilateral meshes (Knupp 2003 and beyond).
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/distributed.hpp"
 #include "cli/help_lists.hpp"
 #include "mesh/error.hpp"
 
@@ -22,6 +23,7 @@ constexpr Command kCommands[] = {
     {"quality", "report the shape quality of a mesh (table or --json)", hexshape::cli::command_quality},
     {"generate", "write a structured (optionally perturbed) hex box or quad rectangle", hexshape::cli::command_generate},
     {"convert", "convert a mesh between formats (the file formats below)", hexshape::cli::command_convert},
+    {"partition", "split a mesh into METIS parts with one ghost layer: a .pvtu index and its pieces", hexshape::cli::command_partition},
     {"surface", "extract the boundary quad surface of a hex mesh (OpenMesh)", hexshape::cli::command_surface},
     {"levelset", "run a study spec: every experiment type but optimize (paper Figs. 2-3)", hexshape::cli::command_levelset},
     {"gallery", "write hexes of prescribed shape f (paper Fig. 1 / Table II)", hexshape::cli::command_gallery},
@@ -57,10 +59,18 @@ int main(int argc, char** argv) {
     std::cout << "hexshape " << HEXSHAPE_VERSION << "\n";
     return kExitOk;
   }
+  const MpiSession mpi(&argc, &argv);
   const Args args(argv + 2, argv + argc);
   for (const auto& c : kCommands) {
     if (name != c.name) continue;
     try {
+      if (mpi_size() > 1 && name != "optimize") {
+        // Only optimize is distributed; N copies of another command would race on its outputs.
+        if (mpi_rank() == 0)
+          std::cerr << "hexshape: " << name << " is not distributed: under mpirun with " << mpi_size()
+                    << " processes only `optimize` is (run it without mpirun)\n";
+        return kExitUsage;
+      }
       return c.run(args);
     } catch (const UsageError& e) {
       std::cerr << "hexshape: " << e.what() << "\n";

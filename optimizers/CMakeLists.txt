@@ -6,6 +6,7 @@ add_library(hexshape_optimizers
   line_search.cpp
   laplace.cpp
   minimizer.cpp
+  newton_colour.cpp
   node_map.cpp
   node_neighbourhood.cpp
   nlopt_optimizer.cpp
@@ -16,6 +17,7 @@ add_library(hexshape_optimizers
   problem_minimizer.cpp
   problem.cpp
   registry.cpp
+  sj_polish.cpp
   smart_laplace.cpp
   untangle.cpp
   untangle_knupp.cpp

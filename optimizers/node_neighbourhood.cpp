@@ -1,7 +1,6 @@
 #include "optimizers/node_neighbourhood.hpp"
 
 #include "optimizers/cell_coordinates.hpp"
-#include "optimizers/culling.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -19,26 +18,18 @@ class CellNeighbourhood final : public NodeNeighbourhood {
  public:
   CellNeighbourhood(const std::vector<std::array<int, K>>& cells, const mesh::Topology<K>& topology,
                     const Eigen::Matrix3Xd& points, const mesh::FreeNodes& free, const NodeMap& node_map,
-                    const std::vector<int>& active_cells, const std::vector<Eigen::Vector3d>& reference_normals,
-                    ElementMeasure measure, int threads)
+                    const std::vector<int>& active_cells, const std::vector<int>& around_offsets,
+                    const std::vector<int>& around, const CellMeasure& measure, int threads)
       : cells_(cells), topology_(topology), points_(points), free_(free), node_map_(node_map), active_(active_cells),
-        normals_(reference_normals), measure_(measure), threads_(threads) {
-    std::vector<int> slot_of(cells.size(), -1);
-    for (int s = 0; s < static_cast<int>(active_.size()); ++s) slot_of[active_[s]] = s;
-    around_offsets_.assign(free_.size() + 1, 0);
-    for (int i = 0; i < free_.size(); ++i) {
-      const int v = free_.nodes[i];
-      for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
-        around_.push_back({topology_.node_cells[e], slot_of[topology_.node_cells[e]]});
-      around_offsets_[i + 1] = static_cast<int>(around_.size());
-    }
-  }
+        around_offsets_(around_offsets), around_(around), measure_(measure), threads_(threads) {}
 
   std::span<const int> edge_neighbors(int i) const override {
     const int v = free_.nodes[i];
     return {topology_.edge_neighbors.data() + topology_.edge_offsets[v],
             static_cast<std::size_t>(topology_.edge_offsets[v + 1] - topology_.edge_offsets[v])};
   }
+
+  std::span<const int> cell_nodes(int cell) const override { return {cells_[cell].data(), K}; }
 
   Eigen::Vector3d position(int node, const double* x) const override {
     const int i = free_.index[node];
@@ -49,12 +40,26 @@ class CellNeighbourhood final : public NodeNeighbourhood {
     double worst = 0.0;
     alignas(64) double xc[3 * K];
     for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather_at(around_[a].cell, x, xc);
-      const metrics::ElementQuality q = quality_of<K>(xc);
-      if (q.tangled || flipped(around_[a].slot, xc)) return kInf;
-      worst = std::max(worst, element_condition(q, measure_));
+      const int slot = around_[a] / K;
+      gather_at(active_[slot], x, xc);
+      const double c = measure_.condition(slot, xc);
+      if (!(c < kInf)) return kInf;
+      worst = std::max(worst, c);
     }
     return worst;
+  }
+
+  double local_value(int i, const double* x, metrics::Power power) const override {
+    double sum = 0.0;
+    alignas(64) double xc[3 * K];
+    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
+      const int slot = around_[a] / K;
+      gather_at(active_[slot], x, xc);
+      const double c = measure_.contribution(slot, xc, power);
+      if (!(c < kInf)) return kInf;
+      sum += c;
+    }
+    return sum;
   }
 
   std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
@@ -64,9 +69,7 @@ class CellNeighbourhood final : public NodeNeighbourhood {
     for (int s = 0; s < n; ++s) {
       alignas(64) double xc[3 * K];
       gather_at(active_[s], x, xc);
-      const metrics::ElementQuality q = quality_of<K>(xc);
-      const double condition = q.tangled ? kInf : element_condition(q, measure_);
-      bad[s] = !(condition < threshold) || flipped(s, xc);
+      bad[s] = !(measure_.condition(s, xc) < threshold);
     }
     std::vector<std::uint8_t> marked(free_.size(), 0);
     for (int s = 0; s < n; ++s)
@@ -80,23 +83,11 @@ class CellNeighbourhood final : public NodeNeighbourhood {
   }
 
  private:
-  struct Around {
-    int cell;
-    int slot;  // position in active_
-  };
-
   void gather_at(int cell, const double* x, double* xc) const {
     for (int k = 0; k < K; ++k) {
       const Eigen::Vector3d p = position(cells_[cell][k], x);
       for (int d = 0; d < 3; ++d) xc[at<K>(k, d)] = p[d];
     }
-  }
-
-  bool flipped(int slot, const double* xc) const {
-    if constexpr (K == 4) return quad_flipped(xc, normals_[slot]);
-    (void)slot;
-    (void)xc;
-    return false;
   }
 
   const std::vector<std::array<int, K>>& cells_;
@@ -105,11 +96,10 @@ class CellNeighbourhood final : public NodeNeighbourhood {
   const mesh::FreeNodes& free_;
   const NodeMap& node_map_;
   const std::vector<int>& active_;
-  const std::vector<Eigen::Vector3d>& normals_;
-  ElementMeasure measure_;
+  const std::vector<int>& around_offsets_;
+  const std::vector<int>& around_;
+  const CellMeasure& measure_;
   int threads_;
-  std::vector<int> around_offsets_;
-  std::vector<Around> around_;
 };
 
 }  // namespace
@@ -125,16 +115,16 @@ template <int K>
 std::unique_ptr<NodeNeighbourhood> make_node_neighbourhood(
     const std::vector<std::array<int, K>>& cells, const mesh::Topology<K>& topology, const Eigen::Matrix3Xd& points,
     const mesh::FreeNodes& free, const NodeMap& node_map, const std::vector<int>& active_cells,
-    const std::vector<Eigen::Vector3d>& reference_normals, ElementMeasure measure, int threads) {
-  return std::make_unique<CellNeighbourhood<K>>(cells, topology, points, free, node_map, active_cells,
-                                                reference_normals, measure, threads);
+    const std::vector<int>& around_offsets, const std::vector<int>& around, const CellMeasure& measure, int threads) {
+  return std::make_unique<CellNeighbourhood<K>>(cells, topology, points, free, node_map, active_cells, around_offsets,
+                                                around, measure, threads);
 }
 
 template std::unique_ptr<NodeNeighbourhood> make_node_neighbourhood<8>(
     const std::vector<std::array<int, 8>>&, const mesh::Topology<8>&, const Eigen::Matrix3Xd&, const mesh::FreeNodes&,
-    const NodeMap&, const std::vector<int>&, const std::vector<Eigen::Vector3d>&, ElementMeasure, int);
+    const NodeMap&, const std::vector<int>&, const std::vector<int>&, const std::vector<int>&, const CellMeasure&, int);
 template std::unique_ptr<NodeNeighbourhood> make_node_neighbourhood<4>(
     const std::vector<std::array<int, 4>>&, const mesh::Topology<4>&, const Eigen::Matrix3Xd&, const mesh::FreeNodes&,
-    const NodeMap&, const std::vector<int>&, const std::vector<Eigen::Vector3d>&, ElementMeasure, int);
+    const NodeMap&, const std::vector<int>&, const std::vector<int>&, const std::vector<int>&, const CellMeasure&, int);
 
 }  // namespace hexshape::optimizers

@@ -16,10 +16,50 @@ bool worse(const metrics::QualitySummary& q, const metrics::QualitySummary& star
          q.condition.max > start.condition.max;
 }
 
-// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (assessed as `after`); moves
-// it back towards `start` to the largest fraction t of the move that is no worse than the start
-// on either measure: t on a grid of sixteenths, then refined by bisection towards the next worse
-// t. Each trial is assessed once; `after` becomes the assessment of the mesh kept.
+nlohmann::json boundary_json(const OptimizeResult& r) {
+  if (!r.boundary) return {{"mode", "fixed"}};
+  const BoundaryReport& b = *r.boundary;
+  return {{"mode", "slide"},
+          {"feature_angle", b.feature_angle},
+          {"patches", b.patches},
+          {"curves", b.curves},
+          {"corners", b.corners},
+          {"sliding_nodes", b.sliding_nodes},
+          {"released_nodes", b.released_nodes},
+          {"deviation",
+           {{"max", b.deviation.max},
+            {"mean", b.deviation.mean},
+            {"max_forward", b.deviation.max_forward},
+            {"max_backward", b.deviation.max_backward},
+            {"diagonal", b.deviation.diagonal}}}};
+}
+
+}  // namespace
+
+std::string to_string(UntangleMode m) {
+  switch (m) {
+    case UntangleMode::kAuto: return "auto";
+    case UntangleMode::kAlways: return "always";
+    case UntangleMode::kNever: return "never";
+  }
+  return "auto";
+}
+
+std::string to_string(BoundaryMode m) { return m == BoundaryMode::kSlide ? "slide" : "fixed"; }
+
+BoundaryMode parse_boundary_mode(const std::string& text) {
+  if (text == "fixed") return BoundaryMode::kFixed;
+  if (text == "slide") return BoundaryMode::kSlide;
+  throw InputError("boundary: expected 'fixed' or 'slide', got '" + text + "'");
+}
+
+UntangleMode parse_untangle_mode(const std::string& text) {
+  if (text == "auto") return UntangleMode::kAuto;
+  if (text == "always") return UntangleMode::kAlways;
+  if (text == "never") return UntangleMode::kNever;
+  throw InputError("untangle: expected 'auto', 'always' or 'never', got '" + text + "'");
+}
+
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
                            const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
@@ -81,49 +121,10 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
   return report;
 }
 
-nlohmann::json boundary_json(const OptimizeResult& r) {
-  if (!r.boundary) return {{"mode", "fixed"}};
-  const BoundaryReport& b = *r.boundary;
-  return {{"mode", "slide"},
-          {"feature_angle", b.feature_angle},
-          {"patches", b.patches},
-          {"curves", b.curves},
-          {"corners", b.corners},
-          {"sliding_nodes", b.sliding_nodes},
-          {"released_nodes", b.released_nodes},
-          {"deviation",
-           {{"max", b.deviation.max},
-            {"mean", b.deviation.mean},
-            {"max_forward", b.deviation.max_forward},
-            {"max_backward", b.deviation.max_backward},
-            {"diagonal", b.deviation.diagonal}}}};
-}
-
-}  // namespace
-
-std::string to_string(UntangleMode m) {
-  switch (m) {
-    case UntangleMode::kAuto: return "auto";
-    case UntangleMode::kAlways: return "always";
-    case UntangleMode::kNever: return "never";
-  }
-  return "auto";
-}
-
-std::string to_string(BoundaryMode m) { return m == BoundaryMode::kSlide ? "slide" : "fixed"; }
-
-BoundaryMode parse_boundary_mode(const std::string& text) {
-  if (text == "fixed") return BoundaryMode::kFixed;
-  if (text == "slide") return BoundaryMode::kSlide;
-  throw InputError("boundary: expected 'fixed' or 'slide', got '" + text + "'");
-}
-
-UntangleMode parse_untangle_mode(const std::string& text) {
-  if (text == "auto") return UntangleMode::kAuto;
-  if (text == "always") return UntangleMode::kAlways;
-  if (text == "never") return UntangleMode::kNever;
-  throw InputError("untangle: expected 'auto', 'always' or 'never', got '" + text + "'");
-}
+template NoHarmReport keep_no_worse(mesh::CellMesh<8>&, const Eigen::Matrix3Xd&, const metrics::QualityAssessment&,
+                                    const boundary::SurfaceModel*, metrics::QualityAssessment&);
+template NoHarmReport keep_no_worse(mesh::CellMesh<4>&, const Eigen::Matrix3Xd&, const metrics::QualityAssessment&,
+                                    const boundary::SurfaceModel*, metrics::QualityAssessment&);
 
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
@@ -137,6 +138,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     result.after_cells = std::move(after.cells);
     result.before_cells = std::move(initial.cells);
   };
+  result.target_matrix = request.problem.target_matrix;
   std::unique_ptr<Optimizer> optimizer = make_optimizer(request.optimizer);
   // An untangling optimizer is the untangling stage alone.
   const auto* untangler = dynamic_cast<const UntangleOptimizer*>(optimizer.get());
@@ -233,9 +235,22 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.shape_stage = true;
   mesh.points = problem->points_at(x.data());
   metrics::QualityAssessment after = problem->assessment(x.data());
+  problem.reset();  // its arrays are larger than the mesh: freed before the checks below allocate theirs
   if (request.do_no_harm) {
     result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), after);
     if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  }
+  if (request.polish_scaled_jacobian && K == 8 && after.summary.tangled == 0) {
+    SjPolishOptions polish;
+    polish.surface = surface;
+    polish.time_limit = options.time_limit - result.summary.wall_seconds;
+    polish.interrupt = options.interrupt;
+    const SjPolishReport& p = *(result.sj_polish = polish_scaled_jacobian(mesh, polish));
+    if (p.moves > 0) after = metrics::assess(mesh);  // unmoved, the mesh is the one assessed
+    char line[200];
+    std::snprintf(line, sizeof line, "scaled-Jacobian polish: min SJ %.4g -> %.4g, worst condition %.4g -> %.4g (%ld node moves)",
+                  p.min_sj_before, p.min_sj_after, p.worst_condition_before, p.worst_condition_after, p.moves);
+    result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + std::string(line);
   }
   finish(std::move(after));
   report_boundary();
@@ -260,9 +275,16 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"interrupted", r.interrupted()},
           {"untangle", r.untangle ? to_json(*r.untangle) : nlohmann::json(nullptr)},
           {"boundary", boundary_json(r)},
+          {"target", metrics::to_string(r.target_matrix)},
           {"do_no_harm", r.no_harm ? nlohmann::json{{"applied", r.no_harm->applied}, {"kept", r.no_harm->t},
                                                     {"reason", r.no_harm->reason}}
                                    : nlohmann::json(nullptr)},
+          {"sj_polish", r.sj_polish ? nlohmann::json{{"min_scaled_jacobian", {{"before", r.sj_polish->min_sj_before}, {"after", r.sj_polish->min_sj_after}}},
+                                                     {"worst_condition", {{"before", r.sj_polish->worst_condition_before}, {"after", r.sj_polish->worst_condition_after}}},
+                                                     {"sweeps", r.sj_polish->sweeps},
+                                                     {"moves", r.sj_polish->moves},
+                                                     {"seconds", r.sj_polish->seconds}}
+                                    : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},
           {"after", metrics::to_json(r.after)},
           {"summary", to_json(r.summary, with_trace)}};

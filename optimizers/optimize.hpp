@@ -6,6 +6,7 @@
 #include "boundary/surface_deviation.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/optimizer.hpp"
+#include "optimizers/sj_polish.hpp"
 #include "optimizers/untangle.hpp"
 
 #include <optional>
@@ -47,6 +48,9 @@ struct OptimizeRequest {
   // conflict (stretched cells) this keeps the start's min SJ and improves kappa as far as that
   // allows. The fast preset sets it; --allow-worse clears it.
   bool do_no_harm = false;
+  // After the shape stage (and do no harm), raise the smallest scaled Jacobians node by node
+  // without raising the worst kappa/n (sj_polish.hpp; hex meshes). The fast preset sets it.
+  bool polish_scaled_jacobian = false;
 };
 
 // What do-no-harm did (OptimizeRequest::do_no_harm).
@@ -84,6 +88,10 @@ struct OptimizeResult {
   std::optional<BoundaryReport> boundary;
   // Set when do_no_harm was asked for and the shape stage ran.
   std::optional<NoHarmReport> no_harm;
+  // The shape stage's target matrices (ProblemOptions::target_matrix).
+  metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
+  // Set when the scaled-Jacobian polish ran.
+  std::optional<SjPolishReport> sj_polish;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.
@@ -94,9 +102,19 @@ struct OptimizeResult {
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
 
+// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (assessed as `after`); moves
+// it back towards `start` to the largest fraction t of the move that is no worse than the start
+// on either measure: t on a grid of sixteenths, then refined by bisection towards the next worse
+// t. Each trial is assessed once; `after` becomes the assessment of the mesh returned (the
+// start's when nothing of the move is kept). (A distributed run applies it on rank 0.)
+template <int K>
+NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
+                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualityAssessment& after);
+
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,
 //  cpu_seconds, active_cells, free_nodes, total_seconds (untangling included), interrupted,
-//  untangle (null when it did not run), boundary ({mode: fixed} or the slide's report),
+//  untangle (null when it did not run), boundary ({mode: fixed} or the slide's report), target,
 //  before, after, summary}; before/after as `hexshape quality --json`. status, iterations and
 //  the rest are the shape stage's (the untangling stage's when it failed or ran alone).
 nlohmann::json to_json(const OptimizeResult& result, bool with_trace = false);

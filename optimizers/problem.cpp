@@ -6,7 +6,6 @@
 #include "metrics/registry.hpp"
 #include "optimizers/cell_coordinates.hpp"
 #include "optimizers/culling.hpp"
-#include "optimizers/node_gradient.hpp"
 #include "optimizers/node_neighbourhood.hpp"
 
 #include <Eigen/Geometry>
@@ -27,6 +26,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBlock = 256;
 // Below this many blocks a loop runs on one thread: fork/join costs more than it saves.
 constexpr int kParallelBlocks = 8;
+// Cells per chunk of the gradient (a multiple of kBlock): its buffer is 25 MB for hexes instead of 24 doubles
+// per cell of the mesh; chunks are large because each costs two barriers (slow when a thread is descheduled).
+constexpr int kChunk = 512 * kBlock;
 
 // Statistics over a set of cells, combinable in a fixed order.
 struct QualityAccumulator {
@@ -66,8 +68,35 @@ struct QualityAccumulator {
   }
 };
 
+// Distributed (distribution.hpp): the free nodes are those this process owns (its culling is right
+// for them, all their cells being in the piece); E holds the own cells with a free node anywhere
+// (each non-owned node's status comes from its owner in one exchange) and the ghost cells around
+// an own free node, which the gradient needs.
 template <int K>
-class CellProblem final : public Problem {
+ActiveSet restrict_to_owned(const mesh::CellMesh<K>& mesh, const ActiveSet& set, const Distribution& d, bool cull) {
+  const int np = mesh.num_points();
+  ActiveSet out;
+  out.free.index.assign(np, -1);
+  Eigen::Matrix3Xd free_anywhere = Eigen::Matrix3Xd::Zero(3, np);
+  for (int v : set.free.nodes)
+    if (d.owned[v]) {
+      out.free.index[v] = out.free.size();
+      out.free.nodes.push_back(v);
+      free_anywhere(0, v) = 1.0;
+    }
+  d.group->exchange(free_anywhere);
+  for (int c = 0; c < mesh.num_cells(); ++c) {
+    const auto& cell = mesh.cells[c];
+    const bool in_e =
+        c < d.own_cells ? !cull || std::any_of(cell.begin(), cell.end(), [&](int v) { return free_anywhere(0, v) != 0.0; })
+                        : std::any_of(cell.begin(), cell.end(), [&](int v) { return out.free.index[v] >= 0; });
+    if (in_e) out.active_cells.push_back(c);
+  }
+  return out;
+}
+
+template <int K>
+class CellProblem final : public Problem, private CellMeasure {
  public:
   CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options,
               const std::vector<metrics::ElementQuality>* qualities)
@@ -82,48 +111,94 @@ class CellProblem final : public Problem {
     points_ = mesh.points;
 
     // Qualities of every cell at the start: culling, the tangle check, the statistics of the
-    // cells that never move, and the assessment at the initial point.
+    // cells that never move, and the assessment at the initial point (kept: assessment()).
     assessment_.cells = qualities ? *qualities : metrics::cell_qualities(mesh);
     if (assessment_.cells.size() != mesh.cells.size()) throw std::logic_error("make_problem: qualities of another mesh");
     const std::vector<metrics::ElementQuality>& q = assessment_.cells;
     used_nodes_ = mesh::count_used_nodes(mesh);
     const int m = mesh.num_cells();
-    ActiveSet set = cull(mesh, topology_, q, options);
+    // With initial targets culling sees each cell's condition against its own target (the
+    // targets are made again below for the active cells only, so no cell's is stored twice).
+    const bool initial_targets = options.target_matrix == metrics::TargetKind::kInitial;
+    std::vector<metrics::ElementQuality> q_target;
+    if (initial_targets) {
+      q_target = q;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (m >= kParallelBlocks * kBlock)
+      for (int c = 0; c < m; ++c) {
+        if (q[c].tangled) continue;
+        alignas(64) double xc[3 * K];
+        gather(c, xc);
+        const metrics::TargetCondition t = condition_against(initial_target(xc), xc);
+        q_target[c].worst_condition = t.worst;
+        q_target[c].rms_condition = t.rms;
+      }
+    }
+    ActiveSet set = cull(mesh, topology_, initial_targets ? q_target : q, options);
+    const Distribution* distribution = options.distribution.get();
+    if (distribution) {
+      if (options.surface) throw InputError("boundary slide: not available in a distributed run (use --boundary fixed)");
+      set = restrict_to_owned(mesh, set, *distribution, options.cull);
+    }
     free_ = std::move(set.free);
     active_ = std::move(set.active_cells);
-    int tangled_movable = 0;
+    // Own cells come first in a piece, so the own cells of E are its first own_active_ slots.
+    const int own_cells = distribution ? distribution->own_cells : m;
+    own_active_ = static_cast<int>(std::lower_bound(active_.begin(), active_.end(), own_cells) - active_.begin());
+    double tangled_movable = 0;
     std::vector<std::uint8_t> in_e(m, 0);
-    for (int c : active_) {
-      in_e[c] = 1;
-      tangled_movable += q[c].tangled;
+    for (int s = 0; s < static_cast<int>(active_.size()); ++s) {
+      in_e[active_[s]] = 1;
+      if (s < own_active_) tangled_movable += q[active_[s]].tangled;
     }
-    for (int c = 0; c < m; ++c)
+    for (int c = 0; c < own_cells; ++c)
       if (!in_e[c]) fixed_quality_.add(q[c], options.p, options.measure);
+    double counts[2] = {tangled_movable, static_cast<double>(own_active_)};
+    reduction().sum(counts, 2);
+    tangled_movable = counts[0];
+    normalizer_ = counts[1];
+    total_active_cells_ = static_cast<long>(normalizer_);
     if (tangled_movable > 0)
-      throw InputError("the mesh has " + std::to_string(tangled_movable) +
+      throw InputError("the mesh has " + std::to_string(static_cast<long>(tangled_movable)) +
                        " tangled elements that the optimizer would move; untangle it first");
+    // Freed before the problem's own arrays are made, which lowers the peak memory (the cell
+    // qualities stay: they are the assessment at the initial point).
+    std::vector<std::uint8_t>().swap(in_e);
 
+    if (initial_targets) {
+      targets_.resize(active_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (active_.size() >= kParallelBlocks * kBlock)
+      for (std::size_t s = 0; s < active_.size(); ++s) {
+        alignas(64) double xc[3 * K];
+        gather(active_[s], xc);
+        targets_[s] = initial_target(xc);
+      }
+    }
     x0_.resize(3 * free_.size());
     for (int i = 0; i < free_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_.nodes[i]);
     node_map_ = NodeMap(options.surface, free_);
 
-    // Gather lists: free node -> (active slot, corner); free node -> touched cells around it.
+    // Gather lists: free node -> (active slot, corner).
     std::vector<int> slot_of(m, -1);
     for (int s = 0; s < static_cast<int>(active_.size()); ++s) slot_of[active_[s]] = s;
     gather_offsets_.assign(free_.size() + 1, 0);
-    around_offsets_.assign(free_.size() + 1, 0);
-    around_.reserve(topology_.node_cells.size());
-    gather_.reserve(topology_.node_cells.size());
+    std::size_t incidences = 0;
+    for (int v : free_.nodes) incidences += topology_.node_offsets[v + 1] - topology_.node_offsets[v];
+    gather_.reserve(incidences);
     for (int i = 0; i < free_.size(); ++i) {
       const int v = free_.nodes[i];
       for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
         const int c = topology_.node_cells[e];
-        around_.push_back({c, slot_of[c], topology_.node_corners[e]});
         gather_.push_back(slot_of[c] * K + topology_.node_corners[e]);
       }
       gather_offsets_[i + 1] = static_cast<int>(gather_.size());
-      around_offsets_[i + 1] = static_cast<int>(around_.size());
     }
+    // Past this point only the edge lists of the topology are used.
+    std::vector<int>().swap(topology_.node_offsets);
+    std::vector<int>().swap(topology_.node_cells);
+    std::vector<std::uint8_t>().swap(topology_.node_corners);
+    std::vector<typename mesh::Topology<K>::Face>().swap(topology_.boundary_faces);
+    std::vector<std::uint8_t>().swap(topology_.boundary_node);
+    std::vector<int>().swap(slot_of);
 
     // Shortest edge at each free node, for the finite-difference step.
     shortest_edge_.assign(free_.size(), kInf);
@@ -132,15 +207,40 @@ class CellProblem final : public Problem {
       for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
         shortest_edge_[i] = std::min(shortest_edge_[i], (points_.col(topology_.edge_neighbors[e]) - points_.col(v)).norm());
     }
-    if (free_.size() > 0) {
-      double sum = 0.0;
-      for (double h : shortest_edge_) sum += h;
-      typical_edge_ = sum / free_.size();
-    }
+    double edges[2] = {0.0, static_cast<double>(free_.size())};
+    for (double h : shortest_edge_) edges[0] += h;
+    reduction().sum(edges, 2);
+    if (edges[1] > 0) typical_edge_ = edges[0] / edges[1];
+    total_variables_ = 3 * static_cast<long>(edges[1]);
 
     if constexpr (K == 4)
       for (int c : active_) reference_normals_.push_back(mesh::quad_normal(mesh::cell_points(mesh, c)));
-    cell_grad_.resize(active_.size() * 3 * K);
+    cell_grad_.resize(std::min<std::size_t>(active_.size(), kChunk) * 3 * K);
+    // The free nodes each chunk of kChunk cells touches, increasing (a node's cells are in
+    // increasing slot order, so its chunks are too).
+    chunk_node_offsets_.assign((active_.size() + kChunk - 1) / kChunk + 1, 0);
+    for (int i = 0; i < free_.size(); ++i) {
+      int previous = -1;
+      for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e)
+        if (const int ch = gather_[e] / K / kChunk; ch != previous) {
+          ++chunk_node_offsets_[ch + 1];
+          previous = ch;
+        }
+    }
+    for (std::size_t ch = 1; ch < chunk_node_offsets_.size(); ++ch) chunk_node_offsets_[ch] += chunk_node_offsets_[ch - 1];
+    chunk_nodes_.resize(chunk_node_offsets_.back());
+    {
+      std::vector<int> fill(chunk_node_offsets_.begin(), chunk_node_offsets_.end() - 1);
+      for (int i = 0; i < free_.size(); ++i) {
+        int previous = -1;
+        for (int e = gather_offsets_[i]; e < gather_offsets_[i + 1]; ++e)
+          if (const int ch = gather_[e] / K / kChunk; ch != previous) {
+            chunk_nodes_[fill[ch]++] = i;
+            previous = ch;
+          }
+      }
+    }
+    cursor_.resize(free_.size());
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
     cached_x_.reserve(3 * free_.size());
@@ -155,9 +255,11 @@ class CellProblem final : public Problem {
   const std::vector<int>& active_cells() const override { return active_; }
 
   const NodeNeighbourhood& neighbourhood() const override {
+    if (options_.distribution)
+      throw InputError("node-by-node smoothing (smart Laplace, worst-cg's presmoothing) is not available in a distributed run");
     if (!neighbourhood_)
-      neighbourhood_ = make_node_neighbourhood<K>(cells_, topology_, points_, free_, node_map_, active_, reference_normals_,
-                                               options_.measure, threads_);
+      neighbourhood_ = make_node_neighbourhood<K>(cells_, topology_, points_, free_, node_map_, active_, gather_offsets_,
+                                                  gather_, *this, threads_);
     return *neighbourhood_;
   }
 
@@ -166,32 +268,30 @@ class CellProblem final : public Problem {
     sync(x);
     const int n = static_cast<int>(active_.size());
     const int blocks = static_cast<int>(block_sums_.size());
-    int tangled = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (blocks >= kParallelBlocks)
-    for (int b = 0; b < blocks; ++b) {
-      alignas(64) double xc[3 * K];
-      double sum = 0.0;
-      QualityAccumulator acc;
-      const int end = std::min(n, (b + 1) * kBlock);
-      for (int s = b * kBlock; s < end; ++s) {
-        gather(active_[s], xc);
-        metrics::CellStats stats;
-        const double c =
-            flipped(s, xc) ? kInf
-                           : contribution(xc, g ? cell_grad_.data() + 3 * K * s : nullptr, power, g ? &stats : nullptr);
-        if (!(c < kInf)) {
-          ++tangled;
-          break;
-        }
-        if (g) acc.add(stats, options_.p, options_.measure);
-        sum += c;
-      }
-      block_sums_[b] = sum;
-      block_quality_[b] = acc;
-    }
     // Statistics come with gradient evaluations (the points optimizers accept), not with every
     // line-search trial.
     if (g) cached_quality_valid_ = false;
+    // Distributed, every process goes on to the reductions even when it met a tangled cell, so
+    // that all make the same calls.
+    const bool distributed = options_.distribution != nullptr;
+    int tangled = 0;
+    if (g) {
+      // The cells' gradients go through a buffer of kChunk cells at a time, gathered to the nodes
+      // after each chunk: each node adds its cells' terms in increasing cell order, chunk after
+      // chunk, which is the order (and so the rounding) of one gather over all cells, with a
+      // buffer that stays in cache instead of 24 doubles per cell of the mesh.
+      std::fill(g, g + num_variables(), 0.0);
+      std::copy(gather_offsets_.begin(), gather_offsets_.end() - 1, cursor_.begin());
+      const int chunks = static_cast<int>(chunk_node_offsets_.size()) - 1;
+      for (int ch = 0; ch < chunks && tangled == 0; ++ch) {
+        const int b0 = ch * (kChunk / kBlock), b1 = std::min(blocks, (ch + 1) * (kChunk / kBlock));
+        tangled += cell_blocks(b0, b1, n, true, power);
+        if (tangled == 0) gather_chunk(ch, g);
+      }
+    } else {
+      tangled = cell_blocks(0, blocks, n, false, power);
+    }
+    if (distributed) return finish_distributed(x, g, tangled > 0);
     if (tangled > 0) return kInf;
     if (g) {
       QualityAccumulator all = fixed_quality_;
@@ -204,11 +304,119 @@ class CellProblem final : public Problem {
     double total = 0.0;
     for (double s : block_sums_) total += s;
     if (g) {
-      gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), 1.0 / n, threads_,
-                            free_.size() >= kParallelBlocks * kBlock, g);
+      const double scale = 1.0 / n;
+      const int nv = num_variables();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (free_.size() >= kParallelBlocks * kBlock)
+      for (int v = 0; v < nv; ++v) g[v] *= scale;
       node_map_.project_gradient(g);
     }
     return total / n - 1.0;
+  }
+
+  // Blocks [b0, b1) of the cells of E: their sums (and with `gradient`, statistics and the
+  // cells' gradients into the chunk buffer, which starts at block b0). Returns the number of
+  // blocks that met a tangled cell.
+  int cell_blocks(int b0, int b1, int n, bool gradient, metrics::Power power) {
+    int tangled = 0;
+    const int s0 = b0 * kBlock;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (b1 - b0 >= kParallelBlocks)
+    for (int b = b0; b < b1; ++b) {
+      alignas(64) double xc[3 * K];
+      double sum = 0.0;
+      QualityAccumulator acc;
+      const int end = std::min(n, (b + 1) * kBlock);
+      for (int s = b * kBlock; s < end; ++s) {
+        gather(active_[s], xc);
+        metrics::CellStats stats;
+        const double c = flipped(s, xc) ? kInf
+                                         : contribution(s, xc, gradient ? cell_grad_.data() + 3 * K * (s - s0) : nullptr,
+                                                        power, gradient ? &stats : nullptr);
+        if (!(c < kInf)) {
+          ++tangled;
+          break;
+        }
+        if (s >= own_active_) continue;  // a ghost cell: its owner counts it
+        if (gradient) acc.add(stats, options_.p, options_.measure);
+        sum += c;
+      }
+      block_sums_[b] = sum;
+      block_quality_[b] = acc;
+    }
+    return tangled;
+  }
+
+  // Adds the gradient terms of chunk ch's cells (in the buffer) to the free nodes they touch.
+  void gather_chunk(int ch, double* g) {
+    const int s0 = ch * kChunk, s1 = s0 + kChunk;
+    const int first = chunk_node_offsets_[ch], last = chunk_node_offsets_[ch + 1];
+    const int* __restrict nodes = chunk_nodes_.data();
+    const int* __restrict at = gather_.data();
+    const int* __restrict end = gather_offsets_.data() + 1;
+    int* __restrict cursor = cursor_.data();
+    const double* __restrict buffer = cell_grad_.data() - static_cast<std::ptrdiff_t>(3) * K * s0;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (last - first >= kParallelBlocks * kBlock)
+    for (int t = first; t < last; ++t) {
+      const int i = nodes[t];
+      double gx = g[3 * i], gy = g[3 * i + 1], gz = g[3 * i + 2];
+      int e = cursor[i];
+      for (; e < end[i] && at[e] < s1 * K; ++e) {
+        const double* ge = buffer + 3 * static_cast<std::ptrdiff_t>(at[e]);
+        gx += ge[0];
+        gy += ge[1];
+        gz += ge[2];
+      }
+      cursor[i] = e;
+      g[3 * i] = gx;
+      g[3 * i + 1] = gy;
+      g[3 * i + 2] = gz;
+    }
+  }
+
+  // The global F (one reduction; two more for the statistics with a gradient), reached by every
+  // process in the same evaluation: +infinity on one process is +infinity on all.
+  double finish_distributed(const double* x, double* g, bool tangled) {
+    double sums[6] = {0.0};
+    for (double s : block_sums_) sums[0] += s;
+    if (tangled) sums[0] = kInf;
+    QualityAccumulator all = fixed_quality_;
+    if (g) {
+      for (const auto& q : block_quality_) all.add(q);
+      reduce(all, sums);
+    } else {
+      reduction().sum(sums, 1);
+    }
+    if (!(sums[0] < kInf)) return kInf;
+    if (g) {
+      cached_quality_ = finish_quality(all);
+      cached_x_.assign(x, x + num_variables());
+      cached_quality_valid_ = true;
+      const double scale = normalizer_ > 0 ? 1.0 / normalizer_ : 0.0;
+      const int nv = num_variables();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (free_.size() >= kParallelBlocks * kBlock)
+      for (int v = 0; v < nv; ++v) g[v] *= scale;
+      node_map_.project_gradient(g);
+    }
+    return normalizer_ > 0 ? sums[0] / normalizer_ - 1.0 : 0.0;
+  }
+
+  // The statistics over all processes: sums[0] carries another value to add (F) in the same reduction.
+  void reduce(QualityAccumulator& a, double* sums) const {
+    sums[1] = a.sum_worst;
+    sums[2] = a.sum_rms;
+    sums[3] = a.untangled;
+    sums[4] = a.tangled;
+    sums[5] = a.above;
+    reduction().sum(sums, 6);
+    double maxima[3] = {a.max_worst, a.max_rms, -a.min_sj};
+    reduction().max(maxima, 3);
+    a.sum_worst = sums[1];
+    a.sum_rms = sums[2];
+    a.untangled = static_cast<int>(sums[3]);
+    a.tangled = static_cast<int>(sums[4]);
+    a.above = static_cast<int>(sums[5]);
+    a.max_worst = maxima[0];
+    a.max_rms = maxima[1];
+    a.min_sj = -maxima[2];
   }
 
   // Central differences of the local sum around each node (the other cells do not change), so
@@ -217,7 +425,7 @@ class CellProblem final : public Problem {
     sync(x);
     cached_sync_x_ = x;
     const int nf = free_.size();
-    const double scale = active_.empty() ? 0.0 : 1.0 / static_cast<double>(active_.size());
+    const double scale = normalizer_ > 0 ? 1.0 / normalizer_ : 0.0;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= kParallelBlocks * kBlock / 8)
     for (int i = 0; i < nf; ++i) {
       for (int d = 0; d < 3; ++d) {
@@ -253,11 +461,12 @@ class CellProblem final : public Problem {
     assessed_quality_ = accumulate_active();
   }
 
-  // The statistics of assessment_.cells: the cells outside E (fixed_quality_), then E in blocks.
-  // A quad flipped against its starting normal counts as tangled here (the optimizers must not
-  // accept it) while its cell quality stays the metrics' own, as `hexshape quality` reports it.
+  // The statistics of assessment_.cells: the cells outside E (fixed_quality_), then E in blocks
+  // (a piece's ghost cells left to their owners; distributed, over all processes). A quad
+  // flipped against its starting normal counts as tangled here (the optimizers must not accept
+  // it) while its cell quality stays the metrics' own, as `hexshape quality` reports it.
   IterateQuality accumulate_active() const {
-    const int t = static_cast<int>(active_.size());
+    const int t = own_active_;
     QualityAccumulator all = fixed_quality_;
     for (int b = 0; b * kBlock < t; ++b) {
       QualityAccumulator acc;
@@ -268,6 +477,10 @@ class CellProblem final : public Problem {
         acc.add(q, options_.p, options_.measure);
       }
       all.add(acc);
+    }
+    if (options_.distribution) {
+      double sums[6] = {0.0};
+      reduce(all, sums);
     }
     return finish_quality(all);
   }
@@ -288,13 +501,11 @@ class CellProblem final : public Problem {
   }
 
  private:
-  struct Around {
-    int cell;
-    int slot;  // position in active_
-    std::uint8_t corner;
-  };
-
-  void sync(const double* x) { node_map_.place(x, free_, points_, threads_, free_.size() >= kParallelBlocks * kBlock); }
+  // The positions at x; distributed, the halo exchange brings the nodes other processes own.
+  void sync(const double* x) {
+    node_map_.place(x, free_, points_, threads_, free_.size() >= kParallelBlocks * kBlock);
+    if (options_.distribution) options_.distribution->group->exchange(points_);
+  }
 
 
   void gather(int cell, double* xc) const {
@@ -326,17 +537,18 @@ class CellProblem final : public Problem {
   }
 
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
-  double contribution(const double* xc, double* grad, metrics::Power power,
+  double contribution(int slot, const double* xc, double* grad, metrics::Power power,
                       metrics::CellStats* stats = nullptr) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     // In RMS mode the power applies to the floored element value, so the corners are summed plain.
     const metrics::Power corner_power = corner_floor ? power : metrics::Power{};
     const metrics::ElementObjective element(*metric_, corner_floor ? floor_ : 0.0, corner_power);
+    const Target* target = targets_.empty() ? nullptr : &targets_[slot];
     double sum;
     if constexpr (K == 8) {
-      sum = element.hex_soa(xc, grad, stats);
+      sum = element.hex_soa(xc, grad, stats, target);
     } else {
-      sum = element.quad(xc, grad);
+      sum = element.quad(xc, grad, target);
       if (stats) *stats = stats_of(xc);
     }
     if (!(sum < kInf)) return kInf;
@@ -358,19 +570,59 @@ class CellProblem final : public Problem {
     return c;
   }
 
+  // CellMeasure, for the node-by-node view: the element condition by the problem's measure
+  // (against the cell's target with initial targets) and c_n, +infinity when tangled or flipped.
+  double condition(int slot, const double* xc) const override {
+    if (flipped(slot, xc)) return kInf;
+    if (!targets_.empty()) return target_condition(slot, xc);
+    const metrics::ElementQuality q = quality_of<K>(xc);
+    return q.tangled ? kInf : element_condition(q, options_.measure);
+  }
+  double contribution(int slot, const double* xc, metrics::Power power) const override {
+    return flipped(slot, xc) ? kInf : contribution(slot, xc, nullptr, power);
+  }
+
   double max_distortion(const double* x) const override {
+    if (options_.distribution) {
+      // The nodes other processes own are read from points_, which must be at x.
+      const_cast<CellProblem*>(this)->sync(x);
+      return reduction().max_of(local_max_distortion(x));
+    }
+    return local_max_distortion(x);
+  }
+
+  double local_max_distortion(const double* x) const {
     double worst = 0.0;
     alignas(64) double xc[3 * K];
     const metrics::ElementObjective element(*metric_, 0.0);
-    for (int c : active_) {
-      gather_at(c, x, xc);
+    for (int s = 0; s < static_cast<int>(active_.size()); ++s) {
+      gather_at(active_[s], x, xc);
+      const Target* target = targets_.empty() ? nullptr : &targets_[s];
       if constexpr (K == 8) {
-        worst = std::max(worst, element.hex_max_corner_soa(xc));
+        worst = std::max(worst, element.hex_max_corner_soa(xc, target));
       } else {
-        worst = std::max(worst, element.quad_max_corner(xc));
+        worst = std::max(worst, element.quad_max_corner(xc, target));
       }
     }
     return worst;
+  }
+
+  // The element condition against the cell's target (by the problem's measure; +infinity when
+  // tangled): what the node-local methods compare with initial targets.
+  double target_condition(int slot, const double* xc) const {
+    const metrics::TargetCondition t = condition_against(targets_[slot], xc);
+    return options_.measure == ElementMeasure::kWorstCorner ? t.worst : t.rms;
+  }
+
+  using Target = std::conditional_t<K == 8, metrics::HexTarget, metrics::QuadTarget>;
+
+  static Target initial_target(const double* xc) {
+    if constexpr (K == 8) return metrics::initial_hex_target_soa(xc);
+    else return metrics::initial_quad_target(xc);
+  }
+  static metrics::TargetCondition condition_against(const Target& target, const double* xc) {
+    if constexpr (K == 8) return metrics::hex_target_condition_soa(xc, target);
+    else return metrics::quad_target_condition(xc, target);
   }
 
   static metrics::CellStats stats_of(const double* xc) {
@@ -387,10 +639,11 @@ class CellProblem final : public Problem {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
     const Eigen::Vector3d shifted = node_map_.shifted_position(i, cached_sync_x_, d, h);
-    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) {
-      gather(around_[a].cell, xc);
-      for (int e = 0; e < 3; ++e) xc[at<K>(around_[a].corner, e)] = shifted[e];
-      const double c = flipped(around_[a].slot, xc) ? kInf : contribution(xc, nullptr, power);
+    for (int a = gather_offsets_[i]; a < gather_offsets_[i + 1]; ++a) {
+      const int slot = gather_[a] / K, corner = gather_[a] % K;
+      gather(active_[slot], xc);
+      for (int e = 0; e < 3; ++e) xc[at<K>(corner, e)] = shifted[e];
+      const double c = flipped(slot, xc) ? kInf : contribution(slot, xc, nullptr, power);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -398,15 +651,18 @@ class CellProblem final : public Problem {
   }
 
   std::vector<std::array<int, K>> cells_;
+  // Initial targets: W^-1 per corner of each active cell (8 x 9 doubles per hex); empty: ideal.
+  std::vector<Target> targets_;
   mesh::Topology<K> topology_;
   int threads_ = 1;
   std::vector<int> active_;
+  int own_active_ = 0;     // the first own_active_ cells of E are summed (all but a piece's ghosts)
+  double normalizer_ = 0;  // N = |E| over all processes
   std::vector<int> gather_offsets_, gather_;
-  std::vector<int> around_offsets_;
-  std::vector<Around> around_;
   std::vector<double> shortest_edge_;
   std::vector<Eigen::Vector3d> reference_normals_;  // quads: each active cell's starting normal
-  std::vector<double> cell_grad_;
+  std::vector<double> cell_grad_;  // the gradients of one chunk of cells
+  std::vector<int> chunk_node_offsets_, chunk_nodes_, cursor_;
   std::vector<double> block_sums_;
   std::vector<QualityAccumulator> block_quality_;
   QualityAccumulator fixed_quality_;
@@ -438,7 +694,14 @@ double Problem::value_and_gradient(const double* x, double* g, metrics::Power po
 }
 
 IterateQuality Problem::quality(const double* x) {
-  if (const IterateQuality* fused = fused_quality(x)) return *fused;
+  const IterateQuality* fused = fused_quality(x);
+  if (options_.distribution) {
+    // Every process must take the same branch (assessing reduces).
+    double missed = fused ? 0.0 : 1.0;
+    reduction().max(&missed, 1);
+    if (missed != 0.0) fused = nullptr;
+  }
+  if (fused) return *fused;
   assess_at(x);
   return assessed_quality_;
 }
@@ -458,7 +721,14 @@ IterateQuality Problem::assessed_quality(const double* x) {
 }
 
 void Problem::assess_at(const double* x) {
-  if (assessed_ && std::equal(assessed_x_.begin(), assessed_x_.end(), x)) return;
+  bool current = assessed_ && std::equal(assessed_x_.begin(), assessed_x_.end(), x);
+  if (options_.distribution) {
+    // Every process must take the same branch (assessing reduces).
+    double stale = current ? 0.0 : 1.0;
+    reduction().max(&stale, 1);
+    current = stale == 0.0;
+  }
+  if (current) return;
   assess(x);
   mark_assessed(x);
 }

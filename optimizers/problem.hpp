@@ -26,6 +26,7 @@
 #include "mesh/topology.hpp"
 #include "metrics/element_objective.hpp"
 #include "metrics/quality.hpp"
+#include "optimizers/distribution.hpp"
 #include "optimizers/node_map.hpp"
 
 #include <Eigen/Core>
@@ -61,6 +62,15 @@ struct ProblemOptions {
   // Set: boundary nodes slide on this surface (made from the same mesh; node_map.hpp), except
   // its corners and fixed nodes. Unset: the boundary is fixed.
   std::shared_ptr<const boundary::SurfaceModel> surface;
+  // The corners' target matrices (metrics/corner_target.hpp). initial: each corner is measured
+  // against its cell's shape in the mesh the problem is built from (after untangling), and p,
+  // the floor and culling refer to kappa(T)/n; reports and the stop at p stay against the ideal.
+  metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
+  // Set: the mesh is one piece of a partitioned mesh and F, its gradient and the quality are
+  // those of the whole mesh (distribution.hpp); every process must then make the same calls.
+  // The node-local queries (Laplace-type methods, worst-cg's presmoothing) and a sliding boundary
+  // are not available then.
+  std::shared_ptr<const Distribution> distribution;
 };
 
 // Quality of the whole mesh at an iterate (all elements, not only E).
@@ -83,6 +93,13 @@ class Problem {
   virtual ~Problem();
 
   int num_variables() const { return 3 * free_.size(); }
+  // Over all processes of a distributed problem (num_variables() on one process).
+  long total_variables() const { return total_variables_; }
+  long total_active_cells() const { return total_active_cells_; }  // |E| over all processes
+  // The reductions over the processes sharing the variables (the identity on one process).
+  const Reduction& reduction() const {
+    return options_.distribution ? static_cast<const Reduction&>(*options_.distribution->group) : Reduction::local();
+  }
   int num_free_nodes() const { return free_.size(); }
   const mesh::FreeNodes& free_nodes() const { return free_; }
   const Eigen::VectorXd& initial_point() const { return x0_; }
@@ -158,6 +175,7 @@ class Problem {
   IterateQuality assessed_quality_;
   int used_nodes_ = 0;  // nodes used by some cell, for the summary
   void mark_assessed(const double* x);  // assessment_ now holds the mesh at x
+  long total_variables_ = 0, total_active_cells_ = 0;
 
  private:
   void assess_at(const double* x);  // assess(x) unless assessed_x_ is x

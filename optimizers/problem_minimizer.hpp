@@ -20,6 +20,7 @@ class ProblemObjective final : public Objective {
   int num_variables() const override { return problem_.num_variables(); }
   double value(const double* x) override { return problem_.value(x, power_); }
   double value_and_gradient(const double* x, double* g) override { return problem_.value_and_gradient(x, g, power_); }
+  const Reduction& reduction() const override { return problem_.reduction(); }
 
  private:
   Problem& problem_;

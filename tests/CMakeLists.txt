@@ -44,7 +44,7 @@ hexshape_tests(reproductions "reproduction" hexshape_reproductions)
 # scripts run with): a PNG is written, and a missing input is one line. Skipped (exit 77) when that
 # Python or its matplotlib is missing.
 set(HEXSHAPE_PLOTS_PYTHON /usr/bin/python3)
-foreach(plot table4 table3 histograms compare figures_md)
+foreach(plot table4 table3 histograms compare real_meshes figures_md)
   if(EXISTS "${HEXSHAPE_PLOTS_PYTHON}")
     add_test(NAME Plots.${plot}
              COMMAND "${HEXSHAPE_PLOTS_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py"
@@ -80,6 +80,17 @@ if(TARGET hexshape_mpi)
     set_tests_properties(Mpi.halo_np${np} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS ${np}
                          ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none")
   endforeach()
+  # `mpirun -np N hexshape optimize` against the single process (tests/mpi/distributed_optimize.py).
+  set(distributed_check /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/mpi/distributed_optimize.py"
+      "$<TARGET_FILE:hexshape>" "${MPIEXEC_EXECUTABLE}")
+  foreach(np 1 2 3 4)
+    add_test(NAME Mpi.optimize_matches_single_process_np${np} COMMAND ${distributed_check} match ${np})
+    set_tests_properties(Mpi.optimize_matches_single_process_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np})
+  endforeach()
+  add_test(NAME Mpi.optimize_refuses_nlopt COMMAND ${distributed_check} nlopt)
+  add_test(NAME Mpi.optimize_killed_rank_ends_cleanly COMMAND ${distributed_check} kill)
+  set_tests_properties(Mpi.optimize_refuses_nlopt Mpi.optimize_killed_rank_ends_cleanly
+                       PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2)
 endif()
 
 # hexshape's quality figures against an independent numpy implementation (scripts/), on every
@@ -88,3 +99,10 @@ add_test(NAME Independent.quality
          COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_quality.py"
                  "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
 set_tests_properties(Independent.quality PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The default optimize on a real polycube mesh (screw2, boundary fixed), judged independently:
+# min SJ well above the input's and the peers', worst kappa/3 no higher (check_real_polish.py).
+add_test(NAME Independent.real_polish
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_real_polish.py"
+                 "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
+set_tests_properties(Independent.real_polish PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
