@@ -74,7 +74,9 @@ void print_summary(const optimizers::OptimizeResult& r, const std::string& outpu
 template <int K>
 void write_optimized(const mesh::CellMesh<K>& m, const optimizers::OptimizeResult& result, const std::string& output) {
   mesh::WriteOptions write;
-  write.cell_fields = metrics::quality_fields(metrics::cell_qualities(m));
+  // Assessed once, in optimize; a distributed run's result holds no whole-mesh cells.
+  const bool assessed = result.after_cells.size() == m.cells.size();
+  write.cell_fields = metrics::quality_fields(assessed ? result.after_cells : metrics::cell_qualities(m));
   if (result.boundary) write.point_fields.push_back({"boundary_distance", result.boundary->deviation.node_distance, 1});
   mesh::write_mesh(output, m, write);
 }

@@ -283,12 +283,18 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   result.shape_stage = true;
   result.active_cells = static_cast<int>(problem->total_active_cells());
   result.free_nodes = static_cast<int>(problem->total_variables() / 3);
-  result.after = metrics::summarize(*whole);
+  metrics::QualityAssessment after = metrics::assess(*whole);
   if (request.do_no_harm) {
-    result.no_harm = optimizers::keep_no_worse(*whole, start, before, nullptr, result.after);
+    // Only the start's summary is kept (not its cells): moved all the way back, the output's
+    // cell fields are measured again by write_optimized.
+    metrics::QualityAssessment at_start;
+    at_start.summary = before;
+    result.no_harm = optimizers::keep_no_worse(*whole, start, at_start, nullptr, after);
     if (result.no_harm->applied)
       result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }
+  result.after = std::move(after.summary);
+  result.after_cells = std::move(after.cells);
   write_optimized(*whole, result, job.output);
   if (!job.trace.empty()) optimizers::write_trace_csv(job.trace, result.summary.trace);
   if (job.json) {

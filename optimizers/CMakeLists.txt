@@ -8,6 +8,7 @@ add_library(hexshape_optimizers
   minimizer.cpp
   newton_colour.cpp
   node_map.cpp
+  node_neighbourhood.cpp
   nlopt_optimizer.cpp
   optimize.cpp
   optimizer.cpp

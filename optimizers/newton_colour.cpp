@@ -10,7 +10,7 @@
 // The node's step: delta = -H^-1 g with g, H the gradient and Hessian of its local sum. For hexes
 // under the condition metric with the worst-corner measure (the fast preset's problem) they are
 // in closed form (node_newton.hpp); otherwise (quads, other metrics, the RMS measure, target matrices) they are
-// central and forward differences of Problem::local_value. An H that is not positive definite is
+// central and forward differences of NodeNeighbourhood::local_value. An H that is not positive definite is
 // replaced by the one with its eigenvalues' magnitudes (floored at a small fraction of the
 // largest). The step is capped at `max_step` shortest edges around the node and halved until it
 // is untangled and satisfies the Armijo test on the exact local sum; if none does, the node
@@ -20,6 +20,7 @@
 // after each sweep. Converged when a sweep lowers F by less than `tolerance` relative, or moves
 // no node.
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/node_neighbourhood.hpp"
 #include "optimizers/node_newton.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
@@ -45,19 +46,19 @@ struct Incidence {
   std::vector<std::uint8_t> corner;
 };
 
-Incidence incidence_of(const Problem& problem) {
+Incidence incidence_of(const Problem& problem, const NodeNeighbourhood& view) {
   const mesh::FreeNodes& free = problem.free_nodes();
   Incidence inc;
   inc.offsets.assign(free.size() + 1, 0);
   for (int c : problem.active_cells())
-    for (int v : problem.cell_nodes(c))
+    for (int v : view.cell_nodes(c))
       if (free.index[v] >= 0) ++inc.offsets[free.index[v] + 1];
   for (int i = 0; i < free.size(); ++i) inc.offsets[i + 1] += inc.offsets[i];
   inc.cell.resize(inc.offsets.back());
   inc.corner.resize(inc.offsets.back());
   std::vector<int> fill(inc.offsets.begin(), inc.offsets.end() - 1);
   for (int c : problem.active_cells()) {
-    const auto nodes = problem.cell_nodes(c);
+    const auto nodes = view.cell_nodes(c);
     for (int k = 0; k < static_cast<int>(nodes.size()); ++k)
       if (const int i = free.index[nodes[k]]; i >= 0) {
         inc.cell[fill[i]] = c;
@@ -70,7 +71,7 @@ Incidence incidence_of(const Problem& problem) {
 
 // Greedy colouring: node i takes the smallest colour no free node sharing a cell with it has.
 // Returns the nodes grouped by colour (increasing within each).
-std::vector<std::vector<int>> colour_classes(const Problem& problem, const Incidence& inc) {
+std::vector<std::vector<int>> colour_classes(const Problem& problem, const NodeNeighbourhood& view, const Incidence& inc) {
   const mesh::FreeNodes& free = problem.free_nodes();
   const int nf = free.size();
   std::vector<int> colour(nf, -1);
@@ -78,7 +79,7 @@ std::vector<std::vector<int>> colour_classes(const Problem& problem, const Incid
   std::vector<std::vector<int>> classes;
   for (int i = 0; i < nf; ++i) {
     for (int a = inc.offsets[i]; a < inc.offsets[i + 1]; ++a)
-      for (int v : problem.cell_nodes(inc.cell[a]))
+      for (int v : view.cell_nodes(inc.cell[a]))
         if (const int j = free.index[v]; j >= 0 && colour[j] >= 0) {
           if (colour[j] >= static_cast<int>(seen_at.size())) seen_at.resize(colour[j] + 1, -1);
           seen_at[colour[j]] = i;
@@ -120,12 +121,13 @@ class NewtonColour final : public Optimizer {
     }
     if (auto stop = monitor.record(0, x.data(), f, nullptr)) return monitor.finish(*stop, "", x.data(), f);
 
-    const Incidence inc = incidence_of(problem);
-    const std::vector<std::vector<int>> classes = colour_classes(problem, inc);
+    const NodeNeighbourhood& view = problem.neighbourhood();
+    const Incidence inc = incidence_of(problem, view);
+    const std::vector<std::vector<int>> classes = colour_classes(problem, view, inc);
     closed_form_ = problem.corners_per_cell() == 8 && problem.metric().name() == "condition" &&
                    problem.options().measure == ElementMeasure::kWorstCorner &&
                    problem.options().target_matrix == metrics::TargetKind::kIdeal;
-    model_ = {problem.floor(), problem.power()};
+    model_ = {problem.floor(), metrics::Power{}};  // the paper's F: no power
     int max_valence = 0;
     for (int i = 0; i < nf; ++i) max_valence = std::max(max_valence, inc.offsets[i + 1] - inc.offsets[i]);
     const int threads = problem.options().threads > 0 ? problem.options().threads : omp_get_max_threads();
@@ -145,7 +147,7 @@ class NewtonColour final : public Optimizer {
           const int i = nodes[t];
           bool any = false;
           for (int s = 0; s < settings_.newton_steps; ++s) {
-            if (!step(problem, inc, i, x.data())) break;
+            if (!step(problem, view, inc, i, x.data())) break;
             any = true;
           }
           (any ? moved : kept) += 1;
@@ -171,13 +173,13 @@ class NewtonColour final : public Optimizer {
 
  private:
   // One Newton step of free node i; false when the node stays (no descent step found).
-  bool step(const Problem& problem, const Incidence& inc, int i, double* x) const {
+  bool step(const Problem& problem, const NodeNeighbourhood& view, const Incidence& inc, int i, double* x) const {
     const int begin = inc.offsets[i], count = inc.offsets[i + 1] - begin;
     double* xi = x + 3 * i;
     const Eigen::Vector3d x0(xi[0], xi[1], xi[2]);
     double shortest = kInf;
-    const Eigen::Vector3d p0 = problem.position(problem.free_nodes().nodes[i], x);
-    for (int v : problem.edge_neighbors(i)) shortest = std::min(shortest, (problem.position(v, x) - p0).norm());
+    const Eigen::Vector3d p0 = view.position(problem.free_nodes().nodes[i], x);
+    for (int v : view.edge_neighbors(i)) shortest = std::min(shortest, (view.position(v, x) - p0).norm());
     if (!(shortest > 0.0 && shortest < kInf)) return false;
 
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
@@ -186,12 +188,12 @@ class NewtonColour final : public Optimizer {
     std::vector<Eigen::Matrix<double, 3, 8>>& X = scratch_[omp_get_thread_num()];
     if (closed_form_) {
       for (int a = 0; a < count; ++a) {
-        const auto nodes = problem.cell_nodes(inc.cell[begin + a]);
-        for (int k = 0; k < 8; ++k) X[a].col(k) = problem.position(nodes[k], x);
+        const auto nodes = view.cell_nodes(inc.cell[begin + a]);
+        for (int k = 0; k < 8; ++k) X[a].col(k) = view.position(nodes[k], x);
       }
       f0 = closed_form_sum(inc, begin, count, X, &g, &H);
     } else {
-      f0 = differences(problem, i, x, 1e-4 * shortest, g, H);
+      f0 = differences(view, i, x, 1e-4 * shortest, g, H);
     }
     if (!(f0 < kInf) || !(g.squaredNorm() > 0.0)) return false;
 
@@ -207,11 +209,11 @@ class NewtonColour final : public Optimizer {
       for (int e = 0; e < 3; ++e) xi[e] = x0[e] + t * d[e];
       double ft;
       if (closed_form_) {
-        const Eigen::Vector3d p = problem.position(problem.free_nodes().nodes[i], x);
+        const Eigen::Vector3d p = view.position(problem.free_nodes().nodes[i], x);
         for (int a = 0; a < count; ++a) X[a].col(inc.corner[begin + a]) = p;
         ft = closed_form_sum(inc, begin, count, X, nullptr, nullptr);
       } else {
-        ft = problem.local_value(i, x);
+        ft = view.local_value(i, x);
       }
       if (ft <= f0 + settings_.armijo * t * slope) return true;  // false for +infinity (tangled)
     }
@@ -236,13 +238,14 @@ class NewtonColour final : public Optimizer {
 
   // Local sum at x, its gradient (central differences) and Hessian (second differences) in
   // node i's variables, step h. +infinity when a shifted point is tangled.
-  static double differences(const Problem& problem, int i, double* x, double h, Eigen::Vector3d& g, Eigen::Matrix3d& H) {
+  static double differences(const NodeNeighbourhood& view, int i, double* x, double h, Eigen::Vector3d& g,
+                            Eigen::Matrix3d& H) {
     double* xi = x + 3 * i;
-    const double f0 = problem.local_value(i, x);
+    const double f0 = view.local_value(i, x);
     auto at = [&](int a, double ha, int b, double hb) {
       xi[a] += ha;
       if (b >= 0) xi[b] += hb;
-      const double v = problem.local_value(i, x);
+      const double v = view.local_value(i, x);
       xi[a] -= ha;
       if (b >= 0) xi[b] -= hb;
       return v;

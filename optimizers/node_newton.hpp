@@ -15,7 +15,7 @@
 // term = (max(mu, floor) / scale)^e.
 //
 // Values are divided by 8 (corners per hex), as the Problem's element contribution is, so
-// differences of node_value equal differences of Problem::local_value.
+// differences of node_value equal differences of NodeNeighbourhood::local_value.
 #include "mesh/element_geometry.hpp"
 #include "metrics/element_objective.hpp"
 

@@ -72,7 +72,11 @@ struct BoundaryReport {
 
 struct OptimizeResult {
   Summary summary;
+  // The input's and the returned mesh's quality: each from one assessment of that mesh state
+  // (metrics::QualityAssessment), the summary here and every cell's measures (the output arrays,
+  // metrics::quality_fields).
   metrics::QualitySummary before, after;
+  std::vector<metrics::ElementQuality> before_cells, after_cells;
   int active_cells = 0;  // elements in the objective after culling
   int free_nodes = 0;    // nodes that could move after culling
   // Set when the untangling stage ran.
@@ -98,14 +102,15 @@ struct OptimizeResult {
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
 
-// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (quality `after`); moves it
-// back towards `start` to the largest fraction t of the move that is no worse than the start on
-// either measure: t on a grid of sixteenths, then refined by bisection towards the next worse t.
-// `after` becomes the quality of the mesh returned. (A distributed run applies it on rank 0.)
+// OptimizeRequest::do_no_harm: `mesh` holds the optimizer's result (assessed as `after`); moves
+// it back towards `start` to the largest fraction t of the move that is no worse than the start
+// on either measure: t on a grid of sixteenths, then refined by bisection towards the next worse
+// t. Each trial is assessed once; `after` becomes the assessment of the mesh returned (the
+// start's when nothing of the move is kept). (A distributed run applies it on rank 0.)
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
-                           const metrics::QualitySummary& start_quality, const boundary::SurfaceModel* surface,
-                           metrics::QualitySummary& after);
+                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualityAssessment& after);
 
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,
 //  cpu_seconds, active_cells, free_nodes, total_seconds (untangling included), interrupted,

@@ -4,14 +4,18 @@
 #include "mesh/error.hpp"
 #include "metrics/quality.hpp"
 #include "metrics/registry.hpp"
+#include "optimizers/cell_coordinates.hpp"
 #include "optimizers/culling.hpp"
+#include "optimizers/node_neighbourhood.hpp"
 
 #include <Eigen/Geometry>
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <stdexcept>
 
 namespace hexshape::optimizers {
 namespace {
@@ -25,28 +29,6 @@ constexpr int kParallelBlocks = 8;
 // Cells per chunk of the gradient (a multiple of kBlock): its buffer is 25 MB for hexes instead of 24 doubles
 // per cell of the mesh; chunks are large because each costs two barriers (slow when a thread is descheduled).
 constexpr int kChunk = 512 * kBlock;
-
-// Where coordinate d of corner k sits in a cell's coordinate buffer: hexes use the metrics'
-// structure-of-arrays layout (all x, then all y, then all z), quads node by node. Gradients
-// are node by node for both.
-template <int K>
-constexpr int at(int k, int d) {
-  return K == 8 ? 8 * d + k : 3 * k + d;
-}
-
-template <int K>
-Eigen::Matrix<double, 3, K> as_matrix(const double* xc) {
-  Eigen::Matrix<double, 3, K> m;
-  for (int k = 0; k < K; ++k)
-    for (int d = 0; d < 3; ++d) m(d, k) = xc[at<K>(k, d)];
-  return m;
-}
-
-template <int K>
-metrics::ElementQuality quality_of(const double* xc) {
-  if constexpr (K == 8) return metrics::hex_quality_soa(xc);
-  else return metrics::quad_quality(as_matrix<4>(xc));
-}
 
 // Statistics over a set of cells, combinable in a fixed order.
 struct QualityAccumulator {
@@ -114,9 +96,10 @@ ActiveSet restrict_to_owned(const mesh::CellMesh<K>& mesh, const ActiveSet& set,
 }
 
 template <int K>
-class CellProblem final : public Problem {
+class CellProblem final : public Problem, private CellMeasure {
  public:
-  CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options)
+  CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options,
+              const std::vector<metrics::ElementQuality>* qualities)
       : cells_(mesh.cells), topology_(mesh::build_topology(mesh)) {
     options_ = options;
     if (!(options.p >= 1.0)) throw InputError("p must be >= 1 (it bounds kappa/n, which is >= 1)");
@@ -127,9 +110,12 @@ class CellProblem final : public Problem {
     threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
     points_ = mesh.points;
 
-    // Qualities of every cell at the start: culling, the tangle check, and the statistics of
-    // the cells that never move.
-    std::vector<metrics::ElementQuality> q = metrics::cell_qualities(mesh);
+    // Qualities of every cell at the start: culling, the tangle check, the statistics of the
+    // cells that never move, and the assessment at the initial point (kept: assessment()).
+    assessment_.cells = qualities ? *qualities : metrics::cell_qualities(mesh);
+    if (assessment_.cells.size() != mesh.cells.size()) throw std::logic_error("make_problem: qualities of another mesh");
+    const std::vector<metrics::ElementQuality>& q = assessment_.cells;
+    used_nodes_ = mesh::count_used_nodes(mesh);
     const int m = mesh.num_cells();
     // With initial targets culling sees each cell's condition against its own target (the
     // targets are made again below for the active cells only, so no cell's is stored twice).
@@ -174,8 +160,8 @@ class CellProblem final : public Problem {
     if (tangled_movable > 0)
       throw InputError("the mesh has " + std::to_string(static_cast<long>(tangled_movable)) +
                        " tangled elements that the optimizer would move; untangle it first");
-    // Freed before the problem's own arrays are made, which lowers the peak memory.
-    std::vector<metrics::ElementQuality>().swap(q);
+    // Freed before the problem's own arrays are made, which lowers the peak memory (the cell
+    // qualities stay: they are the assessment at the initial point).
     std::vector<std::uint8_t>().swap(in_e);
 
     if (initial_targets) {
@@ -258,7 +244,9 @@ class CellProblem final : public Problem {
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
     cached_x_.reserve(3 * free_.size());
-    quality_blocks_.resize((active_.size() + kBlock - 1) / kBlock);
+    if constexpr (K == 4) flipped_.assign(active_.size(), 0);  // each quad against its own start
+    assessed_quality_ = accumulate_active();
+    mark_assessed(x0_.data());
   }
 
   int num_cells() const override { return static_cast<int>(cells_.size()); }
@@ -266,48 +254,17 @@ class CellProblem final : public Problem {
   int corners_per_cell() const override { return K; }
   const std::vector<int>& active_cells() const override { return active_; }
 
-  std::span<const int> edge_neighbors(int i) const override {
-    const int v = free_.nodes[i];
-    return {topology_.edge_neighbors.data() + topology_.edge_offsets[v],
-            static_cast<std::size_t>(topology_.edge_offsets[v + 1] - topology_.edge_offsets[v])};
-  }
-
-  std::span<const int> cell_nodes(int cell) const override { return {cells_[cell].data(), K}; }
-
-  double local_worst_condition(int i, const double* x) const override {
-    double worst = 0.0;
-    alignas(64) double xc[3 * K];
-    for (int a = gather_offsets_[i]; a < gather_offsets_[i + 1]; ++a) {
-      const int slot = gather_[a] / K;
-      gather_at(active_[slot], x, xc);
-      if (!targets_.empty()) {
-        const double c = flipped(slot, xc) ? kInf : target_condition(slot, xc);
-        if (!(c < kInf)) return kInf;
-        worst = std::max(worst, c);
-        continue;
-      }
-      const metrics::ElementQuality q = quality_of<K>(xc);
-      if (q.tangled || flipped(slot, xc)) return kInf;
-      worst = std::max(worst, element_condition(q, options_.measure));
-    }
-    return worst;
-  }
-
-  double local_value(int i, const double* x) const override {
-    double sum = 0.0;
-    alignas(64) double xc[3 * K];
-    for (int a = gather_offsets_[i]; a < gather_offsets_[i + 1]; ++a) {
-      const int slot = gather_[a] / K;
-      gather_at(active_[slot], x, xc);
-      const double c = flipped(slot, xc) ? kInf : contribution(slot, xc, nullptr);
-      if (!(c < kInf)) return kInf;
-      sum += c;
-    }
-    return sum;
+  const NodeNeighbourhood& neighbourhood() const override {
+    if (options_.distribution)
+      throw InputError("node-by-node smoothing (smart Laplace, worst-cg's presmoothing) is not available in a distributed run");
+    if (!neighbourhood_)
+      neighbourhood_ = make_node_neighbourhood<K>(cells_, topology_, points_, free_, node_map_, active_, gather_offsets_,
+                                                  gather_, *this, threads_);
+    return *neighbourhood_;
   }
 
  protected:
-  double evaluate(const double* x, double* g) override {
+  double evaluate(const double* x, double* g, metrics::Power power) override {
     sync(x);
     const int n = static_cast<int>(active_.size());
     const int blocks = static_cast<int>(block_sums_.size());
@@ -328,11 +285,11 @@ class CellProblem final : public Problem {
       const int chunks = static_cast<int>(chunk_node_offsets_.size()) - 1;
       for (int ch = 0; ch < chunks && tangled == 0; ++ch) {
         const int b0 = ch * (kChunk / kBlock), b1 = std::min(blocks, (ch + 1) * (kChunk / kBlock));
-        tangled += cell_blocks(b0, b1, n, true);
+        tangled += cell_blocks(b0, b1, n, true, power);
         if (tangled == 0) gather_chunk(ch, g);
       }
     } else {
-      tangled = cell_blocks(0, blocks, n, false);
+      tangled = cell_blocks(0, blocks, n, false, power);
     }
     if (distributed) return finish_distributed(x, g, tangled > 0);
     if (tangled > 0) return kInf;
@@ -359,7 +316,7 @@ class CellProblem final : public Problem {
   // Blocks [b0, b1) of the cells of E: their sums (and with `gradient`, statistics and the
   // cells' gradients into the chunk buffer, which starts at block b0). Returns the number of
   // blocks that met a tangled cell.
-  int cell_blocks(int b0, int b1, int n, bool gradient) {
+  int cell_blocks(int b0, int b1, int n, bool gradient, metrics::Power power) {
     int tangled = 0;
     const int s0 = b0 * kBlock;
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (b1 - b0 >= kParallelBlocks)
@@ -373,7 +330,7 @@ class CellProblem final : public Problem {
         metrics::CellStats stats;
         const double c = flipped(s, xc) ? kInf
                                          : contribution(s, xc, gradient ? cell_grad_.data() + 3 * K * (s - s0) : nullptr,
-                                                        gradient ? &stats : nullptr);
+                                                        power, gradient ? &stats : nullptr);
         if (!(c < kInf)) {
           ++tangled;
           break;
@@ -464,7 +421,7 @@ class CellProblem final : public Problem {
 
   // Central differences of the local sum around each node (the other cells do not change), so
   // one gradient costs 6 local sums per free node instead of 6 global evaluations.
-  void numerical_gradient(const double* x, double* g) override {
+  void numerical_gradient(const double* x, double* g, metrics::Power power) override {
     sync(x);
     cached_sync_x_ = x;
     const int nf = free_.size();
@@ -473,13 +430,13 @@ class CellProblem final : public Problem {
     for (int i = 0; i < nf; ++i) {
       for (int d = 0; d < 3; ++d) {
         const double h = options_.fd_step * shortest_edge_[i];
-        const double plus = shifted_local_sum(i, d, h);
-        const double minus = shifted_local_sum(i, d, -h);
+        const double plus = shifted_local_sum(i, d, h, power);
+        const double minus = shifted_local_sum(i, d, -h, power);
         double derivative;
         if (plus < kInf && minus < kInf) {
           derivative = (plus - minus) / (2 * h);
         } else {
-          const double centre = shifted_local_sum(i, d, 0.0);
+          const double centre = shifted_local_sum(i, d, 0.0, power);
           derivative = plus < kInf ? (plus - centre) / h : minus < kInf ? (centre - minus) / h : 0.0;
         }
         g[3 * i + d] = derivative * scale;
@@ -487,33 +444,40 @@ class CellProblem final : public Problem {
     }
   }
 
-  IterateQuality compute_quality(const double* x) override {
-    bool cached = cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x);
-    if (options_.distribution) {
-      // Every process must take the same branch (the other one reduces).
-      double missed = cached ? 0.0 : 1.0;
-      reduction().max(&missed, 1);
-      cached = missed == 0.0;
-    }
-    if (cached) return cached_quality_;
+  const IterateQuality* fused_quality(const double* x) const override {
+    return cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x) ? &cached_quality_ : nullptr;
+  }
+
+  void assess(const double* x) override {
     sync(x);
-    const int t = own_active_;
-    const int blocks = static_cast<int>(quality_blocks_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
-    for (int b = 0; b < blocks; ++b) {
-      QualityAccumulator acc;
+    metrics::update_cell_qualities<K>(points_, cells_, active_, assessment_.cells, threads_);
+    if constexpr (K == 4) {
       alignas(64) double xc[3 * K];
+      for (int s = 0; s < static_cast<int>(active_.size()); ++s) {
+        gather(active_[s], xc);
+        flipped_[s] = flipped(s, xc);
+      }
+    }
+    assessed_quality_ = accumulate_active();
+  }
+
+  // The statistics of assessment_.cells: the cells outside E (fixed_quality_), then E in blocks
+  // (a piece's ghost cells left to their owners; distributed, over all processes). A quad
+  // flipped against its starting normal counts as tangled here (the optimizers must not accept
+  // it) while its cell quality stays the metrics' own, as `hexshape quality` reports it.
+  IterateQuality accumulate_active() const {
+    const int t = own_active_;
+    QualityAccumulator all = fixed_quality_;
+    for (int b = 0; b * kBlock < t; ++b) {
+      QualityAccumulator acc;
       const int end = std::min(t, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
-        gather(active_[s], xc);
-        metrics::ElementQuality q = quality_of<K>(xc);
-        if (flipped(s, xc)) q.tangled = true;
+        metrics::ElementQuality q = assessment_.cells[active_[s]];
+        if (K == 4 && flipped_[s]) q.tangled = true;
         acc.add(q, options_.p, options_.measure);
       }
-      quality_blocks_[b] = acc;
+      all.add(acc);
     }
-    QualityAccumulator all = fixed_quality_;
-    for (const auto& b : quality_blocks_) all.add(b);
     if (options_.distribution) {
       double sums[6] = {0.0};
       reduce(all, sums);
@@ -564,28 +528,20 @@ class CellProblem final : public Problem {
     }
   }
 
-  // Quads are measured in their own plane, where a quad mirrored as a whole looks as good as
-  // the original; against its starting normal every corner area of such a quad is negative.
+  // Against the quad's starting normal (cell_coordinates.hpp).
   bool flipped(int slot, const double* xc) const {
-    if constexpr (K == 4) {
-      const Eigen::Matrix<double, 3, 4> m = as_matrix<4>(xc);
-      const Eigen::Vector3d& n = reference_normals_[slot];
-      for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3d e1 = m.col(mesh::kQuadCornerNeighbors[k][0]) - m.col(k);
-        const Eigen::Vector3d e2 = m.col(mesh::kQuadCornerNeighbors[k][1]) - m.col(k);
-        if (!(e1.cross(e2).dot(n) > 0.0)) return true;
-      }
-    }
+    if constexpr (K == 4) return quad_flipped(xc, reference_normals_[slot]);
     (void)slot;
     (void)xc;
     return false;
   }
 
   // c_n for one cell's coordinates; with `grad`, d c_n / d x_cell. +infinity when tangled.
-  double contribution(int slot, const double* xc, double* grad, metrics::CellStats* stats = nullptr) const {
+  double contribution(int slot, const double* xc, double* grad, metrics::Power power,
+                      metrics::CellStats* stats = nullptr) const {
     const bool corner_floor = options_.measure == ElementMeasure::kWorstCorner;
     // In RMS mode the power applies to the floored element value, so the corners are summed plain.
-    const metrics::Power corner_power = corner_floor ? power_ : metrics::Power{};
+    const metrics::Power corner_power = corner_floor ? power : metrics::Power{};
     const metrics::ElementObjective element(*metric_, corner_floor ? floor_ : 0.0, corner_power);
     const Target* target = targets_.empty() ? nullptr : &targets_[slot];
     double sum;
@@ -603,9 +559,9 @@ class CellProblem final : public Problem {
         c = floor_;
         factor = 0.0;
       }
-      if (power_.exponent != 1.0 || power_.scale != 1.0) {
-        const double powered = std::pow(c / power_.scale, power_.exponent);
-        factor *= power_.exponent * powered / c;
+      if (power.exponent != 1.0 || power.scale != 1.0) {
+        const double powered = std::pow(c / power.scale, power.exponent);
+        factor *= power.exponent * powered / c;
         c = powered;
       }
     }
@@ -614,33 +570,16 @@ class CellProblem final : public Problem {
     return c;
   }
 
-  std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
-    if (options_.distribution)
-      throw InputError("node-by-node smoothing (smart Laplace, worst-cg's presmoothing) is not available in a distributed run");
-    const int n = static_cast<int>(active_.size());
-    std::vector<std::uint8_t> bad(n, 0);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= kParallelBlocks * kBlock)
-    for (int s = 0; s < n; ++s) {
-      alignas(64) double xc[3 * K];
-      gather_at(active_[s], x, xc);
-      double condition;
-      if (!targets_.empty()) {
-        condition = target_condition(s, xc);
-      } else {
-        const metrics::CellStats c = stats_of(xc);
-        condition = options_.measure == ElementMeasure::kWorstCorner ? c.worst_condition : c.rms_condition;
-      }
-      bad[s] = !(condition < threshold) || flipped(s, xc);
-    }
-    std::vector<std::uint8_t> marked(free_.size(), 0);
-    for (int s = 0; s < n; ++s)
-      if (bad[s])
-        for (int v : cells_[active_[s]])
-          if (free_.index[v] >= 0) marked[free_.index[v]] = 1;
-    std::vector<int> nodes;
-    for (int i = 0; i < free_.size(); ++i)
-      if (marked[i]) nodes.push_back(i);
-    return nodes;
+  // CellMeasure, for the node-by-node view: the element condition by the problem's measure
+  // (against the cell's target with initial targets) and c_n, +infinity when tangled or flipped.
+  double condition(int slot, const double* xc) const override {
+    if (flipped(slot, xc)) return kInf;
+    if (!targets_.empty()) return target_condition(slot, xc);
+    const metrics::ElementQuality q = quality_of<K>(xc);
+    return q.tangled ? kInf : element_condition(q, options_.measure);
+  }
+  double contribution(int slot, const double* xc, metrics::Power power) const override {
+    return flipped(slot, xc) ? kInf : contribution(slot, xc, nullptr, power);
   }
 
   double max_distortion(const double* x) const override {
@@ -696,7 +635,7 @@ class CellProblem final : public Problem {
   }
 
   // The local sum around free node i with its coordinate d moved by h (points_ in sync with x).
-  double shifted_local_sum(int i, int d, double h) const {
+  double shifted_local_sum(int i, int d, double h, metrics::Power power) const {
     double sum = 0.0;
     alignas(64) double xc[3 * K];
     const Eigen::Vector3d shifted = node_map_.shifted_position(i, cached_sync_x_, d, h);
@@ -704,7 +643,7 @@ class CellProblem final : public Problem {
       const int slot = gather_[a] / K, corner = gather_[a] % K;
       gather(active_[slot], xc);
       for (int e = 0; e < 3; ++e) xc[at<K>(corner, e)] = shifted[e];
-      const double c = flipped(slot, xc) ? kInf : contribution(slot, xc, nullptr);
+      const double c = flipped(slot, xc) ? kInf : contribution(slot, xc, nullptr, power);
       if (!(c < kInf)) return kInf;
       sum += c;
     }
@@ -725,7 +664,6 @@ class CellProblem final : public Problem {
   std::vector<double> cell_grad_;  // the gradients of one chunk of cells
   std::vector<int> chunk_node_offsets_, chunk_nodes_, cursor_;
   std::vector<double> block_sums_;
-  std::vector<QualityAccumulator> quality_blocks_;
   std::vector<QualityAccumulator> block_quality_;
   QualityAccumulator fixed_quality_;
   // The quality at the last feasible evaluated point, so monitors need no extra pass.
@@ -733,29 +671,72 @@ class CellProblem final : public Problem {
   IterateQuality cached_quality_;
   bool cached_quality_valid_ = false;
   const double* cached_sync_x_ = nullptr;  // the x of numerical_gradient's shifts
+  std::vector<std::uint8_t> flipped_;  // quads: per cell of E, flipped at the assessed x
+  mutable std::unique_ptr<NodeNeighbourhood> neighbourhood_;  // built when first asked for
 };
 
 }  // namespace
 
-double Problem::value(const double* x) {
+Problem::~Problem() = default;
+
+double Problem::value(const double* x, metrics::Power power) {
   ++evaluations_;
-  return evaluate(x, nullptr);
+  return evaluate(x, nullptr, power);
 }
 
-double Problem::value_and_gradient(const double* x, double* g) {
+double Problem::value_and_gradient(const double* x, double* g, metrics::Power power) {
   ++evaluations_;
   ++gradient_evaluations_;
-  if (options_.gradient == GradientMode::kAnalytic) return evaluate(x, g);
-  const double f = evaluate(x, nullptr);
-  if (f < std::numeric_limits<double>::infinity()) numerical_gradient(x, g);
+  if (options_.gradient == GradientMode::kAnalytic) return evaluate(x, g, power);
+  const double f = evaluate(x, nullptr, power);
+  if (f < std::numeric_limits<double>::infinity()) numerical_gradient(x, g, power);
   return f;
 }
 
-IterateQuality Problem::quality(const double* x) { return compute_quality(x); }
+IterateQuality Problem::quality(const double* x) {
+  const IterateQuality* fused = fused_quality(x);
+  if (options_.distribution) {
+    // Every process must take the same branch (assessing reduces).
+    double missed = fused ? 0.0 : 1.0;
+    reduction().max(&missed, 1);
+    if (missed != 0.0) fused = nullptr;
+  }
+  if (fused) return *fused;
+  assess_at(x);
+  return assessed_quality_;
+}
 
-Eigen::Vector3d Problem::position(int node, const double* x) const {
-  const int i = free_.index[node];
-  return i >= 0 ? node_map_.position(i, x) : Eigen::Vector3d(points_.col(node));
+const metrics::QualityAssessment& Problem::assessment(const double* x) {
+  assess_at(x);
+  if (!summary_valid_) {
+    assessment_.summary = metrics::summarize(assessment_.cells, used_nodes_);
+    summary_valid_ = true;
+  }
+  return assessment_;
+}
+
+IterateQuality Problem::assessed_quality(const double* x) {
+  assess_at(x);
+  return assessed_quality_;
+}
+
+void Problem::assess_at(const double* x) {
+  bool current = assessed_ && std::equal(assessed_x_.begin(), assessed_x_.end(), x);
+  if (options_.distribution) {
+    // Every process must take the same branch (assessing reduces).
+    double stale = current ? 0.0 : 1.0;
+    reduction().max(&stale, 1);
+    current = stale == 0.0;
+  }
+  if (current) return;
+  assess(x);
+  mark_assessed(x);
+}
+
+void Problem::mark_assessed(const double* x) {
+  assessed_x_.assign(x, x + num_variables());
+  assessed_ = true;
+  summary_valid_ = false;
 }
 
 Eigen::Matrix3Xd Problem::points_at(const double* x) const {
@@ -782,11 +763,14 @@ GradientMode parse_gradient_mode(const std::string& text) {
 
 template <int K>
 std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
-                                      const ProblemOptions& options) {
-  return std::make_unique<CellProblem<K>>(mesh, metric, options);
+                                      const ProblemOptions& options,
+                                      const std::vector<metrics::ElementQuality>* qualities) {
+  return std::make_unique<CellProblem<K>>(mesh, metric, options, qualities);
 }
 
-template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<8>&, const std::string&, const ProblemOptions&);
-template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<4>&, const std::string&, const ProblemOptions&);
+template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<8>&, const std::string&, const ProblemOptions&,
+                                               const std::vector<metrics::ElementQuality>*);
+template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<4>&, const std::string&, const ProblemOptions&,
+                                               const std::vector<metrics::ElementQuality>*);
 
 }  // namespace hexshape::optimizers

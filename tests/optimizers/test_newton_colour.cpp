@@ -3,6 +3,7 @@
 // any thread count, colours a structured grid with 8 colours, and works through the
 // finite-difference path (quads, the RMS measure) too. The registry's property tests (never
 // tangles, limits, progress, settings) cover it as every optimizer.
+#include "optimizers/node_neighbourhood.hpp"
 #include "optimizers/node_newton.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
 
@@ -82,26 +83,27 @@ TEST(NewtonColour, NodeModelDifferencesAreThoseOfTheProblemsLocalSum) {
   o.floor = 0.0;
   o.threads = 1;
   auto problem = optimizers::make_problem(m, "condition", o);
-  problem->set_power({2.0, 5.0});
-  const NodeModel model{0.0, {2.0, 5.0}};
+  const metrics::Power power{2.0, 5.0};
+  const NodeModel model{0.0, power};
+  const optimizers::NodeNeighbourhood& view = problem->neighbourhood();
   Eigen::VectorXd x = problem->initial_point();
   const int i = 0;
   const int v = problem->free_nodes().nodes[i];
   double model_before = 0.0, model_after = 0.0;
   const Eigen::Vector3d shift(0.01, -0.02, 0.015);
-  const double local_before = problem->local_value(i, x.data());
+  const double local_before = view.local_value(i, x.data(), power);
   for (int c : problem->active_cells()) {
-    const auto nodes = problem->cell_nodes(c);
+    const auto nodes = view.cell_nodes(c);
     for (int k = 0; k < 8; ++k)
       if (nodes[k] == v) {
         Eigen::Matrix<double, 3, 8> X;
-        for (int j = 0; j < 8; ++j) X.col(j) = problem->position(nodes[j], x.data());
+        for (int j = 0; j < 8; ++j) X.col(j) = view.position(nodes[j], x.data());
         model_before += model_sum(model, X, k, X.col(k));
         model_after += model_sum(model, X, k, X.col(k) + shift);
       }
   }
   x.segment<3>(0) += shift;
-  const double local_after = problem->local_value(i, x.data());
+  const double local_after = view.local_value(i, x.data(), power);
   EXPECT_NEAR(model_after - model_before, local_after - local_before, 1e-12 * std::abs(local_before));
   EXPECT_NE(local_after, local_before);
 }
