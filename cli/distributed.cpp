@@ -285,11 +285,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   result.free_nodes = static_cast<int>(problem->total_variables() / 3);
   metrics::QualityAssessment after = metrics::assess(*whole);
   if (request.do_no_harm) {
-    // Only the start's summary is kept (not its cells): moved all the way back, the output's
-    // cell fields are measured again by write_optimized.
-    metrics::QualityAssessment at_start;
-    at_start.summary = before;
-    result.no_harm = optimizers::keep_no_worse(*whole, start, at_start, nullptr, after);
+    result.no_harm = optimizers::keep_no_worse(*whole, start, before, nullptr, after);
     if (result.no_harm->applied)
       result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }

@@ -8,6 +8,8 @@
 #include <iostream>
 #include <string>
 
+#include <malloc.h>
+
 namespace {
 
 struct Command {
@@ -46,6 +48,11 @@ void print_help() {
 
 int main(int argc, char** argv) {
   using namespace hexshape::cli;
+  // Arrays of a megabyte or more come from mmap and go back to the system when freed. glibc's
+  // default threshold rises after each such free (up to 32 MB), after which a large mesh's arrays
+  // stay in the heap: 100^3 peaked at 612 MB RSS against 524 MB with the threshold held here
+  // (bench/README.md). Nothing is allocated in the hot loop, so the mmap calls are setup's only.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   if (argc < 2) {
     print_help();
     return kExitUsage;

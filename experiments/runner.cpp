@@ -29,7 +29,7 @@ void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3X
   optimizers::ProblemOptions options = request.problem;
   options.floor = 0.0;
   const std::unique_ptr<optimizers::Problem> problem =
-      optimizers::make_problem(initial, request.metric, options, &rec.result.before_cells);
+      optimizers::make_problem(initial, request.metric, options, rec.result.before_cells);
   if (problem->num_active_cells() == 0) return;
   Eigen::VectorXd x = problem->initial_point();
   rec.unfloored_initial = problem->value(x.data());
@@ -128,6 +128,7 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunContext& co
     const auto run_start = std::chrono::steady_clock::now();
     optimizers::OptimizeRequest request = run.request;
     if (request.problem.threads == 0) request.problem.threads = context.threads;
+    request.keep_input_cells = true;  // the unfloored objective and the initial mesh's cell fields
     request.options.interrupt = context.interrupt;
     request.options.progress = !context.quiet;
     if (!context.quiet)

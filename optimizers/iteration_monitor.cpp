@@ -89,6 +89,14 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
   return check_limits();
 }
 
+std::optional<Summary> IterationMonitor::start(const double* x, double objective, const double* gradient) {
+  const std::optional<Status> stop = record(0, x, objective, gradient);
+  if (problem_.total_variables() == 0)
+    return finish(Status::kTargetReached, "no element above p: nothing to move", x, objective);
+  if (stop) return finish(*stop, "", x, objective);
+  return std::nullopt;
+}
+
 std::string IterationMonitor::describe(Status status) {
   switch (status) {
     case Status::kTargetReached: return "the worst element condition is below p";

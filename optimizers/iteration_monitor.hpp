@@ -17,6 +17,9 @@ class IterationMonitor {
   // Records iteration `iteration` at x (g may be null). Returns the status to stop with when a
   // stopping test holds after this iteration.
   std::optional<Status> record(int iteration, const double* x, double objective, const double* gradient);
+  // The run's first row, iteration 0 at the start x. Returns the run's Summary when it ends there:
+  // the problem has nothing to move (no variables on any process), or a stopping test holds.
+  std::optional<Summary> start(const double* x, double objective, const double* gradient);
   // The tests that need no new iterate (time, interruption, evaluations); cheap, for inner loops.
   std::optional<Status> check_limits() const;
 

@@ -245,11 +245,7 @@ class NloptOptimizer final : public Optimizer {
     Eigen::VectorXd g(n);
     const double f0 = uses_gradient ? problem.value_and_gradient(x.data(), g.data()) : problem.value(x.data());
     const double* g0 = uses_gradient ? g.data() : nullptr;
-    if (n == 0) {
-      monitor.record(0, x.data(), f0, g0);
-      return monitor.finish(Status::kTargetReached, "no element above p: nothing to move", x.data(), f0);
-    }
-    if (auto stop = monitor.record(0, x.data(), f0, g0)) return monitor.finish(*stop, "", x.data(), f0);
+    if (auto end = monitor.start(x.data(), f0, g0)) return *end;
 
     nlopt::srand(static_cast<unsigned long>(seed));
     const double h = problem.typical_edge();

@@ -6,6 +6,7 @@
 
 
 #include <cstdio>
+#include <utility>
 
 namespace hexshape::optimizers {
 namespace {
@@ -62,10 +63,9 @@ UntangleMode parse_untangle_mode(const std::string& text) {
 
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
-                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           const metrics::QualitySummary& at_start, const boundary::SurfaceModel* surface,
                            metrics::QualityAssessment& after) {
   NoHarmReport report;
-  const metrics::QualitySummary& at_start = start_quality.summary;
   if (!worse(after.summary, at_start)) return report;
   const Eigen::Matrix3Xd end = mesh.points;
   auto move_to = [&](double t) {
@@ -106,7 +106,7 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
     move_to(good);
   } else {
     mesh.points = start;
-    best = start_quality;
+    best = metrics::assess(mesh);
   }
   char line[320];
   std::snprintf(line, sizeof line,
@@ -121,9 +121,9 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
   return report;
 }
 
-template NoHarmReport keep_no_worse(mesh::CellMesh<8>&, const Eigen::Matrix3Xd&, const metrics::QualityAssessment&,
+template NoHarmReport keep_no_worse(mesh::CellMesh<8>&, const Eigen::Matrix3Xd&, const metrics::QualitySummary&,
                                     const boundary::SurfaceModel*, metrics::QualityAssessment&);
-template NoHarmReport keep_no_worse(mesh::CellMesh<4>&, const Eigen::Matrix3Xd&, const metrics::QualityAssessment&,
+template NoHarmReport keep_no_worse(mesh::CellMesh<4>&, const Eigen::Matrix3Xd&, const metrics::QualitySummary&,
                                     const boundary::SurfaceModel*, metrics::QualityAssessment&);
 
 template <int K>
@@ -133,10 +133,10 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   // untangled mesh when untangling ran, the result (and each do-no-harm trial).
   metrics::QualityAssessment initial = metrics::assess(mesh);
   result.before = initial.summary;
+  if (request.keep_input_cells) result.before_cells = initial.cells;
   const auto finish = [&](metrics::QualityAssessment after) {
     result.after = std::move(after.summary);
     result.after_cells = std::move(after.cells);
-    result.before_cells = std::move(initial.cells);
   };
   result.target_matrix = request.problem.target_matrix;
   std::unique_ptr<Optimizer> optimizer = make_optimizer(request.optimizer);
@@ -219,10 +219,13 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
 
   std::optional<metrics::QualityAssessment> untangled;
   if (result.untangle) untangled = metrics::assess(mesh);
-  const metrics::QualityAssessment& start_quality = untangled ? *untangled : initial;
+  metrics::QualityAssessment& start_quality = untangled ? *untangled : initial;
+  const metrics::QualitySummary start_summary = start_quality.summary;
   std::unique_ptr<Problem> problem;
   try {
-    problem = make_problem(mesh, request.metric, problem_options, &start_quality.cells);
+    // The start's cells move into the problem (its assessment, updated in place): one copy of
+    // the per-cell qualities is alive during the run.
+    problem = make_problem(mesh, request.metric, problem_options, std::move(start_quality.cells));
   } catch (const InputError& e) {
     if (request.untangle != UntangleMode::kNever) throw;
     throw InputError(std::string(e.what()) + " (--untangle never)");
@@ -230,14 +233,15 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   result.active_cells = problem->num_active_cells();
   result.free_nodes = problem->num_free_nodes();
   Eigen::VectorXd x = problem->initial_point();
-  const Eigen::Matrix3Xd start = mesh.points;
   result.summary = optimizer->minimize(*problem, x, options);
   result.shape_stage = true;
-  mesh.points = problem->points_at(x.data());
-  metrics::QualityAssessment after = problem->assessment(x.data());
+  // mesh.points stays the start during the run (no copy of it alive at the peak).
+  Eigen::Matrix3Xd end = problem->points_at(x.data());
+  metrics::QualityAssessment after = problem->release_assessment(x.data());
   problem.reset();  // its arrays are larger than the mesh: freed before the checks below allocate theirs
+  const Eigen::Matrix3Xd start = std::exchange(mesh.points, std::move(end));
   if (request.do_no_harm) {
-    result.no_harm = keep_no_worse(mesh, start, start_quality, surface.get(), after);
+    result.no_harm = keep_no_worse(mesh, start, start_summary, surface.get(), after);
     if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }
   if (request.polish_scaled_jacobian && K == 8 && after.summary.tangled == 0) {
@@ -283,6 +287,7 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
                                                      {"worst_condition", {{"before", r.sj_polish->worst_condition_before}, {"after", r.sj_polish->worst_condition_after}}},
                                                      {"sweeps", r.sj_polish->sweeps},
                                                      {"moves", r.sj_polish->moves},
+                                                     {"visits", r.sj_polish->visits},
                                                      {"seconds", r.sj_polish->seconds}}
                                     : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},

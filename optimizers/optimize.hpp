@@ -51,6 +51,9 @@ struct OptimizeRequest {
   // After the shape stage (and do no harm), raise the smallest scaled Jacobians node by node
   // without raising the worst kappa/n (sj_polish.hpp; hex meshes). The fast preset sets it.
   bool polish_scaled_jacobian = false;
+  // Keep the input's per-cell qualities in OptimizeResult::before_cells (40 bytes per cell,
+  // held through the run; the experiment runner writes them, the CLI does not need them).
+  bool keep_input_cells = false;
 };
 
 // What do-no-harm did (OptimizeRequest::do_no_harm).
@@ -106,10 +109,11 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
 // it back towards `start` to the largest fraction t of the move that is no worse than the start
 // on either measure: t on a grid of sixteenths, then refined by bisection towards the next worse
 // t. Each trial is assessed once; `after` becomes the assessment of the mesh returned (the
-// start's when nothing of the move is kept). (A distributed run applies it on rank 0.)
+// start, assessed again, when nothing of the move is kept: only the start's summary is held
+// through the run). (A distributed run applies it on rank 0.)
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
-                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           const metrics::QualitySummary& start_quality, const boundary::SurfaceModel* surface,
                            metrics::QualityAssessment& after);
 
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,

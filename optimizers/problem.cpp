@@ -99,7 +99,7 @@ template <int K>
 class CellProblem final : public Problem, private CellMeasure {
  public:
   CellProblem(const mesh::CellMesh<K>& mesh, const std::string& metric_name, const ProblemOptions& options,
-              const std::vector<metrics::ElementQuality>* qualities)
+              std::optional<std::vector<metrics::ElementQuality>> qualities)
       : cells_(mesh.cells), topology_(mesh::build_topology(mesh)) {
     options_ = options;
     if (!(options.p >= 1.0)) throw InputError("p must be >= 1 (it bounds kappa/n, which is >= 1)");
@@ -112,7 +112,7 @@ class CellProblem final : public Problem, private CellMeasure {
 
     // Qualities of every cell at the start: culling, the tangle check, the statistics of the
     // cells that never move, and the assessment at the initial point (kept: assessment()).
-    assessment_.cells = qualities ? *qualities : metrics::cell_qualities(mesh);
+    assessment_.cells = qualities ? std::move(*qualities) : metrics::cell_qualities(mesh);
     if (assessment_.cells.size() != mesh.cells.size()) throw std::logic_error("make_problem: qualities of another mesh");
     const std::vector<metrics::ElementQuality>& q = assessment_.cells;
     used_nodes_ = mesh::count_used_nodes(mesh);
@@ -715,13 +715,20 @@ const metrics::QualityAssessment& Problem::assessment(const double* x) {
   return assessment_;
 }
 
+metrics::QualityAssessment Problem::release_assessment(const double* x) {
+  assessment(x);
+  assessed_ = false;
+  return std::move(assessment_);
+}
+
 IterateQuality Problem::assessed_quality(const double* x) {
   assess_at(x);
   return assessed_quality_;
 }
 
 void Problem::assess_at(const double* x) {
-  bool current = assessed_ && std::equal(assessed_x_.begin(), assessed_x_.end(), x);
+  const double* at = assessed_at_start_ ? x0_.data() : assessed_x_.data();
+  bool current = assessed_ && std::equal(at, at + num_variables(), x);
   if (options_.distribution) {
     // Every process must take the same branch (assessing reduces).
     double stale = current ? 0.0 : 1.0;
@@ -734,7 +741,13 @@ void Problem::assess_at(const double* x) {
 }
 
 void Problem::mark_assessed(const double* x) {
-  assessed_x_.assign(x, x + num_variables());
+  // At the start point x0_ is the copy (one vector of the size of x less at the peak).
+  assessed_at_start_ = x == x0_.data();
+  if (assessed_at_start_) {
+    std::vector<double>().swap(assessed_x_);
+  } else {
+    assessed_x_.assign(x, x + num_variables());
+  }
   assessed_ = true;
   summary_valid_ = false;
 }
@@ -764,13 +777,13 @@ GradientMode parse_gradient_mode(const std::string& text) {
 template <int K>
 std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
                                       const ProblemOptions& options,
-                                      const std::vector<metrics::ElementQuality>* qualities) {
-  return std::make_unique<CellProblem<K>>(mesh, metric, options, qualities);
+                                      std::optional<std::vector<metrics::ElementQuality>> qualities) {
+  return std::make_unique<CellProblem<K>>(mesh, metric, options, std::move(qualities));
 }
 
 template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<8>&, const std::string&, const ProblemOptions&,
-                                               const std::vector<metrics::ElementQuality>*);
+                                               std::optional<std::vector<metrics::ElementQuality>>);
 template std::unique_ptr<Problem> make_problem(const mesh::CellMesh<4>&, const std::string&, const ProblemOptions&,
-                                               const std::vector<metrics::ElementQuality>*);
+                                               std::optional<std::vector<metrics::ElementQuality>>);
 
 }  // namespace hexshape::optimizers

@@ -138,6 +138,8 @@ class Problem {
   // others keep the qualities the problem was built with; asked again at the same x it is not
   // recomputed. Valid until the next call with another x.
   const metrics::QualityAssessment& assessment(const double* x);
+  // assessment(x), moved out: the problem's last use (nothing may be asked of it afterwards).
+  metrics::QualityAssessment release_assessment(const double* x);
   // The iterate statistics of assessment(x) (the same cells; not those of a gradient evaluation,
   // which may differ in the last bits): the monitor's first and last rows, so that the Summary's
   // initial and final quality are the before/after assessments'.
@@ -180,18 +182,20 @@ class Problem {
  private:
   void assess_at(const double* x);  // assess(x) unless assessed_x_ is x
 
-  std::vector<double> assessed_x_;
+  std::vector<double> assessed_x_;  // empty while assessed_at_start_
   bool assessed_ = false;
+  bool assessed_at_start_ = false;  // assessment_ holds the mesh at x0_
   bool summary_valid_ = false;  // assessment_.summary is that of assessed_x_
 };
 
 // Builds the problem for a mesh and a metric (by registry name). Throws InputError when an
 // element that can move is tangled (untangle first). A mesh already below the target after
 // culling gives a problem with no variables. `qualities`: the mesh's cell qualities when the
-// caller has assessed it (metrics::assess), so that they are not computed again.
+// caller has assessed it (metrics::assess), so that they are not computed again; the problem
+// keeps them (its assessment), so a caller that needs them no more moves them in.
 template <int K>
 std::unique_ptr<Problem> make_problem(const mesh::CellMesh<K>& mesh, const std::string& metric,
                                       const ProblemOptions& options,
-                                      const std::vector<metrics::ElementQuality>* qualities = nullptr);
+                                      std::optional<std::vector<metrics::ElementQuality>> qualities = std::nullopt);
 
 }  // namespace hexshape::optimizers

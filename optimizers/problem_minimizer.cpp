@@ -31,8 +31,7 @@ Summary minimize_problem(Problem& problem, Objective& objective, Eigen::VectorXd
   if (problem.total_variables() == 0) {
     Eigen::VectorXd g(0);
     const double f = objective.value_and_gradient(x.data(), g.data());
-    monitor.record(0, x.data(), f, g.data());
-    return monitor.finish(Status::kTargetReached, "no element above p: nothing to move", x.data(), f);
+    return *monitor.start(x.data(), f, g.data());
   }
   MonitorCallback callback(monitor);
   MinimizerSummary summary;

@@ -197,13 +197,16 @@ class Polisher {
       std::sort(cells.begin(), cells.end());
       for (const auto& [value, c] : cells)
         for (int v : mesh_.cells[c])
-          if (free_[v] >= 0 && !queued[v]) {
+          if (free_[v] >= 0 && !queued[v] && static_cast<int>(order.size()) < options_.max_visits_per_sweep &&
+              report.visits + static_cast<long>(order.size()) < options_.max_visits) {
             queued[v] = 1;
             order.push_back({value, v});
           }
+      if (order.empty()) break;  // nothing in the band can move, or the visits are spent
       bool stopped = false;
       for (const auto& entry : order) {
         report.moves += improve(entry.second);
+        ++report.visits;
         if (elapsed() > options_.time_limit || (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed))) {
           stopped = true;
           break;

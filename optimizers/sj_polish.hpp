@@ -30,8 +30,14 @@ namespace hexshape::optimizers {
 
 struct SjPolishOptions {
   int max_sweeps = 40;
-  // A sweep visits the free nodes of the cells whose SJ is below min SJ + band.
+  // A sweep visits the free nodes of the cells whose SJ is below min SJ + band, worst cells
+  // first, at most max_visits_per_sweep of them, and the stage at most max_visits in all: the
+  // polycube meshes of meshes/real need under 2 000 visits in all, while on a perturbed grid the
+  // band holds nearly every node (a 100^3 grid took minutes without the caps). Node visits, not
+  // seconds, so that the same input gives the same result.
   double band = 0.15;
+  int max_visits_per_sweep = 10000;
+  long max_visits = 50000;
   // Corner SJs within this of the local minimum count as active in the ascent direction.
   double active = 0.02;
   // Stop when a sweep raises the mesh's min SJ by less than this.
@@ -46,7 +52,8 @@ struct SjPolishReport {
   double min_sj_before = 0, min_sj_after = 0;
   double worst_condition_before = 0, worst_condition_after = 0;  // worst kappa/3
   int sweeps = 0;
-  long moves = 0;  // accepted node moves
+  long moves = 0;   // accepted node moves
+  long visits = 0;  // node visits over all sweeps
   double seconds = 0;
 };
 

@@ -32,11 +32,7 @@ class SmartLaplace final : public Optimizer {
     IterationMonitor monitor(problem, options, name());
     const int nf = problem.num_free_nodes();
     double f = problem.value(x.data());
-    if (nf == 0) {
-      monitor.record(0, x.data(), f, nullptr);
-      return monitor.finish(Status::kTargetReached, "no element above p: nothing to move", x.data(), f);
-    }
-    if (auto stop = monitor.record(0, x.data(), f, nullptr)) return monitor.finish(*stop, "", x.data(), f);
+    if (auto end = monitor.start(x.data(), f, nullptr)) return *end;
 
     const double move_tolerance = tolerance * problem.typical_edge();
     const NodeNeighbourhood& nodes = problem.neighbourhood();

@@ -173,13 +173,17 @@ class InterruptScope {
 struct OptimizeArgs {
   double p = 2.0;
   std::string metric = "condition";
-  std::string optimizer;  // "" = worst-cg, or paper-cg with paper
-  bool paper = false;
+  // The preset (optimizers/presets.hpp) sets optimizer, floor, culling, gradient, do-no-harm and
+  // the polish; each of those given here overrides it, as the CLI's options do.
+  std::string preset = "fast";
+  bool paper = false;     // synonym for preset "paper"
+  std::string optimizer;  // "" = the preset's
   std::optional<double> floor;
   std::string measure = "worst";
-  std::optional<bool> cull;  // unset: culling with paper only
+  std::optional<bool> cull;
   bool converge = false;
-  std::string gradient = "analytic";
+  std::optional<std::string> gradient;
+  std::optional<bool> sj_polish;
   std::optional<double> time_limit;
   std::optional<int> max_iterations;
   std::optional<int> threads;
@@ -196,18 +200,19 @@ struct OptimizeArgs {
 
 optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   optimizers::OptimizeRequest request;
+  if (a.paper && a.preset != "fast" && a.preset != "paper")
+    throw py::value_error("paper=True and preset='" + a.preset + "' contradict each other");
+  optimizers::apply(optimizers::preset(a.paper ? "paper" : a.preset), request);
   request.metric = a.metric;
-  request.optimizer = a.optimizer.empty() ? (a.paper ? "paper-cg" : "worst-cg") : a.optimizer;
+  if (!a.optimizer.empty()) request.optimizer = a.optimizer;
   request.problem.p = a.p;
   if (a.floor) {
     if (*a.floor < 0) throw py::value_error("floor: must be >= 0");
     request.problem.floor = *a.floor;
-  } else if (!a.paper) {
-    request.problem.floor = 0.0;
   }
-  request.problem.cull = a.cull ? *a.cull : a.paper;
+  if (a.cull) request.problem.cull = *a.cull;
   request.problem.measure = optimizers::parse_element_measure(a.measure);
-  request.problem.gradient = optimizers::parse_gradient_mode(a.gradient);
+  if (a.gradient) request.problem.gradient = optimizers::parse_gradient_mode(*a.gradient);
   if (a.time_limit) request.options.time_limit = *a.time_limit;
   if (a.max_iterations) request.options.max_iterations = *a.max_iterations;
   if (a.threads) request.problem.threads = *a.threads;
@@ -229,9 +234,8 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   if (!(a.feature_angle >= 1.0 && a.feature_angle <= 179.0))
     throw InputError("feature_angle: expected degrees in [1, 179]");
   request.feature_angle = a.feature_angle;
-  // As the CLI's presets: fast does no harm, paper returns what the method returns.
-  request.do_no_harm = !a.paper && !a.allow_worse;
-  request.polish_scaled_jacobian = optimizers::preset(a.paper ? "paper" : "fast").polish_scaled_jacobian;
+  if (a.allow_worse) request.do_no_harm = false;
+  if (a.sj_polish) request.polish_scaled_jacobian = *a.sj_polish;
   request.untangling.method = optimizers::parse_untangle_method(a.untangle_method);
   optimizers::make_optimizer(request.optimizer);  // unknown names fail before any work
   return request;
@@ -517,6 +521,7 @@ PYBIND11_MODULE(_hexshape, m) {
       .def(py::init<>())
       .def_readwrite("p", &OptimizeArgs::p)
       .def_readwrite("metric", &OptimizeArgs::metric)
+      .def_readwrite("preset", &OptimizeArgs::preset)
       .def_readwrite("optimizer", &OptimizeArgs::optimizer)
       .def_readwrite("paper", &OptimizeArgs::paper)
       .def_readwrite("floor", &OptimizeArgs::floor)
@@ -524,6 +529,7 @@ PYBIND11_MODULE(_hexshape, m) {
       .def_readwrite("cull", &OptimizeArgs::cull)
       .def_readwrite("converge", &OptimizeArgs::converge)
       .def_readwrite("gradient", &OptimizeArgs::gradient)
+      .def_readwrite("sj_polish", &OptimizeArgs::sj_polish)
       .def_readwrite("time_limit", &OptimizeArgs::time_limit)
       .def_readwrite("max_iterations", &OptimizeArgs::max_iterations)
       .def_readwrite("threads", &OptimizeArgs::threads)

@@ -72,8 +72,8 @@ def quality(mesh):
     return _json.loads(_hexshape.quality_json(mesh))
 
 
-_OPTIONS = {"paper", "floor", "measure", "cull", "converge", "gradient", "max_iterations", "untangle",
-            "untangle_method", "untangle_settings", "progress", "feature_angle", "allow_worse"}
+_OPTIONS = {"preset", "paper", "floor", "measure", "cull", "converge", "gradient", "max_iterations", "untangle",
+            "untangle_method", "untangle_settings", "progress", "feature_angle", "allow_worse", "sj_polish"}
 
 
 def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", time_limit=None, threads=None,
@@ -81,9 +81,11 @@ def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", 
     """Improves the mesh's shape; returns (new mesh, summary) with the summary of
     `hexshape optimize --json` (without its input/output file names).
 
-    The options and defaults are the CLI's: optimizer worst-cg (paper-cg with paper=True), floor 0
-    (with paper: the metric's), cull only with paper, measure "worst", gradient "analytic",
-    converge=False (stop once the worst element is below p), untangle "auto", threads all.
+    The options and defaults are the CLI's: preset="fast" (or "paper"; paper=True is a synonym)
+    sets optimizer, floor, cull, gradient, do-no-harm and the scaled-Jacobian polish from the one
+    preset table (`hexshape optimize --help` lists it); optimizer, floor, cull, gradient,
+    allow_worse=True and sj_polish=False override it. measure "worst", converge=False (stop once
+    the worst element is below p), untangle "auto", threads all.
     boundary="fixed": boundary nodes and `fixed` nodes stay; "slide": boundary nodes move on the
     input's boundary surface (feature_angle=35 degrees decides the feature curves), as --boundary slide.
     target="ideal": every corner is measured against a cube corner; "initial": against its cell's own

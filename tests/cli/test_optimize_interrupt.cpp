@@ -10,6 +10,9 @@
 
 #include <chrono>
 #include <csignal>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <thread>
 
 #include <sys/wait.h>
@@ -41,6 +44,19 @@ int wait_exit_code(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// The CPU seconds (user + system) the process has used so far, from /proc/PID/stat.
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+  std::istringstream rest(stat.substr(stat.rfind(')') + 2));
+  std::string field;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i)
+    if (i >= 14) ticks += std::stod(field);
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
 // A 40^3 perturbed grid: paper-cg with --converge takes well over a second on it.
 std::filesystem::path big_mesh(const ScratchDir& scratch) {
   const auto path = scratch / "grid40.vtk";
@@ -62,7 +78,11 @@ TEST(OptimizeInterrupt, SigintWritesTheBestMeshAndExits130) {
   const auto output = scratch / "out.vtk";
   const pid_t pid = start_hexshape({"optimize", input.string(), output.string(), "--optimizer", "paper-cg", "--converge", "--json"},
                                    scratch / "stdout", scratch / "stderr");
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  // Reading the input takes a few milliseconds of CPU; after half a CPU second the optimizer is
+  // running, however loaded the machine (a fixed sleep could interrupt the reading).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (cpu_seconds(pid) < 0.5 && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   const int code = wait_exit_code(pid);
   EXPECT_EQ(code, 130) << read_text(scratch / "stderr");

@@ -19,6 +19,7 @@ optimizers::OptimizeRequest request_for(const std::string& optimizer) {
   request.problem.cull = false;
   request.problem.floor = 0.0;
   request.options.max_iterations = 20;
+  request.keep_input_cells = true;
   return request;
 }
 
@@ -53,6 +54,18 @@ TEST(Assessment, GradientOptimizersAssessInputAndResultOnceEach) {
   }
 }
 
+// The input's cells are held through the run only when the caller asks (the CLI does not).
+TEST(Assessment, InputCellsAreKeptOnlyWhenAsked) {
+  const mesh::HexMesh input = perturbed_box(4, 0.3, 5);
+  optimizers::OptimizeRequest request = request_for("paper-cg");
+  request.keep_input_cells = false;
+  mesh::HexMesh m = input;
+  EXPECT_TRUE(optimizers::optimize(m, request).before_cells.empty());
+  request.keep_input_cells = true;
+  m = input;
+  expect_equal_cells(optimizers::optimize(m, request).before_cells, metrics::cell_qualities(input), "kept");
+}
+
 // Every registered optimizer: whatever it measures per iterate, optimize() adds no pass of its
 // own over a state the optimizer measured already, and its reports are the returned mesh's.
 TEST(Assessment, EveryOptimizersReportsAreTheReturnedMeshs) {
@@ -63,7 +76,9 @@ TEST(Assessment, EveryOptimizersReportsAreTheReturnedMeshs) {
     const optimizers::OptimizeResult r = optimizers::optimize(m, request_for(optimizer));
     expect_equal_cells(r.after_cells, metrics::cell_qualities(m), optimizer);
     EXPECT_EQ(r.after.scaled_jacobian.min, metrics::summarize(m).scaled_jacobian.min) << optimizer;
-    if (r.after.tangled == 0) EXPECT_EQ(r.summary.final.max_worst_corner, r.after.condition.max) << optimizer;
+    if (r.after.tangled == 0) {
+      EXPECT_EQ(r.summary.final.max_worst_corner, r.after.condition.max) << optimizer;
+    }
   }
 }
 
@@ -91,7 +106,7 @@ TEST(Assessment, ProblemReusesAnAssessmentAtTheSamePoint) {
   o.cull = false;
   o.threads = 1;
   const long before = metrics::assessment_passes();
-  const auto problem = optimizers::make_problem(m, "condition", o, &start.cells);
+  const auto problem = optimizers::make_problem(m, "condition", o, start.cells);
   Eigen::VectorXd x = problem->initial_point();
   EXPECT_EQ(problem->assessment(x.data()).summary.condition.max, start.summary.condition.max);
   EXPECT_EQ(metrics::assessment_passes() - before, 0);

@@ -133,7 +133,10 @@ TEST(Nlopt, StopsAtTheTarget) {
     OptimizerRun r = run_optimizer(m, name, "condition", o);
     EXPECT_EQ(r.summary.status, Status::kTargetReached) << name << ": " << r.summary.reason;
     EXPECT_LT(r.summary.final.max_condition, 1.6) << name;
-    EXPECT_EQ(r.summary.trace.back().max_condition, r.summary.final.max_condition) << name;
+    // The trace's rows come from the objective's fused statistics, the final figure from the
+    // one assessment of the result: two computations of the same point, equal but for rounding.
+    EXPECT_NEAR(r.summary.trace.back().max_condition, r.summary.final.max_condition, 1e-12 * r.summary.final.max_condition)
+        << name;
     EXPECT_GT(r.summary.trace.size(), 2u) << name;
   }
 }

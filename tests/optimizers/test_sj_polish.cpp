@@ -76,6 +76,21 @@ TEST(SjPolish, RaisesTheMinScaledJacobianWithTheBoundaryFixed) {
   }
 }
 
+// The work is bounded in node visits (per sweep and in all), and a bounded polish is still one.
+TEST(SjPolish, VisitsStayWithinTheirCaps) {
+  const mesh::HexMesh input = perturbed_box(8, 0.35, 3);
+  optimizers::SjPolishOptions o;
+  o.max_visits_per_sweep = 30;
+  o.max_visits = 100;
+  mesh::HexMesh out = input;
+  const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(out, o);
+  expect_polished(input, out, r);
+  EXPECT_LE(r.visits, 100);
+  EXPECT_GE(r.sweeps, 4);  // 30 + 30 + 30 + 10
+  mesh::HexMesh free_run = input;
+  EXPECT_GT(optimizers::polish_scaled_jacobian(free_run, {}).visits, 100);
+}
+
 TEST(SjPolish, SlidingNodesStayOnTheirFacesAndCornersStay) {
   mesh::HexMesh input = perturbed_box(5, 0.3, 7);
   // Distort the boundary within its faces: a sliding boundary can undo it, a fixed one cannot.

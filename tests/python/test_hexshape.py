@@ -128,7 +128,11 @@ class AgreesWithTheCli(Base):
                  ({"optimizer": "lbfgs", "metric": "mean-ratio", "converge": True, "max_iterations": 15},
                   ["--optimizer", "lbfgs", "--metric", "mean-ratio", "--converge", "--max-iterations", "15"]),
                  ({"boundary": "slide", "feature_angle": 40.0, "max_iterations": 20},
-                  ["--boundary", "slide", "--feature-angle", "40", "--max-iterations", "20"])]
+                  ["--boundary", "slide", "--feature-angle", "40", "--max-iterations", "20"]),
+                 ({"preset": "paper", "cull": False, "max_iterations": 20},
+                  ["--preset", "paper", "--no-cull", "--max-iterations", "20"]),
+                 ({"sj_polish": False, "allow_worse": True, "floor": 1.5, "max_iterations": 20},
+                  ["--no-sj-polish", "--allow-worse", "--floor", "1.5", "--max-iterations", "20"])]
         for kwargs, flags in cases:
             for threads in (1, 2):
                 out = self.path("cli.vtu")
