@@ -12,13 +12,22 @@
 #include "optimizers/settings_types.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/partition.hpp"
+#include "parallel/partitioned_io.hpp"
+#include "mesh/pvtu.hpp"
+#include "mesh/vtu.hpp"
 
 #include <mpi.h>
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <csignal>
+#include <filesystem>
+#include <limits>
+#include <set>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -80,10 +89,11 @@ template <int K>
 void send_piece(const parallel::Piece<K>& p, int to, MPI_Comm comm) {
   const int nodes = static_cast<int>(p.global_node.size()), cells = p.mesh.num_cells();
   std::vector<int> ints = {p.part, p.own_cells, nodes, cells, p.mesh.has_fixed() ? 1 : 0};
-  ints.reserve(ints.size() + 2 * nodes + cells * (K + 1) + (p.mesh.has_fixed() ? nodes : 0));
+  ints.reserve(ints.size() + 2 * nodes + cells * (K + 2) + (p.mesh.has_fixed() ? nodes : 0));
   ints.insert(ints.end(), p.global_node.begin(), p.global_node.end());
   ints.insert(ints.end(), p.node_owner.begin(), p.node_owner.end());
   ints.insert(ints.end(), p.global_cell.begin(), p.global_cell.end());
+  ints.insert(ints.end(), p.cell_owner.begin(), p.cell_owner.end());
   for (const auto& c : p.mesh.cells) ints.insert(ints.end(), c.begin(), c.end());
   if (p.mesh.has_fixed()) ints.insert(ints.end(), p.mesh.fixed.begin(), p.mesh.fixed.end());
   const long count = static_cast<long>(ints.size());
@@ -111,6 +121,7 @@ parallel::Piece<K> receive_piece(MPI_Comm comm) {
   take(p.global_node, nodes);
   take(p.node_owner, nodes);
   take(p.global_cell, cells);
+  take(p.cell_owner, cells);
   p.mesh.cells.resize(cells);
   for (auto& c : p.mesh.cells)
     for (int k = 0; k < K; ++k) c[k] = *at++;
@@ -182,6 +193,201 @@ std::vector<T> gather_one(const parallel::Communicator& comm, T value, MPI_Datat
   return all;
 }
 
+// Every rank does `work`; when some threw, the lowest of them rethrows (main prints its one line)
+// and the others return the same exit code silently; 0 when all succeeded.
+int on_every_rank(const parallel::Communicator& comm, const std::function<void()>& work) {
+  std::exception_ptr error;
+  int code = kExitOk;
+  try {
+    work();
+  } catch (const UsageError&) {
+    error = std::current_exception();
+    code = kExitUsage;
+  } catch (...) {
+    error = std::current_exception();
+    code = kExitInputError;
+  }
+  int reporter = error ? comm.rank() : comm.size();
+  MPI_Allreduce(MPI_IN_PLACE, &code, 1, MPI_INT, MPI_MAX, comm.comm());
+  MPI_Allreduce(MPI_IN_PLACE, &reporter, 1, MPI_INT, MPI_MIN, comm.comm());
+  if (error && reporter == comm.rank()) std::rethrow_exception(error);
+  return code;
+}
+
+// The summary metrics::summarize gives for the whole mesh, from every rank's own cells (the first
+// own_cells of `cells`) and owned nodes. Minima, maxima and counts are exact; the sums behind the
+// means and F are reduced across ranks, so they may differ from one process's in the last digits.
+metrics::QualitySummary global_summary(const parallel::Communicator& comm, const std::vector<metrics::ElementQuality>& cells,
+                                       int own_cells, int own_nodes) {
+  metrics::QualitySummary s = metrics::summarize(std::vector<metrics::ElementQuality>{}, 0);
+  constexpr int kStats = 4, kBins = 8;
+  // sums: cells, nodes, tangled, then per statistic its count and sum, the sum of 1/shape, the bins.
+  double sums[3 + 2 * kStats + 1 + kBins] = {};
+  double maxima[2 * kStats];  // per statistic: -min, max
+  std::fill(std::begin(maxima), std::end(maxima), -std::numeric_limits<double>::infinity());
+  if (s.condition_histogram.size() != kBins) throw std::logic_error("global_summary: the histogram has changed");
+  sums[0] = own_cells;
+  sums[1] = own_nodes;
+  for (int c = 0; c < own_cells; ++c) {
+    const metrics::ElementQuality& q = cells[c];
+    const double values[kStats] = {q.worst_condition, q.rms_condition, q.shape, q.scaled_jacobian};
+    sums[2] += q.tangled;
+    for (int k = 0; k < kStats; ++k) {
+      if (q.tangled && k < 3) continue;  // condition, rms and shape are over untangled cells
+      sums[3 + 2 * k] += 1;
+      sums[4 + 2 * k] += values[k];
+      maxima[2 * k] = std::max(maxima[2 * k], -values[k]);
+      maxima[2 * k + 1] = std::max(maxima[2 * k + 1], values[k]);
+    }
+    if (q.tangled) continue;
+    sums[3 + 2 * kStats] += 1.0 / q.shape;
+    for (int b = 0; b < kBins; ++b)
+      if (q.worst_condition < s.condition_histogram[b].hi) {
+        sums[4 + 2 * kStats + b] += 1;
+        break;
+      }
+  }
+  comm.sum(sums, static_cast<int>(std::size(sums)));
+  comm.max(maxima, static_cast<int>(std::size(maxima)));
+  s.cells = static_cast<int>(sums[0]);
+  s.nodes = static_cast<int>(sums[1]);
+  s.tangled = static_cast<int>(sums[2]);
+  metrics::Stats* stats[kStats] = {&s.condition, &s.rms_condition, &s.shape, &s.scaled_jacobian};
+  for (int k = 0; k < kStats; ++k) {
+    metrics::Stats& st = *stats[k];
+    st.count = static_cast<int>(sums[3 + 2 * k]);
+    st.min = st.count ? -maxima[2 * k] : std::nan("");
+    st.max = st.count ? maxima[2 * k + 1] : std::nan("");
+    st.mean = st.count ? sums[4 + 2 * k] / st.count : std::nan("");
+  }
+  s.objective = s.tangled > 0 || s.cells == 0 ? std::numeric_limits<double>::infinity() : sums[3 + 2 * kStats] / s.cells - 1.0;
+  for (int b = 0; b < kBins; ++b) s.condition_histogram[b].count = static_cast<int>(sums[4 + 2 * kStats + b]);
+  return s;
+}
+
+// Faces (quads: edges) between an own cell and a ghost cell of this piece, summed over the ranks:
+// every cut face is seen by the two parts it separates.
+template <int K>
+int count_cut_faces(const parallel::Communicator& comm, const parallel::Piece<K>& piece) {
+  constexpr int kFaces = K == 8 ? 6 : 4, kCorners = K == 8 ? 4 : 2;
+  static constexpr int kQuadEdges[4][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  using Face = std::array<int, 4>;
+  const auto face = [&](int c, int f) {
+    Face out{-1, -1, -1, -1};
+    for (int k = 0; k < kCorners; ++k) {
+      const int corner = K == 8 ? mesh::kHexFaces[f][k] : kQuadEdges[f][k];
+      out[k] = piece.mesh.cells[c][corner];
+    }
+    std::sort(out.begin(), out.begin() + kCorners);
+    return out;
+  };
+  std::set<Face> ghost_faces;
+  for (int c = piece.own_cells; c < piece.mesh.num_cells(); ++c)
+    for (int f = 0; f < kFaces; ++f) ghost_faces.insert(face(c, f));
+  long cut = 0;
+  for (int c = 0; c < piece.own_cells; ++c)
+    for (int f = 0; f < kFaces; ++f) cut += ghost_faces.count(face(c, f));
+  return static_cast<int>(comm.sum(cut) / 2);
+}
+
+// One piece's optimization: the distribution, the problem and the optimizer's run, the same calls
+// on every rank. code: an exit code when the problem could not be built (rank 0 has thrown).
+struct PieceRun {
+  int code = -1;
+  std::shared_ptr<MpiProcessGroup> group;
+  std::shared_ptr<optimizers::Distribution> distribution;
+  std::unique_ptr<optimizers::Problem> problem;
+  Eigen::VectorXd x;
+  optimizers::Summary summary;
+  long reductions = 0, exchanges = 0;
+};
+
+template <int K>
+PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::OptimizeRequest request, const parallel::Piece<K>& piece,
+                        const std::vector<metrics::ElementQuality>* qualities) {
+  PieceRun run;
+  run.group = std::make_shared<MpiProcessGroup>(comm, piece);
+  run.distribution = std::make_shared<optimizers::Distribution>();
+  run.distribution->group = run.group;
+  run.distribution->own_cells = piece.own_cells;
+  run.distribution->owned.resize(piece.node_owner.size());
+  for (std::size_t i = 0; i < piece.node_owner.size(); ++i) run.distribution->owned[i] = piece.node_owner[i] == comm.rank();
+
+  request.problem.distribution = run.distribution;
+  if (request.problem.threads == 0) {
+    // The cores of this node shared among its ranks.
+    MPI_Comm node;
+    MPI_Comm_split_type(comm.comm(), MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
+    int local = 1;
+    MPI_Comm_size(node, &local);
+    MPI_Comm_free(&node);
+    request.problem.threads = std::max(1, omp_get_num_procs() / local);
+  }
+
+  // Every rank builds the problem and runs the optimizer: the same calls in the same order, so
+  // an input error (a tangled cell that would move, a bad option) is raised on all of them.
+  try {
+    run.problem = optimizers::make_problem(piece.mesh, request.metric, request.problem, qualities);
+  } catch (const InputError&) {
+    if (comm.rank() == 0) throw;
+    run.code = kExitInputError;
+    return run;
+  }
+  const std::unique_ptr<optimizers::Optimizer> optimizer = optimizers::make_optimizer(request.optimizer);
+  run.x = run.problem->initial_point();
+  const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
+  try {
+    run.summary = optimizer->minimize(*run.problem, run.x, request.options);
+  } catch (const std::exception& e) {
+    // The other ranks may be waiting in a reduction: end them all.
+    std::fprintf(stderr, "hexshape: error: rank %d: %s\n", comm.rank(), e.what());
+    MPI_Abort(comm.comm(), kExitInputError);
+  }
+  run.reductions = comm.reductions() - reductions_before;
+  run.exchanges = run.group->exchanges() - exchanges_before;
+  return run;
+}
+
+// The figures every rank contributes, then (rank 0) the JSON or the summary on stderr.
+template <int K>
+int report(const parallel::Communicator& comm, const DistributedJob& job, optimizers::OptimizeResult& result,
+           const PieceRun& run, const parallel::Piece<K>& piece, int cut_faces, const char* io) {
+  const std::vector<int> own_cells = gather_one(comm, piece.own_cells, MPI_INT);
+  const std::vector<long> halo_bytes = gather_one(comm, run.group->bytes_per_exchange(), MPI_LONG);
+  const std::vector<long> rss = gather_one(comm, peak_rss_kb(), MPI_LONG);
+  const std::vector<double> cpu = gather_one(comm, run.summary.cpu_seconds, MPI_DOUBLE);
+  if (comm.rank() != 0) return run.summary.status == optimizers::Status::kInterrupted ? kExitInterrupted : kExitOk;
+  if (!job.trace.empty()) optimizers::write_trace_csv(job.trace, result.summary.trace);
+  if (job.json) {
+    nlohmann::json j = optimizers::to_json(result);
+    j["input"] = job.input;
+    j["output"] = job.output;
+    j["ranks"] = comm.size();
+    j["elements_per_rank"] = own_cells;
+    std::vector<double> rss_mb;
+    for (long kb : rss) rss_mb.push_back(kb / 1024.0);
+    const int iterations = std::max(1, result.summary.iterations);
+    const long evaluations = std::max(1L, result.summary.evaluations);
+    j["mpi"] = {{"io", io},
+                {"cut_faces", cut_faces},
+                {"reductions", run.reductions},
+                {"reductions_per_iteration", static_cast<double>(run.reductions) / iterations},
+                {"halo_exchanges", run.exchanges},
+                {"halo_exchanges_per_evaluation", static_cast<double>(run.exchanges) / evaluations},
+                {"halo_bytes_per_exchange", halo_bytes},
+                {"cpu_seconds_per_rank", cpu},
+                {"peak_rss_mb", rss_mb}};
+    std::cout << j.dump(2) << "\n";
+  } else if (!job.quiet) {
+    std::fprintf(stderr, "distributed over %d ranks (METIS, %d cut faces; %s)\n", comm.size(), cut_faces, io);
+    print_summary(result, job.output);
+  }
+  return result.interrupted() ? kExitInterrupted : kExitOk;
+}
+
+constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
+constexpr const char* kPerRank = "per-rank pieces";
+
 template <int K>
 int run_distributed(const parallel::Communicator& comm, const DistributedJob& job, mesh::CellMesh<K>* whole) {
   const bool root = comm.rank() == 0;
@@ -203,55 +409,18 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   } else {
     piece = receive_piece<K>(comm.comm());
   }
-  const int cut_faces = partition.cut_faces;
+  int cut_faces = partition.cut_faces;
+  MPI_Bcast(&cut_faces, 1, MPI_INT, 0, comm.comm());
 
-  auto group = std::make_shared<MpiProcessGroup>(comm, piece);
-  auto distribution = std::make_shared<optimizers::Distribution>();
-  distribution->group = group;
-  distribution->own_cells = piece.own_cells;
-  distribution->owned.resize(piece.node_owner.size());
-  for (std::size_t i = 0; i < piece.node_owner.size(); ++i) distribution->owned[i] = piece.node_owner[i] == comm.rank();
-
-  optimizers::OptimizeRequest request = job.request;
-  request.problem.distribution = distribution;
-  if (request.problem.threads == 0) {
-    // The cores of this node shared among its ranks.
-    MPI_Comm node;
-    MPI_Comm_split_type(comm.comm(), MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
-    int local = 1;
-    MPI_Comm_size(node, &local);
-    MPI_Comm_free(&node);
-    request.problem.threads = std::max(1, omp_get_num_procs() / local);
-  }
-
-  // Every rank builds the problem and runs the optimizer: the same calls in the same order, so
-  // an input error (a tangled cell that would move, a bad option) is raised on all of them.
-  std::unique_ptr<optimizers::Problem> problem;
-  try {
-    problem = optimizers::make_problem(piece.mesh, request.metric, request.problem);
-  } catch (const InputError&) {
-    if (root) throw;
-    return kExitInputError;
-  }
-  const std::unique_ptr<optimizers::Optimizer> optimizer = optimizers::make_optimizer(request.optimizer);
-  Eigen::VectorXd x = problem->initial_point();
-  const long reductions_before = comm.reductions(), exchanges_before = group->exchanges();
-  optimizers::Summary summary;
-  try {
-    summary = optimizer->minimize(*problem, x, request.options);
-  } catch (const std::exception& e) {
-    // The other ranks may be waiting in a reduction: end them all.
-    std::fprintf(stderr, "hexshape: error: rank %d: %s\n", comm.rank(), e.what());
-    MPI_Abort(comm.comm(), kExitInputError);
-  }
-  const long reductions = comm.reductions() - reductions_before, exchanges = group->exchanges() - exchanges_before;
+  PieceRun run = optimize_piece(comm, job.request, piece, nullptr);
+  if (run.code >= 0) return run.code;
 
   // Rank 0 gathers the positions of the nodes each rank owns.
-  const Eigen::Matrix3Xd points = problem->points_at(x.data());
+  const Eigen::Matrix3Xd points = run.problem->points_at(run.x.data());
   std::vector<int> ids;
   std::vector<double> coordinates;
   for (std::size_t i = 0; i < piece.global_node.size(); ++i)
-    if (distribution->owned[i]) {
+    if (run.distribution->owned[i]) {
       ids.push_back(piece.global_node[i]);
       for (int d = 0; d < 3; ++d) coordinates.push_back(points(d, static_cast<Eigen::Index>(i)));
     }
@@ -268,59 +437,147 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
               comm.comm());
   MPI_Gatherv(coordinates.data(), static_cast<int>(coordinates.size()), MPI_DOUBLE, all_coordinates.data(),
               coordinate_counts.data(), coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
-  const std::vector<int> own_cells = gather_one(comm, piece.own_cells, MPI_INT);
-  const std::vector<long> halo_bytes = gather_one(comm, group->bytes_per_exchange(), MPI_LONG);
-  const std::vector<long> rss = gather_one(comm, peak_rss_kb(), MPI_LONG);
-  const std::vector<double> cpu = gather_one(comm, summary.cpu_seconds, MPI_DOUBLE);
-  if (!root) return summary.status == optimizers::Status::kInterrupted ? kExitInterrupted : kExitOk;
 
-  const Eigen::Matrix3Xd start = whole->points;
-  for (std::size_t i = 0; i < all_ids.size(); ++i)
-    for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
   optimizers::OptimizeResult result;
   result.before = before;
-  result.summary = std::move(summary);
+  result.summary = run.summary;
   result.shape_stage = true;
-  result.active_cells = static_cast<int>(problem->total_active_cells());
-  result.free_nodes = static_cast<int>(problem->total_variables() / 3);
-  metrics::QualityAssessment after = metrics::assess(*whole);
-  if (request.do_no_harm) {
-    // Only the start's summary is kept (not its cells): moved all the way back, the output's
-    // cell fields are measured again by write_optimized.
-    metrics::QualityAssessment at_start;
-    at_start.summary = before;
-    result.no_harm = optimizers::keep_no_worse(*whole, start, at_start, nullptr, after);
-    if (result.no_harm->applied)
-      result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  result.active_cells = static_cast<int>(run.problem->total_active_cells());
+  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
+  if (root) {
+    const Eigen::Matrix3Xd start = whole->points;
+    for (std::size_t i = 0; i < all_ids.size(); ++i)
+      for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
+    metrics::QualityAssessment after = metrics::assess(*whole);
+    if (job.request.do_no_harm) {
+      // Only the start's summary is kept (not its cells): moved all the way back, the output's
+      // cell fields are measured again by write_optimized.
+      metrics::QualityAssessment at_start;
+      at_start.summary = before;
+      result.no_harm = optimizers::keep_no_worse(*whole, start, at_start, nullptr, after);
+      if (result.no_harm->applied)
+        result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+    }
+    result.after = std::move(after.summary);
+    result.after_cells = std::move(after.cells);
+    write_optimized(*whole, result, job.output);
   }
-  result.after = std::move(after.summary);
-  result.after_cells = std::move(after.cells);
-  write_optimized(*whole, result, job.output);
-  if (!job.trace.empty()) optimizers::write_trace_csv(job.trace, result.summary.trace);
-  if (job.json) {
-    nlohmann::json j = optimizers::to_json(result);
-    j["input"] = job.input;
-    j["output"] = job.output;
-    j["ranks"] = comm.size();
-    j["elements_per_rank"] = own_cells;
-    std::vector<double> rss_mb;
-    for (long kb : rss) rss_mb.push_back(kb / 1024.0);
-    const int iterations = std::max(1, result.summary.iterations);
-    const long evaluations = std::max(1L, result.summary.evaluations);
-    j["mpi"] = {{"cut_faces", cut_faces},
-                {"reductions", reductions},
-                {"reductions_per_iteration", static_cast<double>(reductions) / iterations},
-                {"halo_exchanges", exchanges},
-                {"halo_exchanges_per_evaluation", static_cast<double>(exchanges) / evaluations},
-                {"halo_bytes_per_exchange", halo_bytes},
-                {"cpu_seconds_per_rank", cpu},
-                {"peak_rss_mb", rss_mb}};
-    std::cout << j.dump(2) << "\n";
-  } else if (!job.quiet) {
-    std::fprintf(stderr, "distributed over %d ranks (METIS, %d cut faces)\n", comm.size(), cut_faces);
-    print_summary(result, job.output);
+  return report(comm, job, result, run, piece, cut_faces, kScattered);
+}
+
+// IN is a .pvtu of hexshape partition with one piece per rank and OUT a .pvtu: rank r reads piece
+// r (its own cells and their ghost layer) and writes piece r of OUT; rank 0 writes OUT's index
+// after every piece is in place. The quality summaries, do-no-harm's decisions and the figures
+// are reduced, so no rank ever holds more than its piece.
+template <int K>
+int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, parallel::Piece<K> piece) {
+  const bool root = comm.rank() == 0;
+  int own_nodes = 0;
+  for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
+  const auto assess = [&] {
+    metrics::QualityAssessment a = metrics::assess(piece.mesh);
+    a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
+    return a;
+  };
+  const metrics::QualityAssessment start = assess();
+  if (start.summary.tangled > 0 && job.request.untangle != optimizers::UntangleMode::kNever) {
+    if (!root) return kExitInputError;
+    throw InputError(job.input + ": " + std::to_string(start.summary.tangled) +
+                     " tangled cells: the untangling stage cannot run distributed; untangle with one process first");
   }
-  return result.interrupted() ? kExitInterrupted : kExitOk;
+  const int cut_faces = count_cut_faces(comm, piece);
+
+  PieceRun run = optimize_piece(comm, job.request, piece, &start.cells);
+  if (run.code >= 0) return run.code;
+
+  // The ghost layer's nodes from their owners, so that this piece of OUT is complete.
+  const Eigen::Matrix3Xd start_points = piece.mesh.points;
+  Eigen::Matrix3Xd end = run.problem->points_at(run.x.data());
+  run.group->exchange(end);
+  piece.mesh.points = end;
+
+  optimizers::OptimizeResult result;
+  result.before = start.summary;
+  result.summary = run.summary;
+  result.shape_stage = true;
+  result.active_cells = static_cast<int>(run.problem->total_active_cells());
+  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
+  metrics::QualityAssessment after = assess();
+  if (job.request.do_no_harm) {
+    // Every rank moves its piece by the same t: the decisions read reduced summaries only.
+    const auto move_to = [&](double t) {
+      piece.mesh.points = t == 0.0 ? start_points : Eigen::Matrix3Xd(start_points + t * (end - start_points));
+    };
+    const auto place = [&](double t) {
+      move_to(t);
+      return assess();
+    };
+    result.no_harm = optimizers::keep_no_worse(place, move_to, start, after);
+    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  }
+  result.after = after.summary;
+
+  std::vector<mesh::PvtuArray> point_arrays, cell_arrays;
+  if (const int code = on_every_rank(comm, [&] {
+        if (root) {
+          // An old index would name a mix of old and new pieces if a piece failed to write.
+          std::error_code ignored;
+          std::filesystem::remove(job.output, ignored);
+        }
+        mesh::WriteOptions options = parallel::piece_arrays(piece);
+        options.cell_fields = metrics::quality_fields(after.cells);
+        mesh::write_vtu(mesh::pvtu_piece_path(job.output, comm.rank()), piece.mesh, options);
+        if (root) {
+          point_arrays = mesh::pvtu_point_arrays(piece.mesh, options);
+          cell_arrays = mesh::pvtu_cell_arrays(options);
+        }
+      }))
+    return code;
+  if (const int code = on_root(comm, [&] { mesh::write_pvtu_index(job.output, comm.size(), comm.size() > 1 ? 1 : 0, point_arrays, cell_arrays); }))
+    return code;
+  return report(comm, job, result, run, piece, cut_faces, kPerRank);
+}
+
+bool has_extension(const std::string& path, const char* extension) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e == extension;
+}
+
+// Whether the job reads and writes per-rank pieces (run_pieces); decided on rank 0. Any doubt
+// (the index unreadable, pieces not one per rank or not hexshape partition's) leaves the job to
+// the path that reads the whole file on rank 0, which reports a bad input as one process would.
+bool reads_per_rank(const parallel::Communicator& comm, const DistributedJob& job) {
+  int yes = 0;
+  if (comm.rank() == 0 && job.fixed_nodeset.empty() && has_extension(job.input, ".pvtu") && has_extension(job.output, ".pvtu")) {
+    try {
+      const mesh::PvtuIndex index = mesh::read_pvtu_index(job.input);
+      yes = static_cast<int>(index.pieces.size()) == comm.size() && parallel::lists_partition_arrays(index);
+    } catch (const InputError&) {
+      yes = 0;
+    }
+  }
+  MPI_Bcast(&yes, 1, MPI_INT, 0, comm.comm());
+  return yes != 0;
+}
+
+int run_per_rank(const parallel::Communicator& comm, const DistributedJob& job) {
+  if (job.kind != "auto" && job.kind != "hex" && job.kind != "quad") {
+    if (comm.rank() != 0) return kExitUsage;
+    throw UsageError("--kind: expected auto, hex or quad, got '" + job.kind + "'");
+  }
+  parallel::AnyPiece any;
+  const int want = job.kind == "hex" ? 8 : job.kind == "quad" ? 4 : 0;
+  if (const int code = on_every_rank(comm, [&] { any = parallel::read_partitioned_piece_any(job.input, comm.rank(), want); }))
+    return code;
+  int kinds[2] = {any.hex ? 1 : 0, any.hex ? -1 : 0};  // max of hex, max of -hex
+  MPI_Allreduce(MPI_IN_PLACE, kinds, 2, MPI_INT, MPI_MAX, comm.comm());
+  if (kinds[0] == 1 && kinds[1] == 0) {
+    if (comm.rank() != 0) return kExitInputError;
+    throw InputError(job.input + ": some pieces hold hexahedra and others quadrilaterals; pass --kind hex or --kind quad");
+  }
+  if (any.hex) return run_pieces<8>(comm, job, std::move(*any.hex));
+  return run_pieces<4>(comm, job, std::move(*any.quad));
 }
 
 }  // namespace
@@ -366,6 +623,7 @@ std::optional<int> optimize_distributed(const DistributedJob& job) {
     sigemptyset(&action.sa_mask);
     sigaction(SIGTERM, &action, nullptr);
   }
+  if (reads_per_rank(comm, job)) return run_per_rank(comm, job);
   std::optional<InputMesh> input;
   int hex = 0;
   if (const int code = on_root(comm, [&] {

@@ -6,6 +6,7 @@
 
 
 #include <cstdio>
+#include <functional>
 
 namespace hexshape::optimizers {
 namespace {
@@ -60,27 +61,12 @@ UntangleMode parse_untangle_mode(const std::string& text) {
   throw InputError("untangle: expected 'auto', 'always' or 'never', got '" + text + "'");
 }
 
-template <int K>
-NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
-                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+NoHarmReport keep_no_worse(const std::function<metrics::QualityAssessment(double)>& place,
+                           const std::function<void(double)>& move_to, const metrics::QualityAssessment& start_quality,
                            metrics::QualityAssessment& after) {
   NoHarmReport report;
   const metrics::QualitySummary& at_start = start_quality.summary;
   if (!worse(after.summary, at_start)) return report;
-  const Eigen::Matrix3Xd end = mesh.points;
-  auto move_to = [&](double t) {
-    mesh.points = start + t * (end - start);
-    if (surface)
-      for (int v = 0; v < mesh.num_points(); ++v) {
-        const boundary::NodeKind k = surface->kind(v);
-        if (k == boundary::NodeKind::kSurface || k == boundary::NodeKind::kFeature)
-          mesh.points.col(v) = surface->project(v, mesh.points.col(v));
-      }
-  };
-  auto place = [&](double t) {
-    move_to(t);
-    return metrics::assess(mesh);
-  };
   double good = 0.0, bad = 1.0;
   metrics::QualityAssessment best;
   for (int k = 15; k >= 1; --k) {
@@ -102,12 +88,8 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
       best = std::move(q);
     }
   }
-  if (good > 0.0) {
-    move_to(good);
-  } else {
-    mesh.points = start;
-    best = start_quality;
-  }
+  move_to(good);
+  if (good == 0.0) best = start_quality;
   char line[320];
   std::snprintf(line, sizeof line,
                 "do no harm: the optimizer's result had min scaled Jacobian %.4g and worst condition %.4g against "
@@ -119,6 +101,32 @@ NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& star
   report.t = good;
   report.reason = line;
   return report;
+}
+
+template <int K>
+NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
+                           const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualityAssessment& after) {
+  if (!worse(after.summary, start_quality.summary)) return {};
+  const Eigen::Matrix3Xd end = mesh.points;
+  auto move_to = [&](double t) {
+    if (t == 0.0) {
+      mesh.points = start;
+      return;
+    }
+    mesh.points = start + t * (end - start);
+    if (surface)
+      for (int v = 0; v < mesh.num_points(); ++v) {
+        const boundary::NodeKind k = surface->kind(v);
+        if (k == boundary::NodeKind::kSurface || k == boundary::NodeKind::kFeature)
+          mesh.points.col(v) = surface->project(v, mesh.points.col(v));
+      }
+  };
+  auto place = [&](double t) {
+    move_to(t);
+    return metrics::assess(mesh);
+  };
+  return keep_no_worse(place, move_to, start_quality, after);
 }
 
 template NoHarmReport keep_no_worse(mesh::CellMesh<8>&, const Eigen::Matrix3Xd&, const metrics::QualityAssessment&,

@@ -9,6 +9,7 @@
 #include "optimizers/sj_polish.hpp"
 #include "optimizers/untangle.hpp"
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -106,10 +107,17 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
 // it back towards `start` to the largest fraction t of the move that is no worse than the start
 // on either measure: t on a grid of sixteenths, then refined by bisection towards the next worse
 // t. Each trial is assessed once; `after` becomes the assessment of the mesh returned (the
-// start's when nothing of the move is kept). (A distributed run applies it on rank 0.)
+// start's when nothing of the move is kept). (A distributed run from one file applies it on rank 0;
+// one from per-rank pieces uses the overload below.)
 template <int K>
 NoHarmReport keep_no_worse(mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& start,
                            const metrics::QualityAssessment& start_quality, const boundary::SurfaceModel* surface,
+                           metrics::QualityAssessment& after);
+// The same search over any mesh state: place(t) moves the mesh to the fraction t of the move
+// and assesses it (a distributed run reduces the summary over its ranks there); move_to(t) moves
+// it without assessing (t = 0: back to the start exactly).
+NoHarmReport keep_no_worse(const std::function<metrics::QualityAssessment(double)>& place,
+                           const std::function<void(double)>& move_to, const metrics::QualityAssessment& start_quality,
                            metrics::QualityAssessment& after);
 
 // {status, reason, optimizer, iterations, evaluations, gradient_evaluations, seconds,

@@ -84,6 +84,7 @@ Piece<K> make_piece(const mesh::CellMesh<K>& mesh, const Partition& partition, i
     if (mesh.has_fixed()) piece.mesh.fixed[i] = mesh.fixed[v];
   }
   for (int c : piece.global_cell) {
+    piece.cell_owner.push_back(partition.cell_part[c]);
     typename mesh::CellMesh<K>::Cell cell;
     for (int k = 0; k < K; ++k) cell[k] = local[mesh.cells[c][k]];
     piece.mesh.cells.push_back(cell);

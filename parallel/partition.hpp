@@ -33,6 +33,7 @@ struct Piece {
   std::vector<int> global_node;  // local node -> mesh node, increasing
   std::vector<int> global_cell;  // local cell -> mesh cell
   std::vector<int> node_owner;   // part owning each local node
+  std::vector<int> cell_owner;   // part owning each local cell (this part for the own cells)
 };
 
 template <int K>

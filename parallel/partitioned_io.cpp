@@ -75,7 +75,7 @@ PartitionFigures figures_of(const mesh::CellMesh<K>& mesh, const Partition& part
 }  // namespace
 
 template <int K>
-mesh::WriteOptions piece_arrays(const Piece<K>& piece, const Partition& partition) {
+mesh::WriteOptions piece_arrays(const Piece<K>& piece) {
   mesh::WriteOptions o;
   const std::size_t n = piece.global_node.size(), m = piece.global_cell.size();
   o.point_integers.push_back(field(mesh::kGlobalNodeIds, Type::kInt64, n, [&](std::size_t i) { return piece.global_node[i]; }));
@@ -84,7 +84,7 @@ mesh::WriteOptions piece_arrays(const Piece<K>& piece, const Partition& partitio
     return piece.node_owner[i] == piece.part ? 0 : mesh::kDuplicatePoint;
   }));
   o.cell_integers.push_back(field(mesh::kGlobalCellIds, Type::kInt64, m, [&](std::size_t c) { return piece.global_cell[c]; }));
-  o.cell_integers.push_back(field(kOwnerRank, Type::kInt32, m, [&](std::size_t c) { return partition.cell_part[piece.global_cell[c]]; }));
+  o.cell_integers.push_back(field(kOwnerRank, Type::kInt32, m, [&](std::size_t c) { return piece.cell_owner[c]; }));
   o.cell_integers.push_back(field(mesh::kGhostType, Type::kUInt8, m, [&](std::size_t c) {
     return static_cast<int>(c) < piece.own_cells ? 0 : mesh::kDuplicateCell;
   }));
@@ -99,7 +99,7 @@ PartitionFigures write_partitioned(const std::filesystem::path& index, const mes
   std::filesystem::remove(index, ignored);
   std::vector<mesh::PvtuArray> point_arrays, cell_arrays;
   const PartitionFigures figures = figures_of<K>(mesh, partition, [&](const Piece<K>& piece) {
-    mesh::WriteOptions options = piece_arrays(piece, partition);
+    mesh::WriteOptions options = piece_arrays(piece);
     options.binary = binary;
     mesh::write_vtu(mesh::pvtu_piece_path(index, piece.part), piece.mesh, options);
     if (piece.part == 0) {
@@ -116,10 +116,10 @@ PartitionFigures partition_figures(const mesh::CellMesh<K>& mesh, const Partitio
   return figures_of<K>(mesh, partition, [](const Piece<K>&) {});
 }
 
+namespace {
+
 template <int K>
-Piece<K> read_partitioned_piece(const std::filesystem::path& index_path, int k) {
-  const mesh::PvtuIndex index = mesh::read_pvtu_index(index_path);
-  mesh::MeshFile file = mesh::read_pvtu_piece(index, k);
+Piece<K> piece_from_file(const mesh::PvtuIndex& index, mesh::MeshFile file, int k) {
   const int parts = static_cast<int>(index.pieces.size());
   const auto fail = [&](const std::string& what) { throw InputError(mesh::pvtu_piece_place(index, k) + ": " + what); };
   const auto required = [&](const std::vector<mesh::IntegerField>& fields, const char* name, const char* where) {
@@ -135,6 +135,7 @@ Piece<K> read_partitioned_piece(const std::filesystem::path& index_path, int k) 
   const mesh::IntegerField* node_owner = required(file.point_integers, kOwnerRank, "point");
   const mesh::IntegerField* cell_id = required(file.cell_integers, mesh::kGlobalCellIds, "cell");
   const mesh::IntegerField* ghost = required(file.cell_integers, mesh::kGhostType, "cell");
+  const mesh::IntegerField* cell_owner = required(file.cell_integers, kOwnerRank, "cell");
   const mesh::IntegerField* point_ghost = mesh::find_field(file.point_integers, mesh::kGhostType);
 
   Piece<K> piece;
@@ -164,6 +165,11 @@ Piece<K> read_partitioned_piece(const std::filesystem::path& index_path, int k) 
     const std::int64_t g = cell_id->values[c];
     if (g < 0 || g >= INT_MAX) fail(std::string(mesh::kGlobalCellIds) + " of cell " + std::to_string(c) + " out of range");
     piece.global_cell[c] = static_cast<int>(g);
+    const std::int64_t o = cell_owner->values[c];
+    if (o < 0 || o >= parts || (o == k) == is_ghost)
+      fail(std::string(kOwnerRank) + " of cell " + std::to_string(c) + " is " + std::to_string(o) + ", which disagrees with its " +
+           mesh::kGhostType);
+    piece.cell_owner.push_back(static_cast<int>(o));
   }
   piece.mesh.points = std::move(file.points);
   piece.mesh.cells = cells;
@@ -171,8 +177,34 @@ Piece<K> read_partitioned_piece(const std::filesystem::path& index_path, int k) 
   return piece;
 }
 
-template mesh::WriteOptions piece_arrays(const Piece<8>&, const Partition&);
-template mesh::WriteOptions piece_arrays(const Piece<4>&, const Partition&);
+}  // namespace
+
+template <int K>
+Piece<K> read_partitioned_piece(const std::filesystem::path& index_path, int k) {
+  const mesh::PvtuIndex index = mesh::read_pvtu_index(index_path);
+  return piece_from_file<K>(index, mesh::read_pvtu_piece(index, k), k);
+}
+
+AnyPiece read_partitioned_piece_any(const std::filesystem::path& index_path, int k, int want) {
+  const mesh::PvtuIndex index = mesh::read_pvtu_index(index_path);
+  mesh::MeshFile file = mesh::read_pvtu_piece(index, k);
+  AnyPiece any;
+  if (want == 8 || (want == 0 && !file.hexes.empty())) any.hex = piece_from_file<8>(index, std::move(file), k);
+  else any.quad = piece_from_file<4>(index, std::move(file), k);
+  return any;
+}
+
+bool lists_partition_arrays(const mesh::PvtuIndex& index) {
+  const auto lists = [](const std::vector<mesh::PvtuArray>& arrays, const char* name) {
+    return std::any_of(arrays.begin(), arrays.end(), [&](const mesh::PvtuArray& a) { return a.name == name; });
+  };
+  return lists(index.point_arrays, mesh::kGlobalNodeIds) && lists(index.point_arrays, kOwnerRank) &&
+         lists(index.cell_arrays, mesh::kGlobalCellIds) && lists(index.cell_arrays, kOwnerRank) &&
+         lists(index.cell_arrays, mesh::kGhostType);
+}
+
+template mesh::WriteOptions piece_arrays(const Piece<8>&);
+template mesh::WriteOptions piece_arrays(const Piece<4>&);
 template PartitionFigures write_partitioned(const std::filesystem::path&, const mesh::CellMesh<8>&, const Partition&, bool);
 template PartitionFigures write_partitioned(const std::filesystem::path&, const mesh::CellMesh<4>&, const Partition&, bool);
 template PartitionFigures partition_figures(const mesh::CellMesh<8>&, const Partition&);

@@ -10,8 +10,10 @@
 #include "parallel/partition.hpp"
 
 #include "mesh/mesh_file.hpp"
+#include "mesh/pvtu.hpp"
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 namespace hexshape::parallel {
@@ -36,9 +38,9 @@ struct PartitionFigures {
   std::vector<PartFigures> per_part;
 };
 
-// The arrays above for one piece (cell OwnerRank from the partition).
+// The arrays above for one piece (cell OwnerRank from piece.cell_owner).
 template <int K>
-mesh::WriteOptions piece_arrays(const Piece<K>& piece, const Partition& partition);
+mesh::WriteOptions piece_arrays(const Piece<K>& piece);
 
 // Writes every piece (each atomically), then the index (last, atomically); builds one piece at a
 // time. Returns the figures of the partition.
@@ -54,5 +56,18 @@ PartitionFigures partition_figures(const mesh::CellMesh<K>& mesh, const Partitio
 // naming the index line and piece when the file lacks an array or its arrays disagree.
 template <int K>
 Piece<K> read_partitioned_piece(const std::filesystem::path& index, int k);
+
+// The same when the caller does not know the cell kind: hexes when the piece has any (or when
+// `want` is 8), quads otherwise (or when `want` is 4); `want` 0: either.
+struct AnyPiece {
+  std::optional<Piece<8>> hex;
+  std::optional<Piece<4>> quad;
+};
+AnyPiece read_partitioned_piece_any(const std::filesystem::path& index, int k, int want = 0);
+
+// Whether the index lists the arrays hexshape partition writes (GlobalNodeIds, OwnerRank on
+// points and cells, GlobalCellIds and vtkGhostType on cells), so that its pieces can be read
+// by read_partitioned_piece.
+bool lists_partition_arrays(const mesh::PvtuIndex& index);
 
 }  // namespace hexshape::parallel

@@ -8,6 +8,11 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              paper-cg (the paper's preset: culling, floor), lbfgs and worst-cg without presmoothing
   nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and the
              scaled-Jacobian polish the same
+  pieces NP  IN a .pvtu of `hexshape partition --parts NP`, OUT a .pvtu: each rank reads and writes
+             its own piece ("mpi": {"io": "per-rank pieces"}); the result is the one of the run that
+             reads the .vtu on rank 0 (within 1e-12) and of the single process (1e-9), OUT's pieces
+             join into that mesh and are pieces a next run reads per rank again; a .pvtu of another
+             number of parts goes through rank 0
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
 """
@@ -82,6 +87,99 @@ with tempfile.TemporaryDirectory() as tmp:
             print(f"{name}: np {NP}: worst {worst_d:.12g} (single {worst_s:.12g}), F {f_d:.12g} (single {f_s:.12g}), "
                   f"{d['iterations']} iterations, {mpi['reductions_per_iteration']:.1f} reductions per iteration, "
                   f"elements per rank {per_rank}")
+
+    elif CHECK == "pieces":
+        parts = os.path.join(tmp, "parts")
+        r = run(["partition", grid, parts, "--parts", str(NP), "--quiet"])
+        check(r.returncode == 0, "partition: " + r.stderr)
+        index = os.path.join(parts, "grid.pvtu")
+
+        def quality(path):
+            q = run(["quality", path, "--json"])
+            check(q.returncode == 0, f"quality {path}: {q.stderr}")
+            return json.loads(q.stdout) if q.returncode == 0 else None
+
+        for name in ("paper-cg", "worst-cg"):
+            common = ["--json", "--threads", "1", *CONFIGURATIONS[name]]
+            serial = run(["optimize", grid, os.path.join(tmp, "serial.vtu"), *common])
+            scattered_out = os.path.join(tmp, f"{name}_scattered.vtu")
+            scattered = run(["optimize", grid, scattered_out, *common], ranks=NP)
+            out = os.path.join(tmp, f"{name}_out.pvtu")
+            pieces = run(["optimize", index, out, *common], ranks=NP)
+            for label, r in (("single", serial), ("scattered", scattered), ("pieces", pieces)):
+                check(r.returncode == 0, f"{name}: {label}: exit {r.returncode}: {r.stderr}")
+            if failures:
+                break
+            s, c, p = (json.loads(r.stdout) for r in (serial, scattered, pieces))
+            check(c["mpi"]["io"] != "per-rank pieces", f"{name}: a .vtu input read per rank: {c['mpi']['io']}")
+            check(p["mpi"]["io"] == "per-rank pieces", f"{name}: the .pvtu of {NP} parts under np {NP}: {p['mpi']['io']}")
+            check(p["ranks"] == NP and sum(p["elements_per_rank"]) == cells, f"{name}: elements per rank {p['elements_per_rank']}")
+            check(p["elements_per_rank"] == c["elements_per_rank"], f"{name}: parts {p['elements_per_rank']} against {c['elements_per_rank']}")
+            check(p["mpi"]["cut_faces"] == c["mpi"]["cut_faces"], f"{name}: cut faces {p['mpi']['cut_faces']} against {c['mpi']['cut_faces']}")
+            for key in ("before", "after"):
+                for stat in ("condition", "scaled_jacobian", "shape"):
+                    for which in ("min", "max", "mean"):
+                        a, b = p[key][stat][which], c[key][stat][which]
+                        check(relative(a, b) <= 1e-12, f"{name}: {key} {stat} {which} {a} against {b}")
+                check(p[key]["tangled"] == 0 and p[key]["cells"] == cells and p[key]["nodes"] == c[key]["nodes"],
+                      f"{name}: {key} counts {p[key]['cells']} cells {p[key]['nodes']} nodes")
+                check(p[key]["histogram"] == c[key]["histogram"], f"{name}: {key} histogram")
+                check(relative(p[key]["objective"], c[key]["objective"]) <= 1e-12, f"{name}: {key} objective")
+            f_p, f_c, f_s = (j["summary"]["final_objective"] for j in (p, c, s))
+            check(relative(f_p, f_c) <= 1e-12 and relative(f_p, f_s) <= 1e-9, f"{name}: F {f_p} against {f_c} (rank 0) and {f_s} (single)")
+            check(relative(p["after"]["condition"]["max"], s["after"]["condition"]["max"]) <= 1e-9, f"{name}: worst against single")
+            check(p["iterations"] == c["iterations"] == s["iterations"], f"{name}: iterations {p['iterations']}, {c['iterations']}, {s['iterations']}")
+            # OUT: the index and one piece per rank; joined, the mesh the rank-0 run wrote.
+            check(all(os.path.exists(os.path.join(tmp, f"{name}_out_{k}.vtu")) for k in range(NP)), f"{name}: OUT's pieces")
+            joined, written = quality(out), quality(scattered_out)
+            if joined and written:
+                for stat in ("condition", "scaled_jacobian", "shape"):
+                    for which in ("min", "max", "mean"):
+                        a, b = joined[stat][which], written[stat][which]
+                        check(relative(a, b) <= 1e-12, f"{name}: OUT joined {stat} {which} {a} against {b}")
+                check(joined["cells"] == cells and relative(joined["condition"]["max"], p["after"]["condition"]["max"]) <= 1e-12,
+                      f"{name}: OUT joined {joined['cells']} cells, worst {joined['condition']['max']}")
+            print(f"{name}: np {NP} per-rank pieces: worst {p['after']['condition']['max']:.12g} (rank 0 reads "
+                  f"{c['after']['condition']['max']:.12g}, single {s['after']['condition']['max']:.12g}), F {f_p:.12g}, "
+                  f"cut faces {p['mpi']['cut_faces']}, do no harm {p.get('do_no_harm')}")
+        # Do no harm cuts the move back (lbfgs on inverse-condition over cube_subdiv keeps about 2/3
+        # of it): the per-rank search takes the decisions of the run that reads on rank 0. (Run to
+        # convergence, L-BFGS's iterates drift from the single process's by rounding: not compared.)
+        cube = os.path.join(os.environ["HEXSHAPE_SHARED_DIR"], "meshes", "gmsh", "cube_subdiv.vtk")
+        r = run(["partition", cube, os.path.join(tmp, "cube"), "--parts", str(NP), "--quiet"])
+        check(r.returncode == 0, "partition cube_subdiv: " + r.stderr)
+        harm = ["--json", "--threads", "1", "--optimizer", "lbfgs", "--metric", "inverse-condition", "--no-cull", "--floor", "0",
+                "--no-sj-polish", "--max-iterations", "60"]
+        c = run(["optimize", cube, os.path.join(tmp, "cube_scattered.vtu"), *harm], ranks=NP)
+        p = run(["optimize", os.path.join(tmp, "cube", "cube_subdiv.pvtu"), os.path.join(tmp, "cube_out.pvtu"), *harm], ranks=NP)
+        check(c.returncode == 0 and p.returncode == 0, f"do no harm: {c.stderr} {p.stderr}")
+        if not failures:
+            c, p = json.loads(c.stdout), json.loads(p.stdout)
+            check(p["mpi"]["io"] == "per-rank pieces", f"do no harm: {p['mpi']['io']}")
+            check(c["do_no_harm"]["applied"] and p["do_no_harm"]["applied"], f"do no harm not applied: {c['do_no_harm']} {p['do_no_harm']}")
+            check(c["do_no_harm"]["kept"] == p["do_no_harm"]["kept"] and 0 < p["do_no_harm"]["kept"] < 1,
+                  f"do no harm kept {p['do_no_harm']['kept']} against {c['do_no_harm']['kept']}")
+            for stat, which in (("condition", "max"), ("scaled_jacobian", "min"), ("condition", "mean")):
+                check(relative(c["after"][stat][which], p["after"][stat][which]) <= 1e-12,
+                      f"do no harm: {stat} {which} {p['after'][stat][which]} against {c['after'][stat][which]}")
+            check(p["after"]["scaled_jacobian"]["min"] >= p["before"]["scaled_jacobian"]["min"] and
+                  p["after"]["condition"]["max"] <= p["before"]["condition"]["max"], "do no harm: the result is worse than the start")
+            joined = quality(os.path.join(tmp, "cube_out.pvtu"))
+            check(joined is not None and joined["scaled_jacobian"]["min"] == p["after"]["scaled_jacobian"]["min"],
+                  "do no harm: OUT is not the mesh reported")
+            print(f"do no harm: np {NP} kept {p['do_no_harm']['kept']} (rank 0 reads: {c['do_no_harm']['kept']}), min SJ "
+                  f"{p['after']['scaled_jacobian']['min']:.12g} ({c['after']['scaled_jacobian']['min']:.12g})")
+        # OUT's pieces are pieces again: the next run reads them per rank.
+        again = run(["optimize", os.path.join(tmp, "worst-cg_out.pvtu"), os.path.join(tmp, "again.pvtu"), "--json", "--threads", "1",
+                     *CONFIGURATIONS["worst-cg"]], ranks=NP)
+        check(again.returncode == 0 and json.loads(again.stdout)["mpi"]["io"] == "per-rank pieces", f"a second run on OUT: {again.stderr}")
+        # Another number of parts than ranks: rank 0 reads the joined pieces.
+        other = os.path.join(tmp, "other")
+        r = run(["partition", grid, other, "--parts", str(NP + 1), "--quiet"])
+        r = run(["optimize", os.path.join(other, "grid.pvtu"), os.path.join(tmp, "other_out.pvtu"), "--json", "--threads", "1",
+                 *CONFIGURATIONS["worst-cg"]], ranks=NP)
+        check(r.returncode == 0 and json.loads(r.stdout)["mpi"]["io"] != "per-rank pieces",
+              f"{NP + 1} parts under np {NP}: {r.stderr or json.loads(r.stdout)['mpi']['io']}")
 
     elif CHECK == "nlopt":
         out = os.path.join(tmp, "nlopt.vtu")

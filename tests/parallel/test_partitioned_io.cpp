@@ -38,6 +38,7 @@ void expect_same_piece(const Piece<K>& expected, const Piece<K>& actual) {
   EXPECT_EQ(actual.global_node, expected.global_node);
   EXPECT_EQ(actual.global_cell, expected.global_cell);
   EXPECT_EQ(actual.node_owner, expected.node_owner);
+  EXPECT_EQ(actual.cell_owner, expected.cell_owner);
   EXPECT_EQ(actual.mesh.cells, expected.mesh.cells);
   EXPECT_EQ(actual.mesh.fixed, expected.mesh.fixed);
   EXPECT_TRUE(actual.mesh.points == expected.mesh.points) << "coordinates differ";
@@ -221,12 +222,37 @@ TEST(PartitionedIo, APieceWithoutThePartitionArraysIsRefusedWithOneLine) {
   EXPECT_THROW(read_partitioned_piece<8>(dir / "b.pvtu", 2), InputError) << "no piece 2";
   // An owner out of range.
   Piece<8> piece = make_piece(box, partition, 0);
-  mesh::WriteOptions arrays = piece_arrays(piece, partition);
+  mesh::WriteOptions arrays = piece_arrays(piece);
   arrays.point_integers[1].values[0] = 5;
   mesh::write_vtu(dir / "b_0.vtu", piece.mesh, arrays);
   const std::string owner = testing::expect_input_error([&] { read_partitioned_piece<8>(dir / "b.pvtu", 0); }, label,
                                                         testing::Place::kLine);
   EXPECT_NE(owner.find("OwnerRank of point 0 is 5"), std::string::npos) << owner;
+  // A ghost cell claimed by this part.
+  arrays = piece_arrays(piece);
+  arrays.cell_integers[1].values.back() = 0;
+  mesh::write_vtu(dir / "b_0.vtu", piece.mesh, arrays);
+  const std::string cell_owner = testing::expect_input_error([&] { read_partitioned_piece<8>(dir / "b.pvtu", 0); }, label,
+                                                             testing::Place::kLine);
+  EXPECT_NE(cell_owner.find("OwnerRank of cell"), std::string::npos) << cell_owner;
+}
+
+TEST(PartitionedIo, ThePieceOfEitherKindIsReadWithoutKnowingIt) {
+  const mesh::HexMesh box = perturbed_box(4, 3, 3);
+  ScratchDir dir;
+  const Partition partition = partition_cells(box, 3);
+  write_partitioned(dir / "b.pvtu", box, partition);
+  EXPECT_TRUE(lists_partition_arrays(mesh::read_pvtu_index(dir / "b.pvtu")));
+  for (int k = 0; k < 3; ++k) {
+    const AnyPiece any = read_partitioned_piece_any(dir / "b.pvtu", k);
+    ASSERT_TRUE(any.hex.has_value());
+    EXPECT_FALSE(any.quad.has_value());
+    expect_same_piece(make_piece(box, partition, k), *any.hex);
+  }
+  EXPECT_THROW(read_partitioned_piece_any(dir / "b.pvtu", 0, 4), InputError) << "quads asked of a hex piece";
+  // A .pvtu of plain pieces (the registry's writer) does not list the partition arrays.
+  mesh::write_pvtu(dir / "plain.pvtu", box, {});
+  EXPECT_FALSE(lists_partition_arrays(mesh::read_pvtu_index(dir / "plain.pvtu")));
 }
 
 }  // namespace
