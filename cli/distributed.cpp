@@ -8,13 +8,13 @@
 #include "cli/mesh_input.hpp"
 #include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
+#include "mesh/pvtu.hpp"
+#include "mesh/vtu.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/partition.hpp"
 #include "parallel/partitioned_io.hpp"
-#include "mesh/pvtu.hpp"
-#include "mesh/vtu.hpp"
 
 #include <mpi.h>
 #include <omp.h>
@@ -25,14 +25,14 @@
 #include <array>
 #include <cctype>
 #include <csignal>
-#include <filesystem>
-#include <limits>
-#include <set>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
+#include <set>
 #endif
 
 namespace hexshape::cli {

@@ -7,6 +7,11 @@
 // summary or the JSON (with "ranks", "elements_per_rank" and "mpi": the reductions and halo
 // traffic). Progress on stderr comes from rank 0 only.
 //
+// When IN is a .pvtu of `hexshape partition` with one piece per rank and OUT a .pvtu, no rank
+// holds the whole mesh: rank r reads piece r, the summaries and do-no-harm's trials are reduced
+// from each rank's own cells, rank r writes piece r of OUT and rank 0 the index after every piece
+// is in place ("mpi": {"io": "per-rank pieces"}).
+//
 // Not distributed (refused with one line under np > 1; with one process under mpirun they run
 // as without it): NLopt's serial algorithms, the node-by-node smoothers, worst-cg's
 // presmoothing, the untangling stage and the sliding boundary.

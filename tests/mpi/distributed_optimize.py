@@ -15,6 +15,7 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              number of parts goes through rank 0
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
+             (nor, reading and writing per-rank pieces, any of OUT's pieces)
 """
 import json
 import os
@@ -220,6 +221,18 @@ with tempfile.TemporaryDirectory() as tmp:
         check(not os.path.exists(out), "a killed rank: OUT exists")
         leftovers = [f for f in os.listdir(tmp) if f not in ("grid.vtu",)]
         print(f"kill: exit {code} after {elapsed:.1f} s; files left: {leftovers}")
+        # The same with per-rank pieces: neither OUT's index nor any of its pieces is there.
+        r = run(["partition", grid, os.path.join(tmp, "parts"), "--parts", "2", "--quiet"])
+        check(r.returncode == 0, "partition: " + r.stderr)
+        out = os.path.join(tmp, "killed.pvtu")
+        try:
+            r = run(["optimize", os.path.join(tmp, "parts", "grid.pvtu"), out, "--optimizer", "lbfgs", "--no-cull", "--converge",
+                     "--no-sj-polish", "--quiet"], ranks=2, timeout=60, env=env, quiet_mpirun=True)
+            code = r.returncode
+        except subprocess.TimeoutExpired:
+            code = None
+        check(code not in (None, 0), f"a killed rank reading per rank: exit {code}")
+        check(not any(f.startswith("killed") for f in os.listdir(tmp)), f"a killed rank reading per rank left {os.listdir(tmp)}")
     else:
         sys.exit(f"unknown check {CHECK}")
 
