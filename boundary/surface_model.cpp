@@ -261,6 +261,23 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> SurfaceModel::tangents(int nod
   return t;
 }
 
+Eigen::Vector3d SurfaceModel::project_with_direction(int node, const Eigen::Vector3d& p, Eigen::Vector3d& direction) const {
+  direction.setZero();
+  if (kinds_[node] == NodeKind::kSurface) {
+    const auto hit = trees_->patches[owner_[node]]->tree.closest_point_and_primitive(to_point(p));
+    const auto& tri = *hit.second;
+    const Eigen::Vector3d a = to_vector(tri[0]), b = to_vector(tri[1]), c = to_vector(tri[2]);
+    direction = (b - a).cross(c - a).normalized();
+    return to_vector(hit.first);
+  }
+  if (kinds_[node] == NodeKind::kFeature) {
+    const auto hit = trees_->curves[owner_[node]]->tree.closest_point_and_primitive(to_point(p));
+    direction = (to_vector(hit.second->target()) - to_vector(hit.second->source())).normalized();
+    return to_vector(hit.first);
+  }
+  return project(node, p);
+}
+
 double SurfaceModel::distance_to_surface(const Eigen::Vector3d& p) const {
   return std::sqrt(trees_->whole.squared_distance(to_point(p)));
 }

@@ -68,6 +68,10 @@ class SurfaceModel {
   // (an orthonormal basis of the tangent plane) for a surface node, one for a feature node, none
   // for corners and interior nodes.
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2> tangents(int node, const Eigen::Vector3d& p) const;
+  // project() and tangents() at the projected point from one closest-point query: `normal` is
+  // the unit normal of the patch's triangle there (a surface node) or the unit tangent of the
+  // curve's segment (a feature node), zero for other kinds. Thread-safe.
+  Eigen::Vector3d project_with_direction(int node, const Eigen::Vector3d& p, Eigen::Vector3d& direction) const;
   // Distance from p to the whole input surface (any patch). Thread-safe.
   double distance_to_surface(const Eigen::Vector3d& p) const;
 

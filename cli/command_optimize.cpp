@@ -166,6 +166,16 @@ int command_optimize(const Args& argv) {
   args.option("--feature-angle", "DEGREES",
               "with --boundary slide: a boundary edge whose faces meet at more than this is a feature (default 35)",
               &request.feature_angle);
+  args.option("--surface-tolerance", "FRACTION",
+              "with --boundary slide: the polish may lift a sliding node this far off the surface (a fraction of\n"
+              "the bounding-box diagonal) where no move on it raises the smallest scaled Jacobian around it\n"
+              "(default 0.01; 0 keeps the boundary on the surface)",
+              &request.surface_tolerance);
+  args.option("--max-boundary-displacement", "FRACTION",
+              "with --boundary slide: after the polish, boundary nodes farther than this from where they started\n"
+              "(a fraction of the diagonal) are pulled back as far as min SJ and worst condition allow (default\n"
+              "0.025; 0: no pull)",
+              &request.max_boundary_displacement);
   args.option("--trace", "FILE.csv", "write the per-iteration trace (the paper's Table III columns)", &trace);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
   args.option("--fixed-nodeset", "NAME", "also fix the nodes of this node set (Exodus node set, gmsh physical group)",
@@ -217,6 +227,10 @@ int command_optimize(const Args& argv) {
   }
   if (!(request.feature_angle >= 1.0 && request.feature_angle <= 179.0))
     throw UsageError("--feature-angle: expected degrees in [1, 179]");
+  if (!(request.surface_tolerance >= 0.0 && request.surface_tolerance <= 0.1))
+    throw UsageError("--surface-tolerance: expected a fraction of the diagonal in [0, 0.1]");
+  if (!(request.max_boundary_displacement >= 0.0 && request.max_boundary_displacement <= 1.0))
+    throw UsageError("--max-boundary-displacement: expected a fraction of the diagonal in [0, 1]");
   try {
     request.problem.target_matrix = metrics::parse_target_kind(target);
   } catch (const InputError& e) {

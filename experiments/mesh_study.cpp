@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <map>
+#include <memory>
 #include <sstream>
 
 namespace hexshape::experiments {
@@ -205,15 +207,49 @@ void write_cells_csv(const std::filesystem::path& path, const std::vector<std::p
 
 // Runs one combination on `m` (a copy of the input); `node_distance` gets the result's per-node
 // boundary distance.
-Json run_one(const StudyRun& study_run, const mesh::HexMesh& input, const RunContext& context, mesh::HexMesh& m,
-             std::vector<double>& node_distance) {
-  const RunSpec& run = study_run.run;
-  Json rec = {{"optimizer", study_run.optimizer}, {"boundary", study_run.boundary}, {"metric", study_run.metric},
-              {"label", run.label}, {"spec", run.resolved}};
-  optimizers::OptimizeRequest request = run.request;
+optimizers::OptimizeRequest run_request(const StudyRun& study_run, const RunContext& context) {
+  optimizers::OptimizeRequest request = study_run.run.request;
   if (request.problem.threads == 0) request.problem.threads = context.threads;
   request.options.interrupt = context.interrupt;
   request.options.progress = !context.quiet;
+  return request;
+}
+
+// The untangled start every run of one mesh and boundary mode shares (optimizers::untangle_start
+// with the first such run's request: untangling reads only the boundary mode, the feature angle,
+// the untangling settings, threads and limits, which the runs of a mesh share).
+struct SharedStart {
+  std::shared_ptr<const optimizers::UntangledStart> start;
+  Json record;
+};
+
+SharedStart shared_start(const StudyRun& study_run, const mesh::HexMesh& input, const RunContext& context) {
+  optimizers::OptimizeRequest request = run_request(study_run, context);
+  const auto wall_start = std::chrono::steady_clock::now();
+  SharedStart shared;
+  shared.start = std::make_shared<const optimizers::UntangledStart>(optimizers::untangle_start(input, request));
+  const optimizers::UntangledStart& s = *shared.start;
+  shared.record = {{"boundary", study_run.boundary},
+                   {"ran", s.untangle.has_value()},
+                   {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
+                   {"cpu_seconds", s.cpu_seconds}};
+  if (s.untangle) {
+    shared.record["status"] = optimizers::outcome(*s.untangle);
+    shared.record["tangled"] = {{"before", s.untangle->before.tangled_cells}, {"after", s.untangle->after.tangled_cells}};
+    shared.record["iterations"] = s.untangle->summary.iterations;
+    shared.record["evaluations"] = s.untangle->summary.evaluations;
+  }
+  if (s.surface) shared.record["released_nodes"] = s.surface->count(boundary::NodeKind::kReleased);
+  return shared;
+}
+
+Json run_one(const StudyRun& study_run, const std::shared_ptr<const optimizers::UntangledStart>& start,
+             const mesh::HexMesh& input, const RunContext& context, mesh::HexMesh& m, std::vector<double>& node_distance) {
+  const RunSpec& run = study_run.run;
+  Json rec = {{"optimizer", study_run.optimizer}, {"boundary", study_run.boundary}, {"metric", study_run.metric},
+              {"label", run.label}, {"spec", run.resolved}};
+  optimizers::OptimizeRequest request = run_request(study_run, context);
+  request.start = start;
   const auto wall_start = std::chrono::steady_clock::now();
   const double cpu_start = cpu_seconds();
   try {
@@ -225,7 +261,9 @@ Json run_one(const StudyRun& study_run, const mesh::HexMesh& input, const RunCon
     rec["reason"] = r.summary.reason;
     rec["iterations"] = r.summary.iterations + (r.untangle && r.shape_stage ? r.untangle->summary.iterations : 0);
     rec["evaluations"] = r.summary.evaluations + (r.untangle && r.shape_stage ? r.untangle->summary.evaluations : 0);
+    // The untangling is the mesh's shared start (its "untangled" record), not part of this run's time.
     rec["untangle_seconds"] = r.untangle ? Json(r.untangle->summary.wall_seconds) : Json(nullptr);
+    rec["untangle_shared"] = r.untangle.has_value();
     rec["before"] = figures(r.before);
     rec["after"] = figures(r.after);
     rec["no_harm_kept"] = r.no_harm ? Json(r.no_harm->t) : Json(nullptr);
@@ -358,10 +396,24 @@ Json run_mesh_study(const MeshStudySpec& spec, const RunContext& context) {
                            {"deviation", deviation_json(boundary::surface_deviation(input, published))}};
       if (same_cells) columns.emplace_back("published", scaled_jacobians(q_pub));
     }
+    mrec["untangled"] = Json::array();
     result["meshes"].push_back(mrec);
     checkpoint();
+    std::map<std::string, std::shared_ptr<const optimizers::UntangledStart>> starts;  // by boundary mode
     for (const StudyRun& run : spec.runs) {
       if (run.mesh != mi) continue;
+      if (!starts.count(run.boundary) && !(context.interrupt && context.interrupt->load())) {
+        if (!context.quiet) std::fprintf(stderr, "%s: the untangled start with boundary %s\n", sm.label.c_str(), run.boundary.c_str());
+        try {
+          SharedStart shared = shared_start(run, input, context);
+          starts[run.boundary] = shared.start;
+          result["meshes"][mi]["untangled"].push_back(std::move(shared.record));
+        } catch (const std::exception& e) {
+          // Each run then fails alone with this message (run_one untangles nothing itself).
+          starts[run.boundary] = nullptr;
+          result["meshes"][mi]["untangled"].push_back({{"boundary", run.boundary}, {"error", e.what()}});
+        }
+      }
       if (context.interrupt && context.interrupt->load()) {
         interrupted = true;
         break;
@@ -372,7 +424,17 @@ Json run_mesh_study(const MeshStudySpec& spec, const RunContext& context) {
         std::fprintf(stderr, "[%d/%d] %s: %s\n", index + 1, total, sm.label.c_str(), run.run.label.c_str());
       mesh::HexMesh m = input;
       std::vector<double> node_distance;
-      Json rec = run_one(run, input, context, m, node_distance);
+      Json rec;
+      if (!starts[run.boundary]) {
+        rec = {{"optimizer", run.optimizer}, {"boundary", run.boundary}, {"metric", run.metric}, {"label", run.run.label},
+               {"spec", run.run.resolved}, {"wall_seconds", 0.0}, {"cpu_seconds", 0.0}, {"after", nullptr},
+               {"deviation", nullptr}};
+        const bool stopped = context.interrupt && context.interrupt->load();
+        rec["outcome"] = rec["status"] = stopped ? "interrupted" : "error";
+        rec["reason"] = stopped ? "interrupted" : "the untangled start could not be made (see the mesh's \"untangled\")";
+      } else {
+        rec = run_one(run, starts[run.boundary], input, context, m, node_distance);
+      }
       rec["id"] = id;
       rec["mesh"] = sm.label;
       rec["files"] = Json::array();

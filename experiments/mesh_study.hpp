@@ -10,13 +10,18 @@
 //    "optimizers": ["worst-cg", {"name": "nlopt:LD_LBFGS", "settings": {}}],
 //    "boundary": ["fixed", "slide"], "metrics": ["condition", "scaled-jacobian"],
 //    "skip": [{"optimizer": "smart-laplace", "metric": "scaled-jacobian", "reason": "..."}],
-//    "run": {"preset": "fast", "problem": {"p": 1.5}, "stop": {"time_limit": 60}},
+//    "run": {"preset": "fast", "problem": {"p": 1.5}, "stop": {"max_evaluations": 1000}},
 //    "outputs": {"meshes": true, "cells": true, "format": "vtu"}}
 //
 // "run" holds what an optimize spec's preset, problem and stop would (problem.boundary is the
 // study's axis and may not be set there); a mesh's own "run" is merged over it (RFC 7386) for
-// that mesh's runs (a longer time limit for a large tangled mesh). Each combination is validated as an optimize spec when
+// that mesh's runs. Each combination is validated as an optimize spec when
 // the study is parsed, so a bad name or setting is refused before the first run.
+//
+// Each mesh is untangled once per boundary mode (optimizers::untangle_start; with slide, the
+// surface the runs slide on comes with it) and every run of that mesh and mode starts from that
+// untangled mesh (OptimizeRequest::start): the optimizers are compared from one start, and the
+// untangling's time is the mesh's ("untangled": one record per mode), not each run's.
 //
 // Per mesh: the input's figures and the published mesh's (measured here, with the same quality
 // code) with the published boundary's deviation from the input's surface. Per run: its outcome

@@ -39,6 +39,8 @@ void read_problem(ObjectReader& r, optimizers::OptimizeRequest& request) {
   request.boundary = optimizers::parse_boundary_mode(r.choice("boundary", "fixed", {"fixed", "slide"}));
   o.target_matrix = metrics::parse_target_kind(r.choice("target", "ideal", {"ideal", "initial"}));
   request.feature_angle = r.number("feature_angle", 35.0, 1.0, 179.0);
+  request.surface_tolerance = r.number("surface_tolerance", request.surface_tolerance, 0.0, 0.1);
+  request.max_boundary_displacement = r.number("max_boundary_displacement", request.max_boundary_displacement, 0.0, 1.0);
   request.do_no_harm = r.boolean("do_no_harm", request.do_no_harm);
 }
 

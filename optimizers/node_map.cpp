@@ -74,10 +74,10 @@ void NodeMap::place(const double* x, const mesh::FreeNodes& free, Eigen::Matrix3
       points.col(free.nodes[i]) = p;
       continue;
     }
-    const Eigen::Vector3d q = surface_->project(node_[s], p);
-    points.col(free.nodes[i]) = q;
-    const auto t = surface_->tangents(node_[s], q);
-    direction_.col(s) = t.cols() == 2 ? Eigen::Vector3d(t.col(0).cross(t.col(1))) : Eigen::Vector3d(t.col(0));
+    // One query for the point and its triangle or segment (the tangent space at the projection).
+    Eigen::Vector3d u;
+    points.col(free.nodes[i]) = surface_->project_with_direction(node_[s], p, u);
+    direction_.col(s) = u;
   }
 }
 

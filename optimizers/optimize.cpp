@@ -3,7 +3,7 @@
 #include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "optimizers/registry.hpp"
-
+#include <ctime>
 
 #include <cstdio>
 
@@ -126,6 +126,86 @@ template NoHarmReport keep_no_worse(mesh::CellMesh<8>&, const Eigen::Matrix3Xd&,
 template NoHarmReport keep_no_worse(mesh::CellMesh<4>&, const Eigen::Matrix3Xd&, const metrics::QualityAssessment&,
                                     const boundary::SurfaceModel*, metrics::QualityAssessment&);
 
+namespace {
+
+// The untangling stage of optimize(), on `mesh` in place. With a surface (boundary slide), what
+// sliding cannot untangle (a hex with three faces on a smooth part of the surface has a flat
+// corner) gets one more try with the nodes of the cells still tangled free to leave the surface
+// (`surface` becomes the input's surface with those nodes released).
+template <int K>
+UntangleResult untangle_stage(mesh::CellMesh<K>& mesh, const OptimizeRequest& request, const UntangleOptimizer* untangler,
+                              const mesh::CellMesh<K>* input, std::shared_ptr<const boundary::SurfaceModel>& surface) {
+  UntangleOptions u = request.untangling;
+  if (untangler && untangler->method()) u.method = *untangler->method();
+  u.time_limit = std::min(u.time_limit, request.options.time_limit);
+  u.interrupt = request.options.interrupt;
+  u.progress = request.options.progress;
+  u.threads = request.problem.threads;
+  u.surface = surface;
+  UntangleResult result = untangle(mesh, u);
+  if constexpr (K == 8) {
+    const Status status = result.summary.status;
+    if (surface && !untangler && !result.success() && status != Status::kInterrupted && status != Status::kTimeLimit) {
+      boundary::SurfaceModelOptions released{request.feature_angle, {}};
+      for (int c = 0; c < mesh.num_cells(); ++c)
+        if (mesh::cell_tangled(mesh::cell_points(mesh, c)))
+          released.released.insert(released.released.end(), mesh.cells[c].begin(), mesh.cells[c].end());
+      surface = std::make_shared<const boundary::SurfaceModel>(*input, released);
+      u.surface = surface;
+      u.time_limit -= result.summary.wall_seconds;
+      UntangleResult second = untangle(mesh, u);
+      second.before = result.before;
+      second.summary.iterations += result.summary.iterations;
+      second.summary.evaluations += result.summary.evaluations;
+      second.summary.wall_seconds += result.summary.wall_seconds;
+      second.summary.cpu_seconds += result.summary.cpu_seconds;
+      second.stages.insert(second.stages.begin(), result.stages.begin(), result.stages.end());
+      result = std::move(second);
+    }
+  } else {
+    (void)input;
+  }
+  return result;
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+template <int K>
+std::shared_ptr<const boundary::SurfaceModel> input_surface(const mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
+  if (request.boundary != BoundaryMode::kSlide) return nullptr;
+  if constexpr (K == 4) {
+    throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
+  } else {
+    return std::make_shared<const boundary::SurfaceModel>(mesh, boundary::SurfaceModelOptions{request.feature_angle, {}});
+  }
+}
+
+bool needs_untangling(int tangled, const OptimizeRequest& request) {
+  return request.untangle == UntangleMode::kAlways || (request.untangle != UntangleMode::kNever && tangled > 0);
+}
+
+}  // namespace
+
+template <int K>
+UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
+  const double cpu = process_cpu_seconds();
+  UntangledStart start;
+  start.surface = input_surface(mesh, request);
+  mesh::CellMesh<K> m = mesh;
+  if (needs_untangling(count_tangled(m), request))
+    start.untangle = untangle_stage(m, request, nullptr, &mesh, start.surface);
+  start.points = std::move(m.points);
+  start.cpu_seconds = process_cpu_seconds() - cpu;
+  return start;
+}
+
+template UntangledStart untangle_start(const mesh::CellMesh<8>&, const OptimizeRequest&);
+template UntangledStart untangle_start(const mesh::CellMesh<4>&, const OptimizeRequest&);
+
 template <int K>
 OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
   OptimizeResult result;
@@ -149,14 +229,9 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   std::shared_ptr<const boundary::SurfaceModel> surface;
   std::optional<mesh::CellMesh<K>> input;
   if (request.boundary == BoundaryMode::kSlide) {
-    if constexpr (K == 4) {
-      throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
-    } else {
-      surface = std::make_shared<const boundary::SurfaceModel>(mesh, boundary::SurfaceModelOptions{request.feature_angle, {}});
-      input = mesh;
-    }
+    if (!request.start) surface = input_surface(mesh, request);
+    if constexpr (K == 8) input = mesh;
   }
-  problem_options.surface = surface;
   const auto report_boundary = [&]() {
     if constexpr (K == 8) {
       if (!surface) return;
@@ -171,51 +246,33 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
       result.boundary = std::move(b);
     }
   };
+  const auto untangling_failed = [&]() {
+    result.summary = result.untangle->summary;
+    result.summary.reason =
+        (result.untangle->success() ? "untangled: " : "could not untangle: ") + result.untangle->summary.reason;
+    finish(metrics::assess(mesh));
+    report_boundary();
+    return result;
+  };
 
-  const bool tangled = request.untangle != UntangleMode::kNever && count_tangled(mesh) > 0;
-  if (untangler || request.untangle == UntangleMode::kAlways || tangled) {
-    UntangleOptions u = request.untangling;
-    if (untangler && untangler->method()) u.method = *untangler->method();
-    u.time_limit = std::min(u.time_limit, options.time_limit);
-    u.interrupt = options.interrupt;
-    u.progress = options.progress;
-    u.threads = request.problem.threads;
-    u.surface = surface;
-    result.untangle = untangle(mesh, u);
-    if constexpr (K == 8) {
-      // What sliding cannot untangle (a hex with three faces on a smooth part of the surface has
-      // a flat corner) gets one more try with the nodes of the cells still tangled free to leave
-      // the surface; how far they went is in the reported deviation.
-      const Status status = result.untangle->summary.status;
-      if (surface && !untangler && !result.untangle->success() && status != Status::kInterrupted &&
-          status != Status::kTimeLimit) {
-        boundary::SurfaceModelOptions released{request.feature_angle, {}};
-        for (int c = 0; c < mesh.num_cells(); ++c)
-          if (mesh::cell_tangled(mesh::cell_points(mesh, c)))
-            released.released.insert(released.released.end(), mesh.cells[c].begin(), mesh.cells[c].end());
-        surface = std::make_shared<const boundary::SurfaceModel>(*input, released);
-        problem_options.surface = surface;
-        u.surface = surface;
-        u.time_limit -= result.untangle->summary.wall_seconds;
-        UntangleResult second = untangle(mesh, u);
-        second.before = result.untangle->before;
-        second.summary.iterations += result.untangle->summary.iterations;
-        second.summary.evaluations += result.untangle->summary.evaluations;
-        second.summary.wall_seconds += result.untangle->summary.wall_seconds;
-        second.stages.insert(second.stages.begin(), result.untangle->stages.begin(), result.untangle->stages.end());
-        result.untangle = std::move(second);
-      }
-    }
-    if (untangler || !result.untangle->success()) {
-      result.summary = result.untangle->summary;
-      result.summary.reason =
-          (result.untangle->success() ? "untangled: " : "could not untangle: ") + result.untangle->summary.reason;
-      finish(metrics::assess(mesh));
-      report_boundary();
-      return result;
-    }
+  if (request.start) {
+    const UntangledStart& start = *request.start;
+    if (start.points.cols() != mesh.num_points())
+      throw InputError("optimize: the untangled start was made from another mesh (" + std::to_string(start.points.cols()) +
+                       " points, the mesh has " + std::to_string(mesh.num_points()) + ")");
+    if ((start.surface != nullptr) != (request.boundary == BoundaryMode::kSlide))
+      throw InputError("optimize: the untangled start was made with another boundary mode");
+    if (untangler) throw InputError("optimize: an untangled start is for a shape optimizer, not " + request.optimizer);
+    mesh.points = start.points;
+    surface = start.surface;
+    result.untangle = start.untangle;
+    if (result.untangle && !result.untangle->success()) return untangling_failed();
+  } else if (untangler || needs_untangling(count_tangled(mesh), request)) {
+    result.untangle = untangle_stage(mesh, request, untangler, input ? &*input : nullptr, surface);
+    if (untangler || !result.untangle->success()) return untangling_failed();
     options.time_limit -= result.untangle->summary.wall_seconds;
   }
+  problem_options.surface = surface;
 
   std::optional<metrics::QualityAssessment> untangled;
   if (result.untangle) untangled = metrics::assess(mesh);
@@ -243,6 +300,9 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
   if (request.polish_scaled_jacobian && K == 8 && after.summary.tangled == 0) {
     SjPolishOptions polish;
     polish.surface = surface;
+    polish.off_surface = request.surface_tolerance;
+    polish.max_displacement = request.max_boundary_displacement;
+    if (input) polish.anchor = &input->points;
     polish.time_limit = options.time_limit - result.summary.wall_seconds;
     polish.interrupt = options.interrupt;
     const SjPolishReport& p = *(result.sj_polish = polish_scaled_jacobian(mesh, polish));
@@ -283,6 +343,8 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
                                                      {"worst_condition", {{"before", r.sj_polish->worst_condition_before}, {"after", r.sj_polish->worst_condition_after}}},
                                                      {"sweeps", r.sj_polish->sweeps},
                                                      {"moves", r.sj_polish->moves},
+                                                     {"lifted_nodes", r.sj_polish->lifted},
+                                                     {"pulled_nodes", r.sj_polish->pulled},
                                                      {"seconds", r.sj_polish->seconds}}
                                     : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},

@@ -9,6 +9,7 @@
 #include "optimizers/sj_polish.hpp"
 #include "optimizers/untangle.hpp"
 
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -25,6 +26,8 @@ UntangleMode parse_untangle_mode(const std::string& text);  // "auto" | "always"
 enum class BoundaryMode { kFixed, kSlide };
 std::string to_string(BoundaryMode m);
 BoundaryMode parse_boundary_mode(const std::string& text);  // "fixed" | "slide"
+
+struct UntangledStart;
 
 struct OptimizeRequest {
   std::string metric = "condition";
@@ -51,7 +54,36 @@ struct OptimizeRequest {
   // After the shape stage (and do no harm), raise the smallest scaled Jacobians node by node
   // without raising the worst kappa/n (sj_polish.hpp; hex meshes). The fast preset sets it.
   bool polish_scaled_jacobian = false;
+  // With boundary slide: how far (a fraction of the bounding-box diagonal) the polish may lift a
+  // sliding node off the surface where no move on it raises the smallest SJ around the node
+  // (SjPolishOptions::off_surface); 0 keeps every sliding node on the surface.
+  double surface_tolerance = 0.01;
+  // With boundary slide and the polish: boundary nodes that end farther than this (a fraction
+  // of the diagonal) from their input position are pulled back towards it as far as the mesh's
+  // min SJ and worst kappa/n allow (SjPolishOptions::max_displacement); 0: no pull.
+  double max_boundary_displacement = 0.025;
+  // Set: the shape stage starts from this (untangle_start() of the same mesh with the same
+  // boundary mode and feature angle) instead of untangling the mesh again, so several
+  // optimizers can be compared from one untangled start (the real-mesh study).
+  std::shared_ptr<const UntangledStart> start;
 };
+
+// Where the shape stage starts: the untangled points (the input's when it was not tangled), the
+// surface the boundary slides on (boundary slide: the input's, with the nodes still released
+// from it after untangling marked as such), and the untangling stage's report.
+struct UntangledStart {
+  Eigen::Matrix3Xd points;
+  std::shared_ptr<const boundary::SurfaceModel> surface;  // null with boundary fixed
+  std::optional<UntangleResult> untangle;                 // unset: the mesh was not tangled
+  double cpu_seconds = 0;  // of the whole untangling (both tries), the process's CPU time
+};
+
+// The untangling part of optimize() alone: what `optimize` does before its shape stage (the
+// untangling stage when the mesh is tangled; with boundary slide a second try with the nodes of
+// the cells still tangled released from the surface, then those put back where that tangles
+// nothing). `mesh` is not changed.
+template <int K>
+UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
 
 // What do-no-harm did (OptimizeRequest::do_no_harm).
 struct NoHarmReport {

@@ -152,6 +152,11 @@ class Polisher {
       : mesh_(mesh), options_(options), topology_(mesh::build_topology(mesh)) {
     const mesh::FreeNodes free = movable_nodes(mesh, topology_, options.surface.get());
     free_ = free.index;
+    if (options.surface && options.off_surface > 0.0) {
+      off_limit_ = options.off_surface * options.surface->diagonal();
+      off_.assign(mesh.num_points(), 0);
+      for (int v = 0; v < mesh.num_points(); ++v) off_[v] = options.surface->kind(v) == NodeKind::kReleased;
+    }
   }
 
   SjPolishReport run() {
@@ -215,7 +220,12 @@ class Polisher {
       report.min_sj_after = lowest;
       if (stopped || (lowest - before < options_.tolerance && deficit > (1.0 - kDeficitProgress) * deficit_before)) break;
     }
+    if (!off_.empty() && options_.anchor && options_.max_displacement > 0.0) {
+      report.pulled = pull_back(report.min_sj_after, report.worst_condition_after);
+      if (report.pulled > 0) std::tie(report.min_sj_after, report.worst_condition_after) = measure();
+    }
     report.seconds = elapsed();
+    report.lifted = lifted_;
     return report;
   }
 
@@ -243,9 +253,10 @@ class Polisher {
     return q;
   }
 
-  // Tangent basis of a sliding node at p (3 columns: the identity, for a free node).
+  // Tangent basis of a sliding node at p (3 columns: the identity, for a free node and for a
+  // sliding node off the surface).
   Eigen::Matrix3d tangent_projector(int v, const Eigen::Vector3d& p) const {
-    if (!options_.surface) return Eigen::Matrix3d::Identity();
+    if (!options_.surface || (!off_.empty() && off_[v])) return Eigen::Matrix3d::Identity();
     const NodeKind kind = options_.surface->kind(v);
     if (kind != NodeKind::kSurface && kind != NodeKind::kFeature) return Eigen::Matrix3d::Identity();
     const auto t = options_.surface->tangents(v, p);
@@ -253,7 +264,62 @@ class Polisher {
   }
 
   Eigen::Vector3d place(int v, const Eigen::Vector3d& p) const {
+    if (!off_.empty() && off_[v]) return p;
     return options_.surface ? options_.surface->project(v, p) : p;
+  }
+
+  // A node off the surface stays within the limit, or no farther than it was.
+  bool near_enough(int v, const Eigen::Vector3d& q, double before) const {
+    if (off_.empty() || !off_[v]) return true;
+    return options_.surface->distance_to_surface(q) <= std::max(off_limit_, before);
+  }
+
+  // Boundary nodes farther than max_displacement from their input position, farthest first,
+  // each moved towards the sphere of that radius around it by the largest of 1, 1/2, ..., 1/16
+  // of the way that tangles nothing, keeps every SJ around it at least `min_sj` and every
+  // kappa/3 at most `worst` (the mesh's, so neither mesh figure gets worse).
+  int pull_back(double min_sj, double worst) {
+    const Eigen::Matrix3Xd& anchor = *options_.anchor;
+    const double radius = options_.max_displacement * options_.surface->diagonal();
+    std::vector<std::pair<double, int>> far;
+    for (int v = 0; v < mesh_.num_points(); ++v) {
+      if (free_[v] < 0 || options_.surface->kind(v) == NodeKind::kInterior) continue;
+      const double d = (mesh_.points.col(v) - anchor.col(v)).norm();
+      if (d > radius) far.push_back({-d, v});
+    }
+    std::sort(far.begin(), far.end());
+    int pulled = 0;
+    for (const auto& [minus_d, v] : far) {
+      const Eigen::Vector3d p = mesh_.points.col(v), a = anchor.col(v);
+      const Eigen::Vector3d target = a + (p - a) * (radius / -minus_d);
+      bool moved = false;
+      for (double t = 1.0; t >= 1.0 / 16 && !moved; t *= 0.5) {
+        mesh_.points.col(v) = p + t * (target - p);
+        const Local next = local(v);
+        moved = !next.tangled && next.sj >= min_sj && next.kappa <= worst;
+      }
+      if (!moved) {
+        mesh_.points.col(v) = p;
+        continue;
+      }
+      off_[v] = 1;
+      ++pulled;
+    }
+    return pulled;
+  }
+
+  // A sliding node none of whose sliding steps raised the smallest SJ around it tries again off
+  // the surface (within off_surface).
+  int improve(int v) {
+    const int accepted = improve_at(v);
+    if (accepted > 0 || off_.empty() || off_[v]) return accepted;
+    const NodeKind kind = options_.surface->kind(v);
+    if (kind != NodeKind::kSurface && kind != NodeKind::kFeature) return accepted;
+    off_[v] = 1;
+    const int lifted = improve_at(v);
+    if (lifted == 0) off_[v] = 0;
+    else ++lifted_;
+    return lifted;
   }
 
   // Directions are compared as unit vectors: an SJ to raise and a kappa/3 near the cap to keep
@@ -264,7 +330,7 @@ class Polisher {
   }
 
   // Up to a few ascent steps at node v; returns the number accepted.
-  int improve(int v) {
+  int improve_at(int v) {
     int accepted = 0;
     double shortest = kInf;
     for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
@@ -275,6 +341,7 @@ class Polisher {
       const Local now = local(v);
       const Eigen::Vector3d p = mesh_.points.col(v);
       const Eigen::Matrix3d P = tangent_projector(v, p);
+      const double distance = off_.empty() || !off_[v] ? 0.0 : options_.surface->distance_to_surface(p);
       // The worst kappa/3 around the node may not rise at all (measured on screw2, swivel2 and
       // armadillo_out: letting it rise to the mesh's worst gained 0.01-0.04 more min SJ but
       // raised the mean kappa/3 by 0.01-0.09; bench/README.md).
@@ -297,7 +364,9 @@ class Polisher {
       const Eigen::Vector3d direction = z / norm;
       bool moved = false;
       for (int trial = 0; trial < 12 && !moved; ++trial, step *= 0.5) {
-        mesh_.points.col(v) = place(v, p + step * direction);
+        const Eigen::Vector3d q = place(v, p + step * direction);
+        if (!near_enough(v, q, distance)) continue;
+        mesh_.points.col(v) = q;
         const Local next = local(v);
         if (!next.tangled && next.sj > now.sj && next.kappa <= kappa_cap) moved = true;
       }
@@ -317,6 +386,9 @@ class Polisher {
   mesh::HexTopology topology_;
   std::vector<int> free_;
   std::vector<Eigen::Vector3d> gradients_;
+  std::vector<std::uint8_t> off_;  // per node: moves in space, not on the surface (off_surface > 0)
+  double off_limit_ = 0.0;         // off_surface in the mesh's units
+  int lifted_ = 0;
 };
 
 }  // namespace

@@ -13,7 +13,8 @@
 // accepted, halving from a fraction of the node's shortest edge, only when the local minimum SJ
 // rises, no cell around v tangles, and the worst kappa/3 over the corners that depend on v does
 // not rise (corners near it constrain the direction too). Sliding nodes are projected onto
-// their own patch or curve after each step (SurfaceModel::project).
+// their own patch or curve after each step (SurfaceModel::project); with `off_surface`, a node
+// whose sliding steps all fail may leave the surface by a bounded distance instead.
 //
 // So the mesh's min SJ never decreases, its worst kappa/3 never increases, and no iterate is
 // tangled: the stage only ever improves on what it was given. Hex meshes only (quads: no-op).
@@ -40,6 +41,21 @@ struct SjPolishOptions {
   const std::atomic<bool>* interrupt = nullptr;
   // Set: boundary nodes slide on it (corners stay); unset: boundary and fixed nodes stay.
   std::shared_ptr<const boundary::SurfaceModel> surface;
+  // With a surface: how far (a fraction of its bounding-box diagonal) a sliding node may leave
+  // the surface when no step on its patch or curve raises the smallest SJ around it. A cell with
+  // three faces on a smooth part of the surface has a flat corner there (SJ near 0) whatever the
+  // nodes do on the surface; a corner lifted off it by a fraction of an edge has SJ 0.1-0.3.
+  // Released nodes (already off the surface) may not go farther than this or than they are.
+  // 0: sliding nodes stay on the surface.
+  double off_surface = 0.0;
+  // With a surface and `anchor` (the input's points): after the sweeps, a boundary node farther
+  // than this (a fraction of the diagonal) from its input position is pulled back towards the
+  // sphere of that radius around it, as far as the mesh's min SJ and worst kappa/3 allow (the
+  // node then leaves the surface). On a tangled input the untangling may carry a node of a
+  // folded boundary far from where it was; the two-sided Hausdorff distance to the input's
+  // surface is then set there. 0: no pull.
+  double max_displacement = 0.0;
+  const Eigen::Matrix3Xd* anchor = nullptr;
 };
 
 struct SjPolishReport {
@@ -47,6 +63,8 @@ struct SjPolishReport {
   double worst_condition_before = 0, worst_condition_after = 0;  // worst kappa/3
   int sweeps = 0;
   long moves = 0;  // accepted node moves
+  int lifted = 0;  // sliding nodes that left the surface (off_surface)
+  int pulled = 0;  // boundary nodes pulled back towards their input position (max_displacement)
   double seconds = 0;
 };
 

@@ -167,6 +167,41 @@ TEST(BoundarySlide, UntanglesWhatAFixedBoundaryCannot) {
   EXPECT_LT(s.boundary->deviation.max, 1e-12);
 }
 
+// The real-mesh study untangles a mesh once and starts every optimizer from it
+// (OptimizeRequest::start): that is the same run as untangling inside optimize.
+TEST(BoundarySlide, AnUntangledStartGivesTheSameResultAsUntanglingInOptimize) {
+  mesh::HexMesh slab = mesh::structured_box(3, 3, 1);
+  const int node = 1 + 4 * 1 + 16;
+  slab.points(0, node) += 0.45;
+  optimizers::OptimizeRequest request;
+  request.optimizer = "worst-cg";
+  request.problem.threads = 1;
+  request.boundary = optimizers::BoundaryMode::kSlide;
+  request.polish_scaled_jacobian = true;
+  mesh::HexMesh direct = slab;
+  const optimizers::OptimizeResult d = optimizers::optimize(direct, request);
+  ASSERT_FALSE(d.untangle_failed()) << d.summary.reason;
+
+  const mesh::HexMesh original = slab;
+  auto start = std::make_shared<const optimizers::UntangledStart>(optimizers::untangle_start(slab, request));
+  ASSERT_TRUE(start->untangle.has_value());
+  EXPECT_TRUE(start->untangle->success());
+  EXPECT_EQ(slab.points, original.points) << "untangle_start changed its input";
+  request.start = start;
+  for (int repeat = 0; repeat < 2; ++repeat) {
+    mesh::HexMesh reused = slab;
+    const optimizers::OptimizeResult r = optimizers::optimize(reused, request);
+    EXPECT_EQ(reused.points, direct.points);
+    EXPECT_EQ(r.after.scaled_jacobian.min, d.after.scaled_jacobian.min);
+    EXPECT_EQ(r.before.tangled, d.before.tangled);
+    ASSERT_TRUE(r.boundary.has_value());
+    EXPECT_EQ(r.boundary->deviation.max, d.boundary->deviation.max);
+  }
+  request.boundary = optimizers::BoundaryMode::kFixed;
+  mesh::HexMesh other = slab;
+  EXPECT_THROW(optimizers::optimize(other, request), InputError) << "a slide start with boundary fixed";
+}
+
 TEST(BoundarySlide, AQuadMeshHasNoSurfaceToSlideOn) {
   mesh::QuadMesh q = perturbed_rectangle(4, 0.2, 1);
   optimizers::OptimizeRequest request;

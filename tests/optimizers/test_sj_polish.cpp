@@ -108,5 +108,50 @@ TEST(SjPolish, SlidingNodesStayOnTheirFacesAndCornersStay) {
   }
 }
 
+// Off the surface (off_surface) a node goes no farther than the tolerance; pulled back
+// (max_displacement) it ends nearer its anchor; neither lowers the min SJ or raises the worst
+// kappa/3.
+TEST(SjPolish, LiftedNodesStayWithinTheToleranceAndPulledNodesComeBack) {
+  const mesh::HexMesh undistorted = perturbed_box(5, 0.3, 7);
+  mesh::HexMesh input = undistorted;
+  const boundary::SurfaceModel probe(input);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.08, 0.08);
+  for (int v = 0; v < input.num_points(); ++v) {
+    if (probe.kind(v) != boundary::NodeKind::kSurface) continue;
+    for (int d = 0; d < 3; ++d)
+      if (input.points(d, v) > 1e-12 && input.points(d, v) < 1 - 1e-12) input.points(d, v) += u(rng);
+  }
+  ASSERT_EQ(metrics::summarize(input).tangled, 0);
+  auto surface = std::make_shared<const boundary::SurfaceModel>(input);
+  optimizers::SjPolishOptions o;
+  o.surface = surface;
+  o.off_surface = 0.01;
+  o.anchor = &undistorted.points;
+  o.max_displacement = 0.005;
+  mesh::HexMesh out = input;
+  const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(out, o);
+  expect_polished(input, out, r);
+  EXPECT_GT(r.pulled, 0) << "no node was pulled back";
+  const double radius = o.max_displacement * surface->diagonal();
+  int nearer = 0;
+  for (int v = 0; v < input.num_points(); ++v) {
+    const boundary::NodeKind k = surface->kind(v);
+    if (k == boundary::NodeKind::kCorner) {
+      EXPECT_EQ(out.points.col(v), input.points.col(v));
+    }
+    if (k != boundary::NodeKind::kSurface && k != boundary::NodeKind::kFeature) continue;
+    const double off = (surface->project(v, out.points.col(v)) - out.points.col(v)).norm();
+    const double to_anchor = (out.points.col(v) - undistorted.points.col(v)).norm();
+    const double was = (input.points.col(v) - undistorted.points.col(v)).norm();
+    // A pulled node may be off the surface by up to its pull; a lifted one by the tolerance.
+    if (off > o.off_surface * surface->diagonal() + 1e-12) {
+      EXPECT_LE(to_anchor, was) << "node " << v;
+    }
+    nearer += to_anchor < was - 1e-12 && was > radius;
+  }
+  EXPECT_GT(nearer, 0);
+}
+
 }  // namespace
 }  // namespace hexshape::testing
