@@ -142,7 +142,28 @@ UntangleResult untangle_stage(mesh::CellMesh<K>& mesh, const OptimizeRequest& re
   u.progress = request.options.progress;
   u.threads = request.problem.threads;
   u.surface = surface;
+  // Sliding, auto runs Knupp's method alone first, and the regularized method (then Knupp's) only
+  // from what Knupp's leaves: Knupp's moves only the nodes near tangled cells, so the rest of a
+  // real mesh's boundary stays where it was, and on dragon_in (whose first try is impossible: 2
+  // tangled hexes have a corner no free node touches) the released try took 62 s with Knupp's
+  // against 176 s with regularized-then-Knupp's (2026-12-19, bench/README.md).
+  const bool knupp_first = surface && !untangler && u.method == UntangleMethod::kAuto;
+  if (knupp_first) u.method = UntangleMethod::kKnupp;
   UntangleResult result = untangle(mesh, u);
+  // One more try on the mesh `result` left, its figures added to result's.
+  const auto again = [&](UntangleOptions& options) {
+    const Status status = result.summary.status;
+    if (result.success() || status == Status::kInterrupted || status == Status::kTimeLimit) return;
+    options.time_limit -= result.summary.wall_seconds;
+    UntangleResult next = untangle(mesh, options);
+    next.before = result.before;
+    next.summary.iterations += result.summary.iterations;
+    next.summary.evaluations += result.summary.evaluations;
+    next.summary.wall_seconds += result.summary.wall_seconds;
+    next.summary.cpu_seconds += result.summary.cpu_seconds;
+    next.stages.insert(next.stages.begin(), result.stages.begin(), result.stages.end());
+    result = std::move(next);
+  };
   if constexpr (K == 8) {
     const Status status = result.summary.status;
     if (surface && !untangler && !result.success() && status != Status::kInterrupted && status != Status::kTimeLimit) {
@@ -152,19 +173,14 @@ UntangleResult untangle_stage(mesh::CellMesh<K>& mesh, const OptimizeRequest& re
           released.released.insert(released.released.end(), mesh.cells[c].begin(), mesh.cells[c].end());
       surface = std::make_shared<const boundary::SurfaceModel>(*input, released);
       u.surface = surface;
-      u.time_limit -= result.summary.wall_seconds;
-      UntangleResult second = untangle(mesh, u);
-      second.before = result.before;
-      second.summary.iterations += result.summary.iterations;
-      second.summary.evaluations += result.summary.evaluations;
-      second.summary.wall_seconds += result.summary.wall_seconds;
-      second.summary.cpu_seconds += result.summary.cpu_seconds;
-      second.stages.insert(second.stages.begin(), result.stages.begin(), result.stages.end());
-      result = std::move(second);
+      again(u);
     }
-  } else {
-    (void)input;
   }
+  if (knupp_first) {
+    u.method = UntangleMethod::kAuto;
+    again(u);
+  }
+  if constexpr (K == 4) (void)input;
   return result;
 }
 
