@@ -195,6 +195,8 @@ struct OptimizeArgs {
   std::string boundary = "fixed";
   std::string target = "ideal";
   double feature_angle = 35.0;
+  double surface_tolerance = optimizers::OptimizeRequest{}.surface_tolerance;
+  double max_boundary_displacement = optimizers::OptimizeRequest{}.max_boundary_displacement;
   bool allow_worse = false;
 };
 
@@ -234,6 +236,12 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
   if (!(a.feature_angle >= 1.0 && a.feature_angle <= 179.0))
     throw InputError("feature_angle: expected degrees in [1, 179]");
   request.feature_angle = a.feature_angle;
+  if (!(a.surface_tolerance >= 0.0 && a.surface_tolerance <= 0.1))
+    throw InputError("surface_tolerance: expected a fraction of the diagonal in [0, 0.1]");
+  if (!(a.max_boundary_displacement >= 0.0 && a.max_boundary_displacement <= 1.0))
+    throw InputError("max_boundary_displacement: expected a fraction of the diagonal in [0, 1]");
+  request.surface_tolerance = a.surface_tolerance;
+  request.max_boundary_displacement = a.max_boundary_displacement;
   if (a.allow_worse) request.do_no_harm = false;
   if (a.sj_polish) request.polish_scaled_jacobian = *a.sj_polish;
   request.untangling.method = optimizers::parse_untangle_method(a.untangle_method);
@@ -541,6 +549,8 @@ PYBIND11_MODULE(_hexshape, m) {
       .def_readwrite("boundary", &OptimizeArgs::boundary)
       .def_readwrite("target", &OptimizeArgs::target)
       .def_readwrite("feature_angle", &OptimizeArgs::feature_angle)
+      .def_readwrite("surface_tolerance", &OptimizeArgs::surface_tolerance)
+      .def_readwrite("max_boundary_displacement", &OptimizeArgs::max_boundary_displacement)
       .def_readwrite("allow_worse", &OptimizeArgs::allow_worse);
 
   m.def("read", &read_file, py::arg("path"), py::arg("kind") = "auto", py::arg("fixed_nodeset") = "");
