@@ -132,22 +132,25 @@ parallel::Piece<K> receive_piece(MPI_Comm comm) {
   return p;
 }
 
+// Runs `work`, keeping what it threw in `error`; returns the exit code it stands for.
+int run_keeping_error(const std::function<void()>& work, std::exception_ptr& error) {
+  try {
+    work();
+  } catch (const UsageError&) {
+    error = std::current_exception();
+    return kExitUsage;
+  } catch (...) {
+    error = std::current_exception();
+    return kExitInputError;
+  }
+  return kExitOk;
+}
+
 // Rank 0 does `work`; every rank learns whether it threw. Rank 0 rethrows (main prints the one
 // line), the others return the same exit code silently; 0 when it succeeded.
 int on_root(const parallel::Communicator& comm, const std::function<void()>& work) {
   std::exception_ptr error;
-  int code = kExitOk;
-  if (comm.rank() == 0) {
-    try {
-      work();
-    } catch (const UsageError&) {
-      error = std::current_exception();
-      code = kExitUsage;
-    } catch (...) {
-      error = std::current_exception();
-      code = kExitInputError;
-    }
-  }
+  int code = comm.rank() == 0 ? run_keeping_error(work, error) : kExitOk;
   MPI_Bcast(&code, 1, MPI_INT, 0, comm.comm());
   if (error) std::rethrow_exception(error);
   return code;
@@ -198,16 +201,7 @@ std::vector<T> gather_one(const parallel::Communicator& comm, T value, MPI_Datat
 // and the others return the same exit code silently; 0 when all succeeded.
 int on_every_rank(const parallel::Communicator& comm, const std::function<void()>& work) {
   std::exception_ptr error;
-  int code = kExitOk;
-  try {
-    work();
-  } catch (const UsageError&) {
-    error = std::current_exception();
-    code = kExitUsage;
-  } catch (...) {
-    error = std::current_exception();
-    code = kExitInputError;
-  }
+  int code = run_keeping_error(work, error);
   int reporter = error ? comm.rank() : comm.size();
   MPI_Allreduce(MPI_IN_PLACE, &code, 1, MPI_INT, MPI_MAX, comm.comm());
   MPI_Allreduce(MPI_IN_PLACE, &reporter, 1, MPI_INT, MPI_MIN, comm.comm());

@@ -88,8 +88,11 @@ NoHarmReport keep_no_worse(const std::function<metrics::QualityAssessment(double
       best = std::move(q);
     }
   }
-  move_to(good);
-  if (good == 0.0) best = place(0.0);  // the start, assessed again (only its summary was kept)
+  if (good > 0.0) {
+    move_to(good);
+  } else {
+    best = place(0.0);  // the start, assessed again (only its summary was kept)
+  }
   char line[320];
   std::snprintf(line, sizeof line,
                 "do no harm: the optimizer's result had min scaled Jacobian %.4g and worst condition %.4g against "

@@ -239,11 +239,16 @@ class Polisher {
     bool tangled = false;
   };
 
+  // Calls f(x, lv) for each hex around node v: the hex's points and v's local index in it.
+  template <class F>
+  void for_each_cell_around(int v, F&& f) const {
+    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
+      f(mesh::cell_points(mesh_, topology_.node_cells[e]), topology_.node_corners[e]);
+  }
+
   Local local(int v) const {
     Local q;
-    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
-      const auto x = mesh::cell_points(mesh_, topology_.node_cells[e]);
-      const int lv = topology_.node_corners[e];
+    for_each_cell_around(v, [&](const Eigen::Matrix<double, 3, 8>& x, int lv) {
       for (int k = 0; k < 8; ++k) {
         if (!depends(k, lv)) continue;
         const Corner c = corner_of(x, k);
@@ -252,7 +257,7 @@ class Polisher {
         q.tangled |= !(c.kappa < kInf);
       }
       q.sj = std::min(q.sj, centre_sj(x));
-    }
+    });
     return q;
   }
 
@@ -350,16 +355,14 @@ class Polisher {
       // raised the mean kappa/3 by 0.01-0.09; bench/README.md).
       const double kappa_cap = now.kappa;
       gradients_.clear();
-      for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
-        const auto x = mesh::cell_points(mesh_, topology_.node_cells[e]);
-        const int lv = topology_.node_corners[e];
+      for_each_cell_around(v, [&](const Eigen::Matrix<double, 3, 8>& x, int lv) {
         for (int k = 0; k < 8; ++k) {
           if (!depends(k, lv)) continue;
           const Corner c = corner_of(x, k);
           if (c.sj <= now.sj + options_.active) add(P * corner_sj_gradient(x, k, lv));
           if (c.kappa >= kKappaNear * kappa_cap) add(-(P * corner_kappa_gradient(x, k, lv)));
         }
-      }
+      });
       if (gradients_.empty()) return accepted;
       const Eigen::Vector3d z = min_norm_point(gradients_);
       const double norm = z.norm();

@@ -26,6 +26,19 @@ double corner_kappa(const Eigen::Matrix<double, 3, 8>& x, int k) {
   return T.norm() * T.inverse().norm() / 3.0;
 }
 
+// Moves the face nodes of a unit-box mesh within their faces by uniform offsets in [-a, a]
+// (coordinates on the box's planes stay).
+void distort_faces(mesh::HexMesh& m, double a, unsigned seed) {
+  const boundary::SurfaceModel probe(m);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-a, a);
+  for (int v = 0; v < m.num_points(); ++v) {
+    if (probe.kind(v) != boundary::NodeKind::kSurface) continue;
+    for (int d = 0; d < 3; ++d)
+      if (m.points(d, v) > 1e-12 && m.points(d, v) < 1 - 1e-12) m.points(d, v) += u(rng);
+  }
+}
+
 TEST(SjPolish, CornerGradientsMatchCentralDifferences) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
@@ -94,14 +107,7 @@ TEST(SjPolish, VisitsStayWithinTheirCaps) {
 TEST(SjPolish, SlidingNodesStayOnTheirFacesAndCornersStay) {
   mesh::HexMesh input = perturbed_box(5, 0.3, 7);
   // Distort the boundary within its faces: a sliding boundary can undo it, a fixed one cannot.
-  const boundary::SurfaceModel probe(input);
-  std::mt19937_64 rng(2);
-  std::uniform_real_distribution<double> u(-0.06, 0.06);
-  for (int v = 0; v < input.num_points(); ++v) {
-    if (probe.kind(v) != boundary::NodeKind::kSurface) continue;
-    for (int d = 0; d < 3; ++d)
-      if (input.points(d, v) > 1e-12 && input.points(d, v) < 1 - 1e-12) input.points(d, v) += u(rng);
-  }
+  distort_faces(input, 0.06, 2);
   ASSERT_EQ(metrics::summarize(input).tangled, 0);
   auto surface = std::make_shared<const boundary::SurfaceModel>(input);
   mesh::HexMesh fixed = input, slid = input;
@@ -129,14 +135,7 @@ TEST(SjPolish, SlidingNodesStayOnTheirFacesAndCornersStay) {
 TEST(SjPolish, LiftedNodesStayWithinTheToleranceAndPulledNodesComeBack) {
   const mesh::HexMesh undistorted = perturbed_box(5, 0.3, 7);
   mesh::HexMesh input = undistorted;
-  const boundary::SurfaceModel probe(input);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-0.08, 0.08);
-  for (int v = 0; v < input.num_points(); ++v) {
-    if (probe.kind(v) != boundary::NodeKind::kSurface) continue;
-    for (int d = 0; d < 3; ++d)
-      if (input.points(d, v) > 1e-12 && input.points(d, v) < 1 - 1e-12) input.points(d, v) += u(rng);
-  }
+  distort_faces(input, 0.08, 3);
   ASSERT_EQ(metrics::summarize(input).tangled, 0);
   auto surface = std::make_shared<const boundary::SurfaceModel>(input);
   optimizers::SjPolishOptions o;
