@@ -41,6 +41,21 @@ HEXSHAPE_INLINE void cross(const S* u, const S* v, S* out) {
   out[2] = u[0] * v[1] - u[1] * v[0];
 }
 
+// The same lane by lane: GCC 12 keeps Eigen's assignment of `a * b - c * d` on eight lanes as an
+// out-of-line call (9 % of an optimize run's samples at 100^3, perf); plain loops over the lanes
+// vectorize in place. The compiler may fuse a product and the difference here (FMA), which
+// Eigen's packet calls did not, so results can differ in the last bits.
+HEXSHAPE_INLINE void cross(const Lanes* u, const Lanes* v, Lanes* out) {
+  const double *u0 = u[0].data(), *u1 = u[1].data(), *u2 = u[2].data();
+  const double *v0 = v[0].data(), *v1 = v[1].data(), *v2 = v[2].data();
+  double *o0 = out[0].data(), *o1 = out[1].data(), *o2 = out[2].data();
+  for (int k = 0; k < 8; ++k) {
+    o0[k] = u1[k] * v2[k] - u2[k] * v1[k];
+    o1[k] = u2[k] * v0[k] - u0[k] * v2[k];
+    o2[k] = u0[k] * v1[k] - u1[k] * v0[k];
+  }
+}
+
 // What every metric needs at a corner: T, its cofactor C (column j = d det T / d column j),
 // a = |T|^2, b = |C|^2 and tau = det T.
 template <class S>
