@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace hexshape::optimizers {
 
@@ -85,6 +86,17 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
       previous_objective_ - objective <= options_.objective_tolerance * (std::abs(objective) + 1e-300))
     return Status::kConverged;
   previous_objective_ = objective;
+  if (options_.stall_iterations > 0) {
+    const double w = last_quality_.max_condition;
+    if (!(stall_best_ < std::numeric_limits<double>::infinity()) ||
+        w - 1.0 < (1.0 - options_.stall_tolerance) * (stall_best_ - 1.0)) {
+      stall_best_ = w;
+      stall_since_ = iteration;
+    } else if (iteration - stall_since_ >= options_.stall_iterations) {
+      stalled_ = true;
+      return Status::kConverged;
+    }
+  }
   if (iteration >= options_.max_iterations) return Status::kIterationLimit;
   return check_limits();
 }
@@ -115,6 +127,12 @@ std::string IterationMonitor::describe(Status status) {
 Summary IterationMonitor::finish(Status status, std::string reason, const double* x, double objective) {
   Summary s = std::move(summary_);
   s.status = status;
+  if (reason.empty() && stalled_ && status == Status::kConverged) {
+    char why[160];
+    std::snprintf(why, sizeof why, "the worst element condition stalled (its excess over 1 fell by less than %g in %d iterations)",
+                  options_.stall_tolerance, options_.stall_iterations);
+    reason = why;
+  }
   s.reason = reason.empty() ? describe(status) : std::move(reason);
   s.final = problem_.assessed_quality(x);  // the assessment optimize() reports as after
   s.final_objective = objective;

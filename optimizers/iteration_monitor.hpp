@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <limits>
 #include <optional>
 
 namespace hexshape::optimizers {
@@ -41,6 +42,10 @@ class IterationMonitor {
   double previous_objective_ = std::numeric_limits<double>::quiet_NaN();
   IterateQuality last_quality_;
   bool have_initial_ = false;
+  // The stall test: the lowest worst condition so far (by the tolerance) and its iteration.
+  double stall_best_ = std::numeric_limits<double>::infinity();
+  int stall_since_ = 0;
+  bool stalled_ = false;
 };
 
 }  // namespace hexshape::optimizers

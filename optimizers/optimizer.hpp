@@ -50,6 +50,11 @@ struct OptimizerOptions {
   // Stop when an iteration decreases F by less than this fraction of |F| + 1e-300.
   double objective_tolerance = 0.0;
   bool stop_at_target = true;  // stop as soon as the worst element condition is below p
+  // Stop (kConverged) when the worst element condition w has not come closer to its ideal, 1, by
+  // this fraction of its excess (w - 1 below (1 - stall_tolerance) (w_best - 1)) in
+  // stall_iterations accepted iterations (0: never). worst-cg's stages stop on it.
+  int stall_iterations = 0;
+  double stall_tolerance = 0.0;
   bool progress = false;       // one line per iteration on stderr (at most every 0.5 s)
   // For an optimizer that runs another in stages (worst-cg): where the stage starts within the
   // whole run, so progress lines count iterations and seconds from the run's start, and that the

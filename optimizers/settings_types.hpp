@@ -51,6 +51,13 @@ struct WorstCgSettings {
   double growth = 2.0;            // ratio of consecutive exponents
   int stage_iterations = 300;     // iteration cap of each stage
   double stage_tolerance = 1e-9;  // relative decrease of F that ends a stage
+  // A stage also ends when its worst element condition w stalls: w - 1 not lowered by the
+  // fraction stall_tolerance in stall_iterations iterations (0: stages run to stage_tolerance);
+  // the sequence ends after stall_stages stages in a row that did not lower the run's best that
+  // way (0: all stages run; one such stage is not enough: on screw2 the next powers still gained 1 %).
+  int stall_iterations = 10;
+  double stall_tolerance = 1e-3;
+  int stall_stages = 2;
   double presmooth_above = 5.0;   // presmooth the nodes of cells at or above this condition
   int presmooth_sweeps = 2;       // smart-Laplace sweeps before the first stage (0: none)
 
@@ -60,6 +67,9 @@ struct WorstCgSettings {
     v.field("growth", s.growth, 1.1, 16.0);
     v.field("stage_iterations", s.stage_iterations, 1, 1000000);
     v.field("stage_tolerance", s.stage_tolerance, 0.0, 1.0);
+    v.field("stall_iterations", s.stall_iterations, 0, 1000000);
+    v.field("stall_tolerance", s.stall_tolerance, 0.0, 1.0);
+    v.field("stall_stages", s.stall_stages, 0, 12);
     v.field("presmooth_above", s.presmooth_above, 1.0, 1e300);
     v.field("presmooth_sweeps", s.presmooth_sweeps, 0, 100);
   }

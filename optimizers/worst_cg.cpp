@@ -8,6 +8,16 @@
 // paper-cg's minimizer on its own Objective (ProblemObjective with the stage's power); the
 // Problem itself is never changed.
 //
+// When to stop: the L^q objectives are means of growing powers, which go on decreasing long
+// after the worst element stopped moving (on the polycube meshes of meshes/real, 300-400
+// iterations, three quarters of the run, lowered the worst condition by under 0.1 %). So a
+// stage also ends when the worst condition w stalls, its excess w - 1 (the distance to the
+// ideal 1) not lowered by the fraction `stall_tolerance` in `stall_iterations` iterations
+// (IterationMonitor's stall test), and the sequence ends after `stall_stages` stages in a row
+// that did not lower the run's best excess by that fraction (a worst element pinned by fixed
+// nodes is not moved by any power). The best iterate of every stage (not its last) is carried to
+// the next.
+//
 // Before the first stage, a few cheap sweeps over the nodes of the worst elements (condition at
 // or above `presmooth_above`) move each such node to the centroid of its edge neighbours when
 // that does not make the worst element around it worse (smart Laplace, Gauss-Seidel order).
@@ -19,6 +29,7 @@
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hexshape::optimizers {
@@ -46,8 +57,13 @@ class WorstCg final : public Optimizer {
     Summary total;
     Status status = Status::kLocalMinimum;
     std::string reason;
+    const bool stall_test = settings.stall_iterations > 0;
+    const double stall_factor = 1.0 - settings.stall_tolerance;
+    bool stalled = false;
+    int stages_without_gain = 0;
     double exponent = 1.0;
     for (int stage = 0; stage < stages; ++stage, exponent *= growth) {
+      const double stage_start_worst = best_worst;
       ProblemObjective objective(problem, {exponent, exponent == 1.0 ? 1.0 : problem.max_distortion(x.data())});
       OptimizerOptions inner = options;
       inner.settings = nlohmann::json::object();
@@ -57,6 +73,20 @@ class WorstCg final : public Optimizer {
       inner.first_iteration = options.first_iteration + total.iterations;
       inner.start_seconds = options.start_seconds + monitor.elapsed();
       inner.start_printed = options.start_printed || stage > 0;
+      if (stall_test) {
+        inner.stall_iterations = settings.stall_iterations;
+        inner.stall_tolerance = settings.stall_tolerance;
+      }
+      // Every accepted iterate is seen here: the one with the lowest worst condition is kept (its
+      // quality comes with the gradient evaluation at it, so this costs a copy per improvement).
+      inner.on_iterate = [&](const double* xi) {
+        if (options.on_iterate) options.on_iterate(xi);
+        const double w = problem.quality(xi).max_condition;
+        if (w < best_worst) {
+          best_worst = w;
+          std::copy(xi, xi + best.size(), best.data());
+        }
+      };
       const Summary s = minimize_problem(problem, objective, x, inner, cg, "paper-cg");
       append(total, s, monitor.elapsed() - s.wall_seconds);
       const double worst = s.final.max_condition;
@@ -69,12 +99,19 @@ class WorstCg final : public Optimizer {
           status == Status::kEvaluationLimit)
         break;
       x = best;
+      stages_without_gain = best_worst - 1.0 < stall_factor * (stage_start_worst - 1.0) ? 0 : stages_without_gain + 1;
+      if (stall_test && settings.stall_stages > 0 && stages_without_gain >= settings.stall_stages && stage + 1 < stages) {
+        stalled = true;
+        break;
+      }
     }
     x = best;
     if (status != Status::kTargetReached && status != Status::kTimeLimit && status != Status::kInterrupted &&
         status != Status::kEvaluationLimit) {
       status = Status::kConverged;
-      reason = "all stages done; the iterate with the lowest worst element condition is kept";
+      reason = stalled ? "the worst element condition stalled (stall_stages stages in a row did not lower it); the iterate with the lowest "
+                         "worst element condition is kept"
+                       : "all stages done; the iterate with the lowest worst element condition is kept";
     }
     const double f = problem.value(x.data());
     Summary result = monitor.finish(status, reason, x.data(), f);

@@ -37,7 +37,7 @@ struct LongRun {
     // Tolerances that are never met, where the optimizer has them.
     if (optimizer == "laplace" || optimizer == "smart-laplace") options.settings = {{"tolerance", 0.0}};
     if (optimizer.rfind("nlopt:", 0) == 0) options.settings = {{"ftol_rel", 0.0}, {"xtol_edge", 0.0}};
-    if (optimizer == "worst-cg") options.settings = {{"stage_tolerance", 0.0}};
+    if (optimizer == "worst-cg") options.settings = {{"stage_tolerance", 0.0}, {"stall_iterations", 0}};
     return options;
   }
 };
