@@ -1,5 +1,6 @@
 #include "boundary/surface_model.hpp"
 
+#include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "mesh/openmesh_bridge.hpp"
 
@@ -14,7 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <set>
 #include <string>
+#include <utility>
 
 namespace hexshape::boundary {
 namespace {
@@ -114,14 +117,27 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
     for (auto g : surface.ff_range(f)) around += normals[g.idx()];
     folded[f.idx()] = normals[f.idx()].dot(around) < 0.0;
   }
+  // Likewise an edge of a tangled hex: the crease there is the fold's. (On armadillo_in, 249 of
+  // the 672 corners the dihedral angle finds belong to tangled hexes, which pinned them.)
+  std::set<std::pair<int, int>> tangled_edges;
+  for (int c = 0; c < mesh.num_cells(); ++c) {
+    if (!mesh::cell_tangled(mesh::cell_points(mesh, c))) continue;
+    for (const auto& e : mesh::kHexEdges) {
+      const int a = mesh.cells[c][e[0]], b = mesh.cells[c][e[1]];
+      tangled_edges.emplace(std::min(a, b), std::max(a, b));
+    }
+  }
   const double cos_feature = std::cos(options.feature_angle * M_PI / 180.0);
   const int ne = static_cast<int>(surface.n_edges());
   std::vector<std::uint8_t> feature(ne, 0);
   DisjointSets face_sets(nf);
   for (auto e : surface.edges()) {
-    const int f0 = surface.face_handle(surface.halfedge_handle(e, 0)).idx();
+    const auto h = surface.halfedge_handle(e, 0);
+    const int f0 = surface.face_handle(h).idx();
     const int f1 = surface.face_handle(surface.halfedge_handle(e, 1)).idx();
-    if (!folded[f0] && !folded[f1] && normals[f0].dot(normals[f1]) < cos_feature) {
+    const int a = ids[surface.from_vertex_handle(h).idx()], b = ids[surface.to_vertex_handle(h).idx()];
+    const bool defect = folded[f0] || folded[f1] || tangled_edges.count({std::min(a, b), std::max(a, b)}) > 0;
+    if (!defect && normals[f0].dot(normals[f1]) < cos_feature) {
       feature[e.idx()] = 1;
       ++feature_edges_;
     } else {

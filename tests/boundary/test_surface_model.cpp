@@ -1,5 +1,6 @@
 #include "boundary/surface_model.hpp"
 
+#include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/mesh_file.hpp"
@@ -77,6 +78,30 @@ TEST(SurfaceModel, TheFeatureAngleDecidesWhatIsSharp) {
   const SurfaceModel smooth(box, {.feature_angle = 30.0});
   EXPECT_EQ(sharp.num_patches(), 7);
   EXPECT_EQ(smooth.num_patches(), 6);
+}
+
+// A 4^3 box whose top-face node (2, 2, 4) is pushed 1.5 cells down: the four hexes around it are
+// tangled and the faces around it tilt by 56 degrees, sharper than the feature angle. Those
+// creases are the fold's, not the shape's: no edge of a tangled hex is a feature, so the node is
+// a surface node that may slide (it was a corner, pinned, with four feature edges meeting).
+TEST(SurfaceModel, TheEdgesOfATangledHexAreNoFeatures) {
+  mesh::HexMesh box = mesh::structured_box(4, 4, 4);
+  const int pushed = node_id(2, 2, 4, 4);
+  box.points(2, pushed) -= 1.5 * 0.25;
+  int tangled = 0;
+  for (int c = 0; c < box.num_cells(); ++c) tangled += mesh::cell_tangled(mesh::cell_points(box, c));
+  ASSERT_EQ(tangled, 4);
+  const SurfaceModel model(box);
+  EXPECT_EQ(model.kind(pushed), NodeKind::kSurface);
+  EXPECT_EQ(model.kind(node_id(1, 2, 4, 4)), NodeKind::kSurface);
+  EXPECT_EQ(model.count(NodeKind::kCorner), 8);
+  EXPECT_EQ(model.num_curves(), 12);
+  EXPECT_EQ(model.num_patches(), 6);
+  // The same dent under untangled hexes (the node pushed half a cell) is below the feature
+  // angle at 35 degrees and a crease at 20: the rule is about tangled hexes, not dents.
+  box.points(2, pushed) += 1.0 * 0.25;
+  const SurfaceModel dent(box, {.feature_angle = 20.0});
+  EXPECT_EQ(dent.kind(pushed), NodeKind::kCorner);
 }
 
 TEST(SurfaceModel, RefusesAnOutOfRangeFeatureAngleAndANonManifoldBoundary) {
