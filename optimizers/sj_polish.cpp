@@ -155,7 +155,13 @@ class Polisher {
     if (options.surface && options.off_surface > 0.0) {
       off_limit_ = options.off_surface * options.surface->diagonal();
       off_.assign(mesh.num_points(), 0);
-      for (int v = 0; v < mesh.num_points(); ++v) off_[v] = options.surface->kind(v) == NodeKind::kReleased;
+      for (int v = 0; v < mesh.num_points(); ++v) {
+        off_[v] = options.surface->kind(v) == NodeKind::kReleased;
+        // Corners move too, in space only (improve() below): their index is any non-negative.
+        const bool used = topology_.node_offsets[v + 1] > topology_.node_offsets[v];
+        const bool fixed = mesh.has_fixed() && mesh.fixed[v] != 0;
+        if (options.surface->kind(v) == NodeKind::kCorner && used && !fixed) free_[v] = mesh.num_points();
+      }
     }
   }
 
@@ -317,12 +323,16 @@ class Polisher {
   }
 
   // A sliding node none of whose sliding steps raised the smallest SJ around it tries again off
-  // the surface (within off_surface).
+  // the surface (within off_surface). A corner, which cannot slide, tries only that: the angle
+  // between two of its boundary edges bounds the SJ of a hex corner there (sin of it) while it
+  // stays, and on a tangled input that angle is the fold's (armadillo_in: a bound of 0.1433 at a
+  // hex tangled in the input, 0.226 elsewhere; bench/README.md).
   int improve(int v) {
-    const int accepted = improve_at(v);
+    const bool corner = options_.surface && options_.surface->kind(v) == NodeKind::kCorner;
+    const int accepted = corner && (off_.empty() || !off_[v]) ? 0 : improve_at(v);
     if (accepted > 0 || off_.empty() || off_[v]) return accepted;
     const NodeKind kind = options_.surface->kind(v);
-    if (kind != NodeKind::kSurface && kind != NodeKind::kFeature) return accepted;
+    if (kind != NodeKind::kSurface && kind != NodeKind::kFeature && !corner) return accepted;
     off_[v] = 1;
     const int lifted = improve_at(v);
     if (lifted == 0) off_[v] = 0;

@@ -152,7 +152,10 @@ TEST(SjPolish, LiftedNodesStayWithinTheToleranceAndPulledNodesComeBack) {
   for (int v = 0; v < input.num_points(); ++v) {
     const boundary::NodeKind k = surface->kind(v);
     if (k == boundary::NodeKind::kCorner) {
-      EXPECT_EQ(out.points.col(v), input.points.col(v));
+      // A corner moves only off the surface, within the tolerance (or pulled back nearer).
+      const double moved = (out.points.col(v) - input.points.col(v)).norm();
+      if (moved > 0.0) EXPECT_LE(surface->distance_to_surface(out.points.col(v)), o.off_surface * surface->diagonal() + 1e-12) << "corner " << v;
+      continue;
     }
     if (k != boundary::NodeKind::kSurface && k != boundary::NodeKind::kFeature) continue;
     const double off = (surface->project(v, out.points.col(v)) - out.points.col(v)).norm();
@@ -165,6 +168,37 @@ TEST(SjPolish, LiftedNodesStayWithinTheToleranceAndPulledNodesComeBack) {
     nearer += to_anchor < was - 1e-12 && was > radius;
   }
   EXPECT_GT(nearer, 0);
+}
+
+// The unit box (3^3 hexes) with its corner node 0 moved to (0.2, 0, 0), along the edge y = z = 0:
+// at a feature angle of 10 degrees it and its neighbours 4 and 16 are corners (pinned), and node 1
+// slides along a straight curve, so the three edge directions at node 0 and its corner SJ (0.73,
+// the mesh's lowest) cannot change while the corners stay. With off_surface the corner node may
+// move in space, within the tolerance of the surface, and the min SJ rises; without, it stays.
+TEST(SjPolish, ACornerWhoseEdgesAreFeaturesLeavesItsPlaceOnlyWithinTheTolerance) {
+  mesh::HexMesh input = mesh::structured_box(3, 3, 3);
+  input.points.col(0) << 0.2, 0.0, 0.0;
+  auto surface = std::make_shared<const boundary::SurfaceModel>(input, boundary::SurfaceModelOptions{.feature_angle = 10.0});
+  for (int corner : {0, 4, 16}) ASSERT_EQ(surface->kind(corner), boundary::NodeKind::kCorner) << corner;
+  ASSERT_EQ(surface->kind(1), boundary::NodeKind::kFeature);
+  optimizers::SjPolishOptions o;
+  o.surface = surface;
+  mesh::HexMesh pinned = input;
+  const optimizers::SjPolishReport rp = optimizers::polish_scaled_jacobian(pinned, o);
+  o.off_surface = 0.02;
+  mesh::HexMesh lifted = input;
+  const optimizers::SjPolishReport rl = optimizers::polish_scaled_jacobian(lifted, o);
+  expect_polished(input, lifted, rl);
+  EXPECT_GT(rl.min_sj_after, rp.min_sj_after + 1e-3) << "the corners did not move";
+  int moved = 0;
+  for (int v = 0; v < input.num_points(); ++v) {
+    if (surface->kind(v) != boundary::NodeKind::kCorner) continue;
+    EXPECT_EQ(pinned.points.col(v), input.points.col(v)) << "corner " << v << " moved with off_surface 0";
+    if (lifted.points.col(v) == input.points.col(v)) continue;
+    ++moved;
+    EXPECT_LE(surface->distance_to_surface(lifted.points.col(v)), o.off_surface * surface->diagonal() + 1e-12) << "corner " << v;
+  }
+  EXPECT_GT(moved, 0);
 }
 
 }  // namespace
