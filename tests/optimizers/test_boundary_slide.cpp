@@ -167,6 +167,36 @@ TEST(BoundarySlide, UntanglesWhatAFixedBoundaryCannot) {
   EXPECT_LT(s.boundary->deviation.max, 1e-12);
 }
 
+// A dent under a fixed interior: the top-face node (2, 2, 4) of a 4^3 box pushed 1.5 cells down,
+// every interior node fixed. The four hexes around the node are tangled and the faces around it
+// crease by 56 degrees, but those creases are the fold's (SurfaceModel: no edge of a tangled hex
+// is a feature), so the node is no corner: it slides back up the dent and nothing has to leave
+// the surface. (With the creases taken as features it was a pinned corner, its hexes stuck, and
+// their nodes had to be released off the surface.)
+TEST(BoundarySlide, ADentedFaceNodeSlidesOutOfTheFoldWithoutLeavingTheSurface) {
+  mesh::HexMesh box = mesh::structured_box(4, 4, 4);
+  const int pushed = 2 + 5 * (2 + 5 * 4);
+  box.points(2, pushed) -= 1.5 * 0.25;
+  ASSERT_EQ(optimizers::count_tangled(box), 4);
+  const SurfaceModel model(box);
+  box.fixed.assign(box.num_points(), 0);
+  for (int v = 0; v < box.num_points(); ++v) box.fixed[v] = model.kind(v) == NodeKind::kInterior;
+  optimizers::OptimizeRequest request;
+  request.optimizer = "worst-cg";
+  request.problem.threads = 1;
+  request.boundary = optimizers::BoundaryMode::kSlide;
+  mesh::HexMesh slid = box;
+  const optimizers::OptimizeResult s = optimizers::optimize(slid, request);
+  ASSERT_FALSE(s.untangle_failed()) << s.summary.reason;
+  EXPECT_EQ(s.after.tangled, 0);
+  ASSERT_TRUE(s.boundary.has_value());
+  EXPECT_EQ(s.boundary->released_nodes, 0);
+  EXPECT_EQ(s.untangle->stuck_cells, 0);
+  for (int v = 0; v < box.num_points(); ++v)
+    if (model.kind(v) != NodeKind::kInterior) EXPECT_LT(model.distance_to_surface(slid.points.col(v)), 1e-12) << "node " << v << " left the surface";
+  EXPECT_GT(slid.points(2, pushed), 0.75) << "the node did not slide out of the fold";
+}
+
 // The real-mesh study untangles a mesh once and starts every optimizer from it
 // (OptimizeRequest::start): that is the same run as untangling inside optimize.
 TEST(BoundarySlide, AnUntangledStartGivesTheSameResultAsUntanglingInOptimize) {
