@@ -6,7 +6,8 @@
 // refuses a non-manifold surface), each split into two triangles along its shorter diagonal.
 // An edge is a feature edge when the angle between the normals of its two quads exceeds the
 // feature angle, unless one of them is folded (its normal against the mean of its neighbours':
-// the boundary face of a tangled hex, a defect to repair rather than a crease to keep). Feature edges split the surface into patches (faces joined across non-feature
+// the boundary face of a tangled hex, a defect to repair rather than a crease to keep) or the
+// edge is an edge of a tangled hex (the crease there is the fold's, too). Feature edges split the surface into patches (faces joined across non-feature
 // edges) and form curves; a node where a number of feature edges other than two meet, or where
 // its two feature edges turn by more than the feature angle, is a corner. So every boundary node
 // is one of

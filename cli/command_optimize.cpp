@@ -168,8 +168,9 @@ int command_optimize(const Args& argv) {
               &request.feature_angle);
   args.option("--surface-tolerance", "FRACTION",
               "with --boundary slide: the polish may lift a sliding node this far off the surface (a fraction of\n"
-              "the bounding-box diagonal) where no move on it raises the smallest scaled Jacobian around it\n"
-              "(default 0.01; 0 keeps the boundary on the surface)",
+              "the bounding-box diagonal) where no move on it raises the smallest scaled Jacobian around it,\n"
+              "and move a corner node in space within it (default 0.01; 0 keeps the boundary on the surface\n"
+              "and the corners where they are)",
               &request.surface_tolerance);
   args.option("--max-boundary-displacement", "FRACTION",
               "with --boundary slide: after the polish, boundary nodes farther than this from where they started\n"

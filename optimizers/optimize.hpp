@@ -83,9 +83,9 @@ struct UntangledStart {
 };
 
 // The untangling part of optimize() alone: what `optimize` does before its shape stage (the
-// untangling stage when the mesh is tangled; with boundary slide a second try with the nodes of
-// the cells still tangled released from the surface, then those put back where that tangles
-// nothing). `mesh` is not changed.
+// untangling stage when the mesh is tangled; with boundary slide, local tries around the cells
+// still tangled, then a try with their nodes released from the surface: optimize.cpp,
+// untangle_stage). `mesh` is not changed.
 template <int K>
 UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
 

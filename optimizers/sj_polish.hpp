@@ -45,14 +45,17 @@ struct SjPolishOptions {
   double tolerance = 1e-4;
   double time_limit = std::numeric_limits<double>::infinity();  // wall seconds
   const std::atomic<bool>* interrupt = nullptr;
-  // Set: boundary nodes slide on it (corners stay); unset: boundary and fixed nodes stay.
+  // Set: boundary nodes slide on it (corners stay, unless off_surface); unset: boundary and fixed
+  // nodes stay.
   std::shared_ptr<const boundary::SurfaceModel> surface;
   // With a surface: how far (a fraction of its bounding-box diagonal) a sliding node may leave
   // the surface when no step on its patch or curve raises the smallest SJ around it. A cell with
   // three faces on a smooth part of the surface has a flat corner there (SJ near 0) whatever the
   // nodes do on the surface; a corner lifted off it by a fraction of an edge has SJ 0.1-0.3.
   // Released nodes (already off the surface) may not go farther than this or than they are.
-  // 0: sliding nodes stay on the surface.
+  // Corner nodes, which cannot slide, may move in space within it too: while a corner stays, the
+  // angle between two of its boundary edges bounds the SJ of a hex corner there (its sine).
+  // 0: sliding nodes stay on the surface and corners where they are.
   double off_surface = 0.0;
   // With a surface and `anchor` (the input's points): after the sweeps, a boundary node farther
   // than this (a fraction of the diagonal) from its input position is pulled back towards the
