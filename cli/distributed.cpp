@@ -12,6 +12,7 @@
 #include "mesh/vtu.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
+#include "optimizers/sj_polish.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/partition.hpp"
 #include "parallel/partitioned_io.hpp"
@@ -163,13 +164,10 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   const optimizers::OptimizerEntry entry = optimizers::optimizer_entry(name);
   if (name.rfind("nlopt:", 0) == 0) return "optimize: " + name + " is one of NLopt's serial algorithms and" + where + "; use paper-cg, lbfgs or worst-cg";
   if (entry.value.untangles_only) return "optimize: the untangling stage (" + name + ")" + where + "; untangle with one process";
+  // worst-cg's presmoothing and the scaled-Jacobian polish sweep over node colours with one
+  // halo exchange per colour (node_colouring.hpp); these three move one node at a time.
   if (name == "laplace" || name == "smart-laplace" || name == "newton-colour")
     return "optimize: " + name + " moves one node at a time (Gauss-Seidel) and" + where + "; use paper-cg, lbfgs or worst-cg";
-  if (name == "worst-cg" && optimizers::WorstCgSettings::parse(request.options.settings).presmooth_sweeps > 0)
-    return "optimize: worst-cg's presmoothing moves one node at a time and" + where +
-           "; add --settings '{\"presmooth_sweeps\": 0}' or use --optimizer paper-cg or lbfgs";
-  if (request.polish_scaled_jacobian)
-    return "optimize: the scaled-Jacobian polish (the fast preset's) moves one node at a time and" + where + "; add --no-sj-polish";
   if (request.boundary == optimizers::BoundaryMode::kSlide) return "optimize: --boundary slide" + where + "; use --boundary fixed";
   if (request.untangle == optimizers::UntangleMode::kAlways) return "optimize: --untangle always" + where;
   return "";
@@ -295,6 +293,7 @@ struct PieceRun {
   Eigen::VectorXd x;
   optimizers::Summary summary;
   long reductions = 0, exchanges = 0;
+  int threads = 1;
 };
 
 template <int K>
@@ -307,6 +306,8 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   run.distribution->own_cells = piece.own_cells;
   run.distribution->owned.resize(piece.node_owner.size());
   for (std::size_t i = 0; i < piece.node_owner.size(); ++i) run.distribution->owned[i] = piece.node_owner[i] == comm.rank();
+  run.distribution->global_node = piece.global_node;
+  run.distribution->global_cell = piece.global_cell;
 
   request.problem.distribution = run.distribution;
   if (request.problem.threads == 0) {
@@ -318,6 +319,7 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     MPI_Comm_free(&node);
     request.problem.threads = std::max(1, omp_get_num_procs() / local);
   }
+  run.threads = request.problem.threads;
 
   // Every rank builds the problem and runs the optimizer: the same calls in the same order, so
   // an input error (a tangled cell that would move, a bad option) is raised on all of them.
@@ -382,6 +384,56 @@ int report(const parallel::Communicator& comm, const DistributedJob& job, optimi
   return result.interrupted() ? kExitInterrupted : kExitOk;
 }
 
+// After the shape stage, on every rank: the piece at the result (its ghost nodes from their
+// owners), do no harm's search against `start` (every rank moves its piece by the same t: the
+// decisions read reduced summaries only), then the scaled-Jacobian polish over node colours,
+// which moves the nodes the single process's polish moves. The problem is freed first (as the
+// single process does before the polish). Returns the piece's assessment, its summary reduced.
+template <int K>
+metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, const DistributedJob& job, PieceRun& run,
+                                        parallel::Piece<K>& piece, const metrics::QualitySummary* start,
+                                        optimizers::OptimizeResult& result) {
+  int own_nodes = 0;
+  for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
+  const auto assess = [&] {
+    metrics::QualityAssessment a = metrics::assess(piece.mesh);
+    a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
+    return a;
+  };
+  result.active_cells = static_cast<int>(run.problem->total_active_cells());
+  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
+  const Eigen::Matrix3Xd start_points = piece.mesh.points;
+  Eigen::Matrix3Xd end = run.problem->points_at(run.x.data());
+  run.problem.reset();
+  run.group->exchange(end);
+  piece.mesh.points = end;
+  metrics::QualityAssessment after = assess();
+  if (job.request.do_no_harm && start) {
+    const auto move_to = [&](double t) {
+      piece.mesh.points = t == 0.0 ? start_points : Eigen::Matrix3Xd(start_points + t * (end - start_points));
+    };
+    const auto place = [&](double t) {
+      move_to(t);
+      return assess();
+    };
+    result.no_harm = optimizers::keep_no_worse(place, move_to, *start, after);
+    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  }
+  if constexpr (K == 8) {
+    if (job.request.polish_scaled_jacobian && after.summary.tangled == 0) {
+      optimizers::SjPolishOptions polish;
+      polish.distribution = run.distribution;
+      polish.threads = run.threads;
+      polish.time_limit = job.request.options.time_limit - result.summary.wall_seconds;
+      polish.interrupt = job.request.options.interrupt;
+      const optimizers::SjPolishReport& p = *(result.sj_polish = optimizers::polish_scaled_jacobian(piece.mesh, polish));
+      if (p.moves > 0) after = assess();
+      result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + optimizers::describe(p);
+    }
+  }
+  return after;
+}
+
 constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
 constexpr const char* kPerRank = "per-rank pieces";
 
@@ -409,11 +461,24 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   int cut_faces = partition.cut_faces;
   MPI_Bcast(&cut_faces, 1, MPI_INT, 0, comm.comm());
 
+  // Do no harm compares with the start's summary, reduced from the pieces (its minima and maxima,
+  // which decide, are rank 0's exactly).
+  std::optional<metrics::QualitySummary> start;
+  if (job.request.do_no_harm) {
+    int own_nodes = 0;
+    for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
+    start = global_summary(comm, metrics::assess(piece.mesh).cells, piece.own_cells, own_nodes);
+  }
   PieceRun run = optimize_piece(comm, job.request, piece, nullptr);
   if (run.code >= 0) return run.code;
+  optimizers::OptimizeResult result;
+  result.before = before;
+  result.summary = run.summary;
+  result.shape_stage = true;
+  finish_piece(comm, job, run, piece, start ? &*start : nullptr, result);
 
   // Rank 0 gathers the positions of the nodes each rank owns.
-  const Eigen::Matrix3Xd points = run.problem->points_at(run.x.data());
+  const Eigen::Matrix3Xd& points = piece.mesh.points;
   std::vector<int> ids;
   std::vector<double> coordinates;
   for (std::size_t i = 0; i < piece.global_node.size(); ++i)
@@ -435,22 +500,10 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   MPI_Gatherv(coordinates.data(), static_cast<int>(coordinates.size()), MPI_DOUBLE, all_coordinates.data(),
               coordinate_counts.data(), coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
 
-  optimizers::OptimizeResult result;
-  result.before = before;
-  result.summary = run.summary;
-  result.shape_stage = true;
-  result.active_cells = static_cast<int>(run.problem->total_active_cells());
-  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
   if (root) {
-    const Eigen::Matrix3Xd start = whole->points;
     for (std::size_t i = 0; i < all_ids.size(); ++i)
       for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
     metrics::QualityAssessment after = metrics::assess(*whole);
-    if (job.request.do_no_harm) {
-      result.no_harm = optimizers::keep_no_worse(*whole, start, before, nullptr, after);
-      if (result.no_harm->applied)
-        result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
-    }
     result.after = std::move(after.summary);
     result.after_cells = std::move(after.cells);
     write_optimized(*whole, result, job.output);
@@ -482,32 +535,11 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
 
   PieceRun run = optimize_piece(comm, job.request, piece, &start.cells);
   if (run.code >= 0) return run.code;
-
-  // The ghost layer's nodes from their owners, so that this piece of OUT is complete.
-  const Eigen::Matrix3Xd start_points = piece.mesh.points;
-  Eigen::Matrix3Xd end = run.problem->points_at(run.x.data());
-  run.group->exchange(end);
-  piece.mesh.points = end;
-
   optimizers::OptimizeResult result;
   result.before = start.summary;
   result.summary = run.summary;
   result.shape_stage = true;
-  result.active_cells = static_cast<int>(run.problem->total_active_cells());
-  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
-  metrics::QualityAssessment after = assess();
-  if (job.request.do_no_harm) {
-    // Every rank moves its piece by the same t: the decisions read reduced summaries only.
-    const auto move_to = [&](double t) {
-      piece.mesh.points = t == 0.0 ? start_points : Eigen::Matrix3Xd(start_points + t * (end - start_points));
-    };
-    const auto place = [&](double t) {
-      move_to(t);
-      return assess();
-    };
-    result.no_harm = optimizers::keep_no_worse(place, move_to, start.summary, after);
-    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
-  }
+  const metrics::QualityAssessment after = finish_piece(comm, job, run, piece, &start.summary, result);
   result.after = after.summary;
 
   std::vector<mesh::PvtuArray> point_arrays, cell_arrays;

@@ -7,6 +7,7 @@ add_library(hexshape_optimizers
   laplace.cpp
   minimizer.cpp
   newton_colour.cpp
+  node_colouring.cpp
   node_map.cpp
   node_neighbourhood.cpp
   nlopt_optimizer.cpp

@@ -32,6 +32,8 @@ struct Distribution {
   std::shared_ptr<const ProcessGroup> group;
   int own_cells = 0;                // the mesh's first own_cells cells are this process's
   std::vector<std::uint8_t> owned;  // per mesh node: this process owns it
+  std::vector<int> global_node;     // per mesh node: its id in the whole mesh (node colours)
+  std::vector<int> global_cell;     // per mesh cell: its id in the whole mesh (the polish's order)
 };
 
 }  // namespace hexshape::optimizers

@@ -20,6 +20,7 @@
 // after each sweep. Converged when a sweep lowers F by less than `tolerance` relative, or moves
 // no node.
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/node_colouring.hpp"
 #include "optimizers/node_neighbourhood.hpp"
 #include "optimizers/node_newton.hpp"
 #include "optimizers/registry.hpp"
@@ -69,28 +70,14 @@ Incidence incidence_of(const Problem& problem, const NodeNeighbourhood& view) {
   return inc;
 }
 
-// Greedy colouring: node i takes the smallest colour no free node sharing a cell with it has.
-// Returns the nodes grouped by colour (increasing within each).
+// Greedy colouring (node_colouring.hpp) of the free nodes over the active cells, in node order.
 std::vector<std::vector<int>> colour_classes(const Problem& problem, const NodeNeighbourhood& view, const Incidence& inc) {
   const mesh::FreeNodes& free = problem.free_nodes();
-  const int nf = free.size();
-  std::vector<int> colour(nf, -1);
-  std::vector<int> seen_at;  // seen_at[c] == i: colour c is taken by a neighbour of i
-  std::vector<std::vector<int>> classes;
-  for (int i = 0; i < nf; ++i) {
+  return greedy_colour_classes(free.size(), [&](int i, auto&& f) {
     for (int a = inc.offsets[i]; a < inc.offsets[i + 1]; ++a)
       for (int v : view.cell_nodes(inc.cell[a]))
-        if (const int j = free.index[v]; j >= 0 && colour[j] >= 0) {
-          if (colour[j] >= static_cast<int>(seen_at.size())) seen_at.resize(colour[j] + 1, -1);
-          seen_at[colour[j]] = i;
-        }
-    int c = 0;
-    while (c < static_cast<int>(seen_at.size()) && seen_at[c] == i) ++c;
-    colour[i] = c;
-    if (c >= static_cast<int>(classes.size())) classes.resize(c + 1);
-    classes[c].push_back(i);
-  }
-  return classes;
+        if (const int j = free.index[v]; j >= 0) f(j);
+  });
 }
 
 // The Newton direction -H^-1 g, with H made positive definite when it is not.

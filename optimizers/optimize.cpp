@@ -336,12 +336,10 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     if (input) polish.anchor = &input->points;
     polish.time_limit = options.time_limit - result.summary.wall_seconds;
     polish.interrupt = options.interrupt;
+    polish.threads = request.problem.threads;
     const SjPolishReport& p = *(result.sj_polish = polish_scaled_jacobian(mesh, polish));
     if (p.moves > 0) after = metrics::assess(mesh);  // unmoved, the mesh is the one assessed
-    char line[200];
-    std::snprintf(line, sizeof line, "scaled-Jacobian polish: min SJ %.4g -> %.4g, worst condition %.4g -> %.4g (%ld node moves)",
-                  p.min_sj_before, p.min_sj_after, p.worst_condition_before, p.worst_condition_after, p.moves);
-    result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + std::string(line);
+    result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + describe(p);
   }
   finish(std::move(after));
   report_boundary();

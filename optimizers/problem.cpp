@@ -255,12 +255,18 @@ class CellProblem final : public Problem, private CellMeasure {
   const std::vector<int>& active_cells() const override { return active_; }
 
   const NodeNeighbourhood& neighbourhood() const override {
-    if (options_.distribution)
-      throw InputError("node-by-node smoothing (smart Laplace, worst-cg's presmoothing) is not available in a distributed run");
     if (!neighbourhood_)
       neighbourhood_ = make_node_neighbourhood<K>(cells_, topology_, points_, free_, node_map_, active_, gather_offsets_,
                                                   gather_, *this, threads_);
     return *neighbourhood_;
+  }
+
+  NodeColours node_colours() const override {
+    return mesh_node_colours<K>(cells_, static_cast<int>(points_.cols()), options_.distribution.get());
+  }
+
+  void exchange_positions(const double* x) override {
+    if (options_.distribution) sync(x);
   }
 
  protected:

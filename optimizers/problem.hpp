@@ -27,6 +27,7 @@
 #include "metrics/element_objective.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/distribution.hpp"
+#include "optimizers/node_colouring.hpp"
 #include "optimizers/node_map.hpp"
 
 #include <Eigen/Core>
@@ -68,8 +69,8 @@ struct ProblemOptions {
   metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
   // Set: the mesh is one piece of a partitioned mesh and F, its gradient and the quality are
   // those of the whole mesh (distribution.hpp); every process must then make the same calls.
-  // The node-local queries (Laplace-type methods, worst-cg's presmoothing) and a sliding boundary
-  // are not available then.
+  // A sliding boundary is not available then; of the node-local queries only colour passes
+  // with an exchange per colour (worst-cg's presmoothing) are right.
   std::shared_ptr<const Distribution> distribution;
 };
 
@@ -150,7 +151,16 @@ class Problem {
 
   // What node-by-node methods (laplace, smart-laplace, worst-cg's presmoothing) see: edge
   // neighbours, positions and the element condition around each free node (node_neighbourhood.hpp).
+  // Distributed, the nodes other processes own are where the last exchange put them
+  // (exchange_positions): only a pass over node colours with an exchange after each colour
+  // (worst-cg's presmoothing) sees the single process's positions.
   virtual const NodeNeighbourhood& neighbourhood() const = 0;
+  // The colours of the problem's mesh nodes (node_colouring.hpp); distributed, the same global
+  // colouring on every process (every process must call it).
+  virtual NodeColours node_colours() const = 0;
+  // Distributed: the positions at x of the nodes this process owns go to the processes that
+  // hold them, and theirs come here (one halo exchange); nothing on one process.
+  virtual void exchange_positions(const double* x) = 0;
 
   // The full point set at x (fixed nodes from the mesh).
   Eigen::Matrix3Xd points_at(const double* x) const;

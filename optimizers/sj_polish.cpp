@@ -2,12 +2,18 @@
 
 #include "mesh/element_geometry.hpp"
 #include "mesh/topology.hpp"
+#include "optimizers/node_colouring.hpp"
 #include "optimizers/node_map.hpp"
 
 #include <Eigen/Dense>
+#include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cstdint>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <vector>
 
@@ -152,6 +158,24 @@ class Polisher {
       : mesh_(mesh), options_(options), topology_(mesh::build_topology(mesh)) {
     const mesh::FreeNodes free = movable_nodes(mesh, topology_, options.surface.get());
     free_ = free.index;
+    threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
+    // A piece lists the cells around a node in its own order; the ascent direction depends on the
+    // order of the corner gradients, so they come in the whole mesh's cell order.
+    if (const Distribution* d = options.distribution.get(); d && !d->global_cell.empty())
+      for (int v = 0; v < mesh.num_points(); ++v) {
+        std::vector<std::pair<int, int>> around;
+        for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
+          around.push_back({d->global_cell[topology_.node_cells[e]], e});
+        std::sort(around.begin(), around.end());
+        std::vector<int> cells;
+        std::vector<std::uint8_t> corners;
+        for (const auto& [id, e] : around) {
+          cells.push_back(topology_.node_cells[e]);
+          corners.push_back(topology_.node_corners[e]);
+        }
+        std::copy(cells.begin(), cells.end(), topology_.node_cells.begin() + topology_.node_offsets[v]);
+        std::copy(corners.begin(), corners.end(), topology_.node_corners.begin() + topology_.node_offsets[v]);
+      }
     if (options.surface && options.off_surface > 0.0) {
       off_limit_ = options.off_surface * options.surface->diagonal();
       off_.assign(mesh.num_points(), 0);
@@ -162,21 +186,32 @@ class Polisher {
   SjPolishReport run() {
     const auto start = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-    const int m = mesh_.num_cells();
+    const Distribution* d = options_.distribution.get();
+    const Reduction& reduce = d ? static_cast<const Reduction&>(*d->group) : Reduction::local();
+    const int m = mesh_.num_cells(), own = d ? d->own_cells : m, threads = threads_;
     std::vector<double> sj(m);
     double threshold = kInf, deficit = 0.0;
+    // Every cell's SJ (a piece's ghost cells too: they order the nodes they share with own
+    // cells); the figures over the own cells, reduced. The shortfall below the band is summed
+    // in fixed point (units of 2^-24), so that it is exact: the same for any thread count or
+    // partition.
     auto measure = [&] {
-      double worst = 0.0, lowest = kInf, below = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst) reduction(min : lowest) reduction(+ : below)
+      double worst = 0.0, lowest = kInf;
+      long long below = 0;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : worst) reduction(min : lowest) reduction(+ : below)
       for (int c = 0; c < m; ++c) {
         const auto x = mesh::cell_points(mesh_, c);
         sj[c] = cell_sj(x);
+        if (c >= own) continue;
         worst = std::max(worst, cell_kappa(x));
         lowest = std::min(lowest, sj[c]);
-        below += std::max(0.0, threshold - sj[c]);
+        if (threshold < kInf) below += std::llround(std::ldexp(std::max(0.0, threshold - sj[c]), 24));
       }
-      deficit = below;
-      return std::pair{lowest, worst};
+      double maxima[2] = {worst, -lowest}, sums[1] = {static_cast<double>(below)};
+      reduce.max(maxima, 2);
+      reduce.sum(sums, 1);
+      deficit = sums[0];
+      return std::pair{-maxima[1], maxima[0]};
     };
     SjPolishReport report;
     std::tie(report.min_sj_before, report.worst_condition_before) = measure();
@@ -191,31 +226,31 @@ class Polisher {
     // (a min SJ pinned by fixed nodes does not stop the rest of the low tail from rising).
     threshold = lowest + options_.band;
     measure();
-    std::vector<std::pair<double, int>> order;
-    std::vector<std::uint8_t> queued(mesh_.num_points());
+    const NodeColours colours = mesh_node_colours<8>(mesh_.cells, mesh_.num_points(), d);
+    long moves = 0;
     for (int sweep = 0; sweep < options_.max_sweeps; ++sweep) {
-      order.clear();
-      std::fill(queued.begin(), queued.end(), 0);
-      std::vector<std::pair<double, int>> cells;
-      for (int c = 0; c < m; ++c)
-        if (sj[c] < lowest + options_.band) cells.push_back({sj[c], c});
-      std::sort(cells.begin(), cells.end());
-      for (const auto& [value, c] : cells)
-        for (int v : mesh_.cells[c])
-          if (free_[v] >= 0 && !queued[v] && static_cast<int>(order.size()) < options_.max_visits_per_sweep &&
-              report.visits + static_cast<long>(order.size()) < options_.max_visits) {
-            queued[v] = 1;
-            order.push_back({value, v});
-          }
-      if (order.empty()) break;  // nothing in the band can move, or the visits are spent
+      const long cap = std::min<long>(options_.max_visits_per_sweep, options_.max_visits - report.visits);
+      if (cap <= 0) break;  // the visits are spent
+      const std::vector<int> nodes = worst_nodes(sj, lowest + options_.band, cap, reduce);
+      // The visits of each colour over all processes.
+      std::vector<double> per_colour(colours.count, 0.0);
+      for (int v : nodes) per_colour[colours.colour[v]] += 1.0;
+      reduce.sum(per_colour.data(), colours.count);
+      if (std::all_of(per_colour.begin(), per_colour.end(), [](double n) { return n == 0.0; }))
+        break;  // nothing in the band can move
       bool stopped = false;
-      for (const auto& entry : order) {
-        report.moves += improve(entry.second);
-        ++report.visits;
-        if (elapsed() > options_.time_limit || (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed))) {
-          stopped = true;
-          break;
-        }
+      const std::vector<std::vector<int>> groups = group_by_colour(nodes, colours);
+      for (int c = 0; c < colours.count && !stopped; ++c) {
+        const std::vector<int>& group = groups[c];
+        const int n = static_cast<int>(group.size());
+        long accepted = 0;
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads) reduction(+ : accepted) if (n >= 64)
+        for (int t = 0; t < n; ++t) accepted += improve(group[t]);
+        moves += accepted;
+        report.visits += static_cast<long>(per_colour[c]);
+        if (d) d->group->exchange(mesh_.points);
+        const bool stop = elapsed() > options_.time_limit || (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed));
+        stopped = reduce.max_of(stop ? 1.0 : 0.0) > 0.0;
       }
       ++report.sweeps;
       const double before = lowest, deficit_before = deficit;
@@ -227,12 +262,68 @@ class Polisher {
       report.pulled = pull_back(report.min_sj_after, report.worst_condition_after);
       if (report.pulled > 0) std::tie(report.min_sj_after, report.worst_condition_after) = measure();
     }
+    double counts[2] = {static_cast<double>(moves), static_cast<double>(lifted_)};
+    reduce.sum(counts, 2);
+    report.moves = static_cast<long>(counts[0]);
+    report.lifted = static_cast<int>(counts[1]);
     report.seconds = elapsed();
-    report.lifted = lifted_;
     return report;
   }
 
  private:
+  // The free nodes (this process's own, distributed) of the cells below `band`, at most `cap`
+  // of them over all processes: those whose worst such cell has the lowest SJ, ties by global
+  // node id. The cut is found by bisection over the keys' order with counts reduced over the
+  // processes, so the set is the one a single process picks from the whole mesh.
+  std::vector<int> worst_nodes(const std::vector<double>& sj, double band, long cap, const Reduction& reduce) const {
+    const Distribution* d = options_.distribution.get();
+    struct Candidate {
+      double key;  // the SJ of the node's worst cell below the band (positive: untangled)
+      int id;      // global node id
+      int node;
+      bool operator<(const Candidate& o) const { return key != o.key ? key < o.key : id < o.id; }
+    };
+    std::vector<Candidate> candidates;
+    for (int v = 0; v < mesh_.num_points(); ++v) {
+      if (free_[v] < 0 || (d && !d->owned[v])) continue;
+      double key = kInf;
+      for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
+        if (const double s = sj[topology_.node_cells[e]]; s < band) key = std::min(key, s);
+      if (key < kInf) candidates.push_back({key, d && !d->global_node.empty() ? d->global_node[v] : v, v});
+    }
+    std::sort(candidates.begin(), candidates.end());
+    const auto count = [&](auto&& at_most) {
+      double n = static_cast<double>(std::partition_point(candidates.begin(), candidates.end(), at_most) - candidates.begin());
+      reduce.sum(&n, 1);
+      return static_cast<long>(n);
+    };
+    std::vector<int> nodes;
+    if (count([](const Candidate&) { return true; }) > cap) {
+      // The smallest key t with at least cap keys <= t (positive doubles order as their bits).
+      const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+      std::uint64_t lo = 0, hi = bits(reduce.max_of(candidates.empty() ? 0.0 : candidates.back().key));
+      while (lo < hi) {
+        const std::uint64_t mid = lo + (hi - lo) / 2;
+        const double t = std::bit_cast<double>(mid);
+        if (count([&](const Candidate& c) { return c.key <= t; }) >= cap) hi = mid;
+        else lo = mid + 1;
+      }
+      const double t = std::bit_cast<double>(hi);
+      // Then the smallest id g with cap nodes of key < t, or key t and id <= g.
+      long lo_id = 0, hi_id = std::numeric_limits<int>::max();
+      while (lo_id < hi_id) {
+        const long mid = lo_id + (hi_id - lo_id) / 2;
+        if (count([&](const Candidate& c) { return c.key < t || (c.key == t && c.id <= mid); }) >= cap) hi_id = mid;
+        else lo_id = mid + 1;
+      }
+      for (const Candidate& c : candidates)
+        if (c.key < t || (c.key == t && c.id <= hi_id)) nodes.push_back(c.node);
+    } else {
+      for (const Candidate& c : candidates) nodes.push_back(c.node);
+    }
+    return nodes;
+  }
+
   struct Local {
     double sj = kInf;     // smallest SJ that depends on the node (corners and centres)
     double kappa = 0.0;   // largest kappa/3 that depends on the node
@@ -391,11 +482,15 @@ class Polisher {
   const SjPolishOptions& options_;
   mesh::HexTopology topology_;
   std::vector<int> free_;
-  std::vector<Eigen::Vector3d> gradients_;
+  // Per thread: the nodes of one colour move in parallel.
+  static thread_local std::vector<Eigen::Vector3d> gradients_;
   std::vector<std::uint8_t> off_;  // per node: moves in space, not on the surface (off_surface > 0)
   double off_limit_ = 0.0;         // off_surface in the mesh's units
-  int lifted_ = 0;
+  std::atomic<int> lifted_{0};
+  int threads_ = 1;
 };
+
+thread_local std::vector<Eigen::Vector3d> Polisher::gradients_;
 
 }  // namespace
 
@@ -406,6 +501,13 @@ SjPolishReport polish_scaled_jacobian(mesh::CellMesh<K>& mesh, const SjPolishOpt
   } else {
     return {};
   }
+}
+
+std::string describe(const SjPolishReport& p) {
+  char line[200];
+  std::snprintf(line, sizeof line, "scaled-Jacobian polish: min SJ %.4g -> %.4g, worst condition %.4g -> %.4g (%ld node moves)",
+                p.min_sj_before, p.min_sj_after, p.worst_condition_before, p.worst_condition_after, p.moves);
+  return line;
 }
 
 template SjPolishReport polish_scaled_jacobian(mesh::CellMesh<8>&, const SjPolishOptions&);

@@ -4,9 +4,11 @@
 // (even as an L^q continuation) trades the SJ of a few cells for a lower worst kappa; the field
 // judges a hex mesh first by its minimum SJ, so this stage takes back what can be taken back.
 //
-// Node by node (Gauss-Seidel, worst cells first), over the free nodes of the cells whose SJ is
-// below `band` above the mesh's minimum: the local quality of node v is the smallest SJ over the
-// cells around v (Verdict's hex SJ: the 8 corners and the centre's principal axes). Its ascent
+// Node by node, colour by colour (node_colouring.hpp: no two nodes of one colour share a cell,
+// so the nodes of a colour move in parallel and the result does not depend on the thread count;
+// distributed, each process moves its own nodes of the colour, then one halo exchange), over
+// the free nodes of the cells whose SJ is below `band` above the mesh's minimum: the local
+// quality of node v is the smallest SJ over the cells around v (Verdict's hex SJ: the 8 corners and the centre's principal axes). Its ascent
 // direction is the shortest vector in the convex hull of the gradients of the nearly active
 // corner SJs (those within `active` of the local minimum; Freitag and Plassmann's non-smooth
 // max-min step), in the tangent space of its patch or curve for a sliding node. A step is
@@ -20,19 +22,22 @@
 // tangled: the stage only ever improves on what it was given. Hex meshes only (quads: no-op).
 #include "boundary/surface_model.hpp"
 #include "mesh/cell_mesh.hpp"
+#include "optimizers/distribution.hpp"
 
 #include <Eigen/Core>
 
 #include <atomic>
 #include <limits>
 #include <memory>
+#include <string>
 
 namespace hexshape::optimizers {
 
 struct SjPolishOptions {
   int max_sweeps = 40;
-  // A sweep visits the free nodes of the cells whose SJ is below min SJ + band, worst cells
-  // first, at most max_visits_per_sweep of them, and the stage at most max_visits in all: the
+  // A sweep visits the free nodes of the cells whose SJ is below min SJ + band, at most
+  // max_visits_per_sweep of them (those whose worst such cell has the lowest SJ, ties by global
+  // node id), and the stage at most max_visits in all: the
   // polycube meshes of meshes/real need under 2 000 visits in all, while on a perturbed grid the
   // band holds nearly every node (a 100^3 grid took minutes without the caps). Node visits, not
   // seconds, so that the same input gives the same result.
@@ -62,6 +67,10 @@ struct SjPolishOptions {
   // surface is then set there. 0: no pull.
   double max_displacement = 0.0;
   const Eigen::Matrix3Xd* anchor = nullptr;
+  int threads = 0;  // 0: OpenMP's default
+  // Set: the mesh is one piece of a partitioned mesh (distribution.hpp; fixed boundary only):
+  // each process moves the nodes it owns, and the result is the single process's.
+  std::shared_ptr<const Distribution> distribution;
 };
 
 struct SjPolishReport {
@@ -82,5 +91,8 @@ Eigen::Vector3d corner_kappa_gradient(const Eigen::Matrix<double, 3, 8>& x, int 
 
 template <int K>
 SjPolishReport polish_scaled_jacobian(mesh::CellMesh<K>& mesh, const SjPolishOptions& options);
+
+// The report in one clause for a run's reason ("scaled-Jacobian polish: min SJ a -> b, ...").
+std::string describe(const SjPolishReport& report);
 
 }  // namespace hexshape::optimizers

@@ -10,14 +10,17 @@
 //
 // Before the first stage, a few cheap sweeps over the nodes of the worst elements (condition at
 // or above `presmooth_above`) move each such node to the centroid of its edge neighbours when
-// that does not make the worst element around it worse (smart Laplace, Gauss-Seidel order).
+// that does not make the worst element around it worse (smart Laplace, colour by colour).
 // Near-degenerate elements otherwise set the step length of every global iteration; measured
 // on perturbed grids, the pass removes most CG iterations before the worst element is below 2.
 #include "optimizers/iteration_monitor.hpp"
+#include "optimizers/node_colouring.hpp"
 #include "optimizers/node_neighbourhood.hpp"
 #include "optimizers/problem_minimizer.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
+
+#include <omp.h>
 
 #include <cmath>
 
@@ -39,8 +42,11 @@ class WorstCg final : public Optimizer {
 
     const MinimizerOptions cg = paper_cg_minimizer(PaperCgSettings{}, problem);
     IterationMonitor monitor(problem, options, name());
-    for (int sweep = 0; sweep < presmooth_sweeps; ++sweep)
-      if (presmooth(problem.neighbourhood(), x, presmooth_above) == 0) break;
+    if (presmooth_sweeps > 0) {
+      const NodeColours colours = problem.node_colours();
+      for (int sweep = 0; sweep < presmooth_sweeps; ++sweep)
+        if (presmooth(problem, colours, x, presmooth_above) == 0) break;
+    }
     Eigen::VectorXd best = x;
     double best_worst = problem.quality(x.data()).max_condition;
     Summary total;
@@ -87,22 +93,37 @@ class WorstCg final : public Optimizer {
   }
 
  private:
-  // One smart-Laplace sweep over the nodes of the cells at or above `threshold`; returns the
-  // number of nodes moved.
-  static int presmooth(const NodeNeighbourhood& nodes, Eigen::VectorXd& x, double threshold) {
-    int moved = 0;
-    for (int i : nodes.free_nodes_of_cells_above(x.data(), threshold)) {
-      const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, x.data());
-      const double before = nodes.worst_condition_around(i, x.data());
-      const Eigen::Vector3d saved = x.segment<3>(3 * i);
-      x.segment<3>(3 * i) = centroid;
-      if (nodes.worst_condition_around(i, x.data()) <= before) {
-        ++moved;
-      } else {
-        x.segment<3>(3 * i) = saved;
+  // One smart-Laplace sweep over the nodes of the cells at or above `threshold`, colour by
+  // colour (node_colouring.hpp): the nodes of one colour share no cell, so they move in
+  // parallel with a result independent of the thread count; distributed, each process moves its
+  // own, then one halo exchange per colour. Returns the number of nodes moved (all processes).
+  static long presmooth(Problem& problem, const NodeColours& colours, Eigen::VectorXd& x, double threshold) {
+    const NodeNeighbourhood& nodes = problem.neighbourhood();
+    const mesh::FreeNodes& free = problem.free_nodes();
+    std::vector<int> bad = nodes.free_nodes_of_cells_above(x.data(), threshold);
+    for (int& i : bad) i = free.nodes[i];
+    const int threads = problem.options().threads > 0 ? problem.options().threads : omp_get_max_threads();
+    long moved = 0;
+    for (const std::vector<int>& group : group_by_colour(bad, colours)) {
+      const int n = static_cast<int>(group.size());
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(+ : moved) if (n >= 256)
+      for (int t = 0; t < n; ++t) {
+        const int i = free.index[group[t]];
+        const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, x.data());
+        const double before = nodes.worst_condition_around(i, x.data());
+        const Eigen::Vector3d saved = x.segment<3>(3 * i);
+        x.segment<3>(3 * i) = centroid;
+        if (nodes.worst_condition_around(i, x.data()) <= before) {
+          ++moved;
+        } else {
+          x.segment<3>(3 * i) = saved;
+        }
       }
+      problem.exchange_positions(x.data());
     }
-    return moved;
+    double total = static_cast<double>(moved);
+    problem.reduction().sum(&total, 1);
+    return static_cast<long>(total);
   }
 
   // Concatenates a stage's trace, numbering iterations and timing from the start of the run.

@@ -5,9 +5,12 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
   match NP   the run over NP ranks ends where the single process does: worst kappa/n and F within
              1e-9 relative, nothing tangled, "ranks" = NP, "elements_per_rank" sums to the cells
              with every rank holding some, and the halo/reduction counters are present; for
-             paper-cg (the paper's preset: culling, floor), lbfgs and worst-cg without presmoothing
-  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and the
-             scaled-Jacobian polish the same
+             paper-cg (the paper's preset: culling, floor), lbfgs, worst-cg without presmoothing
+             and the default (the fast preset: worst-cg with its presmoothing, then the
+             scaled-Jacobian polish, both colour passes: the polish's moves and visits are the
+             single process's)
+  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and
+             smart-laplace (one node at a time) the same
   pieces NP  IN a .pvtu of `hexshape partition --parts NP`, OUT a .pvtu: each rank reads and writes
              its own piece ("mpi": {"io": "per-rank pieces"}); the result is the one of the run that
              reads the .vtu on rank 0 (within 1e-12) and of the single process (1e-9), OUT's pieces
@@ -51,6 +54,7 @@ CONFIGURATIONS = {
     "paper-cg": ["--preset", "paper"],
     "lbfgs": ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"],
     "worst-cg": ["--optimizer", "worst-cg", "--settings", '{"presmooth_sweeps": 0}', "--p", "1.3", "--no-sj-polish"],
+    "default": [],
 }
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -81,6 +85,17 @@ with tempfile.TemporaryDirectory() as tmp:
             check(relative(f_s, f_d) <= 1e-9, f"{name}: F {f_d} against {f_s}")
             check(s["iterations"] == d["iterations"], f"{name}: iterations {d['iterations']} against {s['iterations']}")
             check(worst_s < s["before"]["condition"]["max"], f"{name}: the optimizer did not improve the worst element")
+            if name == "default":
+                sp, dp = s["sj_polish"], d["sj_polish"]
+                check(sp is not None and dp is not None and sp["moves"] > 0, f"{name}: the polish did not run: {sp} {dp}")
+                if sp and dp:
+                    check(sp["moves"] == dp["moves"] and sp["visits"] == dp["visits"] and sp["sweeps"] == dp["sweeps"],
+                          f"{name}: polish moves/visits/sweeps {dp['moves']}/{dp['visits']}/{dp['sweeps']} against "
+                          f"{sp['moves']}/{sp['visits']}/{sp['sweeps']}")
+                    for key in ("min_scaled_jacobian", "worst_condition"):
+                        check(relative(sp[key]["after"], dp[key]["after"]) <= 1e-9, f"{name}: polish {key} {dp[key]} against {sp[key]}")
+                check(relative(s["after"]["scaled_jacobian"]["min"], d["after"]["scaled_jacobian"]["min"]) <= 1e-9,
+                      f"{name}: min SJ {d['after']['scaled_jacobian']['min']} against {s['after']['scaled_jacobian']['min']}")
             mpi = d["mpi"]
             check(mpi["reductions_per_iteration"] > 0 and len(mpi["halo_bytes_per_exchange"]) == NP,
                   f"{name}: mpi counters {mpi}")
@@ -100,7 +115,7 @@ with tempfile.TemporaryDirectory() as tmp:
             check(q.returncode == 0, f"quality {path}: {q.stderr}")
             return json.loads(q.stdout) if q.returncode == 0 else None
 
-        for name in ("paper-cg", "worst-cg"):
+        for name in ("paper-cg", "worst-cg", "default"):
             common = ["--json", "--threads", "1", *CONFIGURATIONS[name]]
             serial = run(["optimize", grid, os.path.join(tmp, "serial.vtu"), *common])
             scattered_out = os.path.join(tmp, f"{name}_scattered.vtu")
@@ -196,12 +211,12 @@ with tempfile.TemporaryDirectory() as tmp:
         r = run(["run", os.path.join(tmp, "missing.json")], ranks=2, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
         check(r.returncode == 2 and len(lines) == 1 and "not distributed" in lines[0], f"run under np 2: {r.stderr!r}")
-        # The fast preset's scaled-Jacobian polish moves one node at a time: refused, naming the flag.
-        out = os.path.join(tmp, "polish.vtu")
-        r = run(["optimize", grid, out, "--optimizer", "lbfgs", "--quiet"], ranks=2, quiet_mpirun=True)
+        # smart-laplace moves one node at a time (Gauss-Seidel): refused, naming what runs instead.
+        out = os.path.join(tmp, "laplace.vtu")
+        r = run(["optimize", grid, out, "--optimizer", "smart-laplace", "--quiet"], ranks=2, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
-        check(r.returncode == 2 and len(lines) == 1 and "--no-sj-polish" in lines[0], f"polish under np 2: {r.stderr!r}")
-        check(not os.path.exists(out), "polish under np 2 wrote OUT")
+        check(r.returncode == 2 and len(lines) == 1 and "one node at a time" in lines[0], f"smart-laplace under np 2: {r.stderr!r}")
+        check(not os.path.exists(out), "smart-laplace under np 2 wrote OUT")
 
     elif CHECK == "kill":
         out = os.path.join(tmp, "killed.vtu")

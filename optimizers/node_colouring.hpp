@@ -1,0 +1,62 @@
+#pragma once
+// Node colours for the node-by-node passes (worst-cg's presmoothing, the scaled-Jacobian polish,
+// newton-colour): no two nodes of one colour share a cell. A node's move reads and writes only
+// the nodes of its cells, so the nodes of one colour move independently: in parallel (OpenMP),
+// in any order, with a result that depends on neither, and, distributed, on every rank at once
+// with one halo exchange per colour.
+//
+// mesh_node_colours colours every node of the cells (fixed ones too: the colouring is a property
+// of the mesh's connectivity alone, so every process agrees on it whatever it frees) greedily in
+// the order of a hash of the global node id: a node takes the smallest colour that none of the
+// nodes sharing a cell with it and coming earlier has. Distributed (Jones-Plassmann), a process
+// colours each node it owns once all its earlier neighbours have their colours, taking those of
+// other processes from their owners by halo exchanges until every node is coloured; the colours
+// are exactly those of one process colouring the whole mesh, so a distributed pass moves the
+// same nodes as the single process, in the same colour steps. The hash (not the id itself)
+// keeps the chains of "earlier neighbour" short, so few exchanges are needed: in id order a
+// chain crosses a structured grid.
+#include "optimizers/distribution.hpp"
+
+#include <array>
+#include <vector>
+
+namespace hexshape::optimizers {
+
+struct NodeColours {
+  std::vector<int> colour;  // per mesh node (-1: in no cell)
+  int count = 0;            // number of colours (over all processes)
+  int exchanges = 0;        // halo exchanges the distributed colouring took
+};
+
+// `distribution`: the mesh is a piece (distribution.hpp; its global_node ids, or the local ids
+// when empty, and its owners); null: the whole mesh.
+template <int K>
+NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int num_points, const Distribution* distribution);
+
+// The nodes `nodes` (mesh ids) grouped by colour, each group in the order of `nodes`.
+std::vector<std::vector<int>> group_by_colour(const std::vector<int>& nodes, const NodeColours& colours);
+
+// Greedy colouring in index order: item i takes the smallest colour that none of the items
+// for_each_neighbour(i, f) reports through f(j) (j < i already coloured; others ignored) has.
+// Returns the items grouped by colour, increasing within each.
+template <class ForEachNeighbour>
+std::vector<std::vector<int>> greedy_colour_classes(int items, ForEachNeighbour&& for_each_neighbour) {
+  std::vector<int> colour(items, -1);
+  std::vector<int> seen_at;  // seen_at[c] == i: colour c is taken by a neighbour of i
+  std::vector<std::vector<int>> classes;
+  for (int i = 0; i < items; ++i) {
+    for_each_neighbour(i, [&](int j) {
+      if (colour[j] < 0) return;
+      if (colour[j] >= static_cast<int>(seen_at.size())) seen_at.resize(colour[j] + 1, -1);
+      seen_at[colour[j]] = i;
+    });
+    int c = 0;
+    while (c < static_cast<int>(seen_at.size()) && seen_at[c] == i) ++c;
+    colour[i] = c;
+    if (c >= static_cast<int>(classes.size())) classes.resize(c + 1);
+    classes[c].push_back(i);
+  }
+  return classes;
+}
+
+}  // namespace hexshape::optimizers

@@ -1,0 +1,212 @@
+// The node colours of the colour passes (node_colouring.hpp) and the passes over them: worst-cg's
+// presmoothing and the scaled-Jacobian polish. Colours: no two nodes of one colour share a cell,
+// and a piece of a partitioned mesh gets the whole mesh's colours. Passes: the same bits for any
+// thread count, and the polish of the pieces (threads playing processes, exchanging positions
+// and reducing through a barrier, as MPI ranks do) is the polish of the whole mesh, bit for bit.
+#include "mesh/element_geometry.hpp"
+#include "metrics/quality.hpp"
+#include "optimizers/node_colouring.hpp"
+#include "optimizers/sj_polish.hpp"
+#include "parallel/partition.hpp"
+#include "tests/optimizers/optimizer_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <barrier>
+#include <set>
+#include <thread>
+
+namespace hexshape::testing {
+namespace {
+
+template <int K>
+void expect_valid_colouring(const mesh::CellMesh<K>& m, const optimizers::NodeColours& colours) {
+  ASSERT_EQ(static_cast<int>(colours.colour.size()), m.num_points());
+  for (int c = 0; c < m.num_cells(); ++c) {
+    std::set<int> seen;
+    for (int v : m.cells[c]) {
+      ASSERT_GE(colours.colour[v], 0) << "node " << v;
+      ASSERT_LT(colours.colour[v], colours.count);
+      EXPECT_TRUE(seen.insert(colours.colour[v]).second) << "two nodes of cell " << c << " share colour " << colours.colour[v];
+    }
+  }
+}
+
+TEST(NodeColours, NoTwoNodesOfOneColourShareACell) {
+  const mesh::HexMesh hexes = perturbed_box(7, 0.3, 1);
+  const optimizers::NodeColours h = optimizers::mesh_node_colours<8>(hexes.cells, hexes.num_points(), nullptr);
+  expect_valid_colouring(hexes, h);
+  // A structured grid needs 8 (a cell's nodes); the hash order costs a few more, not many.
+  EXPECT_GE(h.count, 8);
+  EXPECT_LE(h.count, 16);
+  const mesh::QuadMesh quads = mesh::structured_rectangle(9, 7);
+  const optimizers::NodeColours q = optimizers::mesh_node_colours<4>(quads.cells, quads.num_points(), nullptr);
+  expect_valid_colouring(quads, q);
+  EXPECT_GE(q.count, 4);
+  EXPECT_LE(q.count, 9);
+}
+
+// Threads playing the processes of a partitioned mesh: reductions and the halo exchange meet at
+// a barrier; the exchange goes through the whole mesh's point array, by global node id.
+class Ranks {
+ public:
+  explicit Ranks(int n, int nodes) : n_(n), slots_(n), points_(3, nodes), barrier_(n) {}
+
+  class Group final : public optimizers::ProcessGroup {
+   public:
+    Group(Ranks& ranks, int rank, const parallel::Piece<8>& piece) : ranks_(ranks), rank_(rank), piece_(piece) {}
+    int rank() const override { return rank_; }
+    int size() const override { return ranks_.n_; }
+    void sum(double* values, int count) const override { ranks_.combine(rank_, values, count, false); }
+    void max(double* values, int count) const override { ranks_.combine(rank_, values, count, true); }
+    void exchange(Eigen::Matrix3Xd& points) const override {
+      const int nodes = static_cast<int>(piece_.global_node.size());
+      for (int v = 0; v < nodes; ++v)
+        if (piece_.node_owner[v] == rank_) ranks_.points_.col(piece_.global_node[v]) = points.col(v);
+      ranks_.barrier_.arrive_and_wait();
+      for (int v = 0; v < nodes; ++v)
+        if (piece_.node_owner[v] != rank_) points.col(v) = ranks_.points_.col(piece_.global_node[v]);
+      ranks_.barrier_.arrive_and_wait();
+    }
+
+   private:
+    Ranks& ranks_;
+    int rank_;
+    const parallel::Piece<8>& piece_;
+  };
+
+ private:
+  void combine(int rank, double* values, int count, bool take_max) {
+    slots_[rank].assign(values, values + count);
+    barrier_.arrive_and_wait();
+    for (int i = 0; i < count; ++i) {
+      double r = slots_[0][i];
+      for (int k = 1; k < n_; ++k) r = take_max ? std::max(r, slots_[k][i]) : r + slots_[k][i];
+      values[i] = r;
+    }
+    barrier_.arrive_and_wait();
+  }
+
+  int n_;
+  std::vector<std::vector<double>> slots_;
+  Eigen::Matrix3Xd points_;
+  std::barrier<> barrier_;
+};
+
+std::shared_ptr<optimizers::Distribution> distribution_of(const parallel::Piece<8>& piece, int rank,
+                                                          std::shared_ptr<const optimizers::ProcessGroup> group) {
+  auto d = std::make_shared<optimizers::Distribution>();
+  d->group = std::move(group);
+  d->own_cells = piece.own_cells;
+  d->global_node = piece.global_node;
+  d->global_cell = piece.global_cell;
+  d->owned.resize(piece.node_owner.size());
+  for (std::size_t v = 0; v < piece.node_owner.size(); ++v) d->owned[v] = piece.node_owner[v] == rank;
+  return d;
+}
+
+// Runs work(rank, piece, distribution) on `parts` threads over the METIS pieces of m.
+template <class Work>
+void on_pieces(const mesh::HexMesh& m, int parts, std::vector<parallel::Piece<8>>& pieces, Work&& work) {
+  const parallel::Partition partition = parallel::partition_cells(m, parts);
+  pieces.clear();
+  for (int p = 0; p < parts; ++p) pieces.push_back(parallel::make_piece(m, partition, p));
+  Ranks ranks(parts, m.num_points());
+  std::vector<std::thread> threads;
+  for (int p = 0; p < parts; ++p)
+    threads.emplace_back([&, p] {
+      auto group = std::make_shared<Ranks::Group>(ranks, p, pieces[p]);
+      work(p, pieces[p], distribution_of(pieces[p], p, group));
+    });
+  for (auto& t : threads) t.join();
+}
+
+TEST(NodeColours, APieceGetsTheWholeMeshsColours) {
+  const mesh::HexMesh m = perturbed_box(8, 0.3, 5);
+  const optimizers::NodeColours whole = optimizers::mesh_node_colours<8>(m.cells, m.num_points(), nullptr);
+  for (int parts : {2, 3}) {
+    std::vector<parallel::Piece<8>> pieces;
+    std::vector<optimizers::NodeColours> colours(parts);
+    on_pieces(m, parts, pieces, [&](int p, parallel::Piece<8>& piece, std::shared_ptr<optimizers::Distribution> d) {
+      colours[p] = optimizers::mesh_node_colours<8>(piece.mesh.cells, piece.mesh.num_points(), d.get());
+    });
+    for (int p = 0; p < parts; ++p) {
+      EXPECT_EQ(colours[p].count, whole.count);
+      EXPECT_GE(colours[p].exchanges, 1);
+      for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
+        ASSERT_EQ(colours[p].colour[v], whole.colour[pieces[p].global_node[v]]) << parts << " parts, piece " << p << ", node " << v;
+    }
+  }
+}
+
+TEST(ColourPasses, ThePolishIsTheSameForAnyThreadCount) {
+  const mesh::HexMesh input = perturbed_box(10, 0.35, 4);
+  mesh::HexMesh one = input, two = input;
+  optimizers::SjPolishOptions o;
+  o.threads = 1;
+  const optimizers::SjPolishReport r1 = optimizers::polish_scaled_jacobian(one, o);
+  o.threads = 2;
+  const optimizers::SjPolishReport r2 = optimizers::polish_scaled_jacobian(two, o);
+  EXPECT_GT(r1.moves, 0);
+  EXPECT_EQ(r1.moves, r2.moves);
+  EXPECT_EQ(r1.visits, r2.visits);
+  EXPECT_EQ(r1.sweeps, r2.sweeps);
+  EXPECT_TRUE(one.points == two.points) << "the polish depends on the thread count";
+}
+
+// The pieces polished together end where the whole mesh does, with the visit caps binding (the
+// cut by worst cell and global id is the same set on the pieces as on the whole mesh).
+TEST(ColourPasses, ThePolishOfThePiecesIsThePolishOfTheWholeMesh) {
+  const mesh::HexMesh input = perturbed_box(9, 0.35, 6);
+  for (const long cap : {40L, 100000L}) {
+    optimizers::SjPolishOptions o;
+    o.threads = 1;
+    o.max_visits_per_sweep = static_cast<int>(cap);
+    o.max_visits = 3 * cap;
+    mesh::HexMesh whole = input;
+    const optimizers::SjPolishReport w = optimizers::polish_scaled_jacobian(whole, o);
+    EXPECT_GT(w.moves, 0);
+    if (cap == 40) {
+      EXPECT_EQ(w.visits, 120);
+    }
+    std::vector<parallel::Piece<8>> pieces;
+    std::vector<optimizers::SjPolishReport> reports(3);
+    on_pieces(input, 3, pieces, [&](int p, parallel::Piece<8>& piece, std::shared_ptr<optimizers::Distribution> d) {
+      optimizers::SjPolishOptions po = o;
+      po.distribution = d;
+      reports[p] = optimizers::polish_scaled_jacobian(piece.mesh, po);
+    });
+    for (int p = 0; p < 3; ++p) {
+      EXPECT_EQ(reports[p].moves, w.moves);
+      EXPECT_EQ(reports[p].visits, w.visits);
+      EXPECT_EQ(reports[p].sweeps, w.sweeps);
+      EXPECT_EQ(reports[p].min_sj_after, w.min_sj_after);
+      EXPECT_EQ(reports[p].worst_condition_after, w.worst_condition_after);
+      for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
+        ASSERT_TRUE(pieces[p].mesh.points.col(v) == whole.points.col(pieces[p].global_node[v]))
+            << "cap " << cap << ", piece " << p << ", local node " << v;
+    }
+  }
+}
+
+TEST(ColourPasses, WorstCgsPresmoothingIsTheSameForAnyThreadCount) {
+  const mesh::HexMesh m = perturbed_box(12, 0.45, 8);
+  optimizers::OptimizerOptions options;
+  options.max_iterations = 3;
+  options.settings = {{"presmooth_sweeps", 2}, {"presmooth_above", 1.5}, {"stages", 1}, {"stage_iterations", 1}};
+  optimizers::ProblemOptions p1, p2;
+  p1.threads = 1;
+  p2.threads = 2;
+  p1.p = p2.p = 1.3;
+  OptimizerRun one = run_optimizer(m, "worst-cg", "condition", p1, options);
+  OptimizerRun two = run_optimizer(m, "worst-cg", "condition", p2, options);
+  EXPECT_EQ(one.summary.final.tangled, 0);
+  EXPECT_LT(one.summary.final.max_condition, metrics::summarize(m).condition.max);
+  EXPECT_TRUE(one.x == two.x) << "the presmoothing (or the stage after it) depends on the thread count";
+  // The presmoothing moved nodes: without it the run ends elsewhere.
+  options.settings["presmooth_sweeps"] = 0;
+  EXPECT_FALSE(run_optimizer(m, "worst-cg", "condition", p1, options).x == one.x);
+}
+
+}  // namespace
+}  // namespace hexshape::testing
