@@ -7,8 +7,8 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              with every rank holding some, and the halo/reduction counters are present; for
              paper-cg (the paper's preset: culling, floor), lbfgs, worst-cg without presmoothing
              and the default (the fast preset: worst-cg with its presmoothing, then the
-             scaled-Jacobian polish, both colour passes: the polish's moves and visits are the
-             single process's)
+             scaled-Jacobian polish, both colour passes; their result within 1e-9); and the
+             colour passes alone (--max-iterations 0) write the single process's file, bit for bit
   nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and
              smart-laplace (one node at a time) the same
   pieces NP  IN a .pvtu of `hexshape partition --parts NP`, OUT a .pvtu: each rank reads and writes
@@ -86,12 +86,11 @@ with tempfile.TemporaryDirectory() as tmp:
             check(s["iterations"] == d["iterations"], f"{name}: iterations {d['iterations']} against {s['iterations']}")
             check(worst_s < s["before"]["condition"]["max"], f"{name}: the optimizer did not improve the worst element")
             if name == "default":
+                # The polish starts from the shape stage's result, which agrees to rounding only:
+                # its accepted steps may differ in number, its result not beyond 1e-9.
                 sp, dp = s["sj_polish"], d["sj_polish"]
                 check(sp is not None and dp is not None and sp["moves"] > 0, f"{name}: the polish did not run: {sp} {dp}")
                 if sp and dp:
-                    check(sp["moves"] == dp["moves"] and sp["visits"] == dp["visits"] and sp["sweeps"] == dp["sweeps"],
-                          f"{name}: polish moves/visits/sweeps {dp['moves']}/{dp['visits']}/{dp['sweeps']} against "
-                          f"{sp['moves']}/{sp['visits']}/{sp['sweeps']}")
                     for key in ("min_scaled_jacobian", "worst_condition"):
                         check(relative(sp[key]["after"], dp[key]["after"]) <= 1e-9, f"{name}: polish {key} {dp[key]} against {sp[key]}")
                 check(relative(s["after"]["scaled_jacobian"]["min"], d["after"]["scaled_jacobian"]["min"]) <= 1e-9,
@@ -103,6 +102,27 @@ with tempfile.TemporaryDirectory() as tmp:
             print(f"{name}: np {NP}: worst {worst_d:.12g} (single {worst_s:.12g}), F {f_d:.12g} (single {f_s:.12g}), "
                   f"{d['iterations']} iterations, {mpi['reductions_per_iteration']:.1f} reductions per iteration, "
                   f"elements per rank {per_rank}")
+
+        # The colour passes alone (no shape iteration: the presmoothing, then the polish) see the
+        # single process's positions at every colour step: the same moves and the same file.
+        common = ["--json", "--threads", "1", "--max-iterations", "0"]
+        serial = run(["optimize", grid, os.path.join(tmp, "passes_serial.vtu"), *common])
+        distributed = run(["optimize", grid, os.path.join(tmp, "passes_np.vtu"), *common], ranks=NP)
+        check(serial.returncode == 0 and distributed.returncode == 0, f"colour passes: {serial.stderr} {distributed.stderr}")
+        if not failures:
+            s, d = json.loads(serial.stdout), json.loads(distributed.stdout)
+            sp, dp = s["sj_polish"], d["sj_polish"]
+            check(sp["moves"] > 0 and (sp["moves"], sp["visits"], sp["sweeps"]) == (dp["moves"], dp["visits"], dp["sweeps"]),
+                  f"colour passes: polish {dp} against {sp}")
+            check(d["after"]["condition"]["max"] == s["after"]["condition"]["max"] and
+                  d["after"]["scaled_jacobian"]["min"] == s["after"]["scaled_jacobian"]["min"],
+                  f"colour passes: after {d['after']['condition']['max']!r}, {d['after']['scaled_jacobian']['min']!r} against "
+                  f"{s['after']['condition']['max']!r}, {s['after']['scaled_jacobian']['min']!r}")
+            check(s["after"]["condition"]["max"] < 0.1 * s["before"]["condition"]["max"], "colour passes: the presmoothing did nothing")
+            with open(os.path.join(tmp, "passes_serial.vtu"), "rb") as a, open(os.path.join(tmp, "passes_np.vtu"), "rb") as b:
+                check(a.read() == b.read(), f"colour passes: np {NP} wrote another file than the single process")
+            print(f"colour passes: np {NP}: worst {d['after']['condition']['max']!r}, min SJ {d['after']['scaled_jacobian']['min']!r}, "
+                  f"polish {dp['moves']} moves in {dp['visits']} visits: the single process's bits")
 
     elif CHECK == "pieces":
         parts = os.path.join(tmp, "parts")
