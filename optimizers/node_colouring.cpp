@@ -58,21 +58,28 @@ NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int 
     if (pending[v] == 0) ready.push_back(v);
   }
   // u has its colour: each later node it shares cells with waits for one incidence fewer (all
-  // the cells of an owned node are in the piece, so its counts are complete).
+  // the cells of an owned node are in the piece, so its counts are complete). The nodes still
+  // uncoloured around a coloured node are exactly its later ones (its owner coloured it after
+  // all its earlier ones), so no key is compared here.
   const auto release = [&](int u) {
     for_each_neighbour(u, [&](int w) {
-      if (mine(w) && earlier(u, w) && --pending[w] == 0) ready.push_back(w);
+      if (out.colour[w] < 0 && mine(w) && --pending[w] == 0) ready.push_back(w);
     });
   };
   std::vector<int> seen_at;  // seen_at[c] == v: colour c is taken by a neighbour of v
   int colours = 0;
+  // One pass over v's neighbours: the colours of the earlier ones (all coloured) are taken, the
+  // later ones (uncoloured) are released.
   const auto colour_ready = [&] {
     while (!ready.empty()) {
       const int v = ready.back();
       ready.pop_back();
       for_each_neighbour(v, [&](int u) {
         const int c = out.colour[u];
-        if (c < 0) return;
+        if (c < 0) {
+          if (mine(u) && --pending[u] == 0) ready.push_back(u);
+          return;
+        }
         if (c >= static_cast<int>(seen_at.size())) seen_at.resize(c + 1, -1);
         seen_at[c] = v;
       });
@@ -81,7 +88,6 @@ NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int 
       out.colour[v] = c;
       colours = std::max(colours, c + 1);
       --uncoloured;
-      release(v);
     }
   };
   colour_ready();

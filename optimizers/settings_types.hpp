@@ -52,7 +52,11 @@ struct WorstCgSettings {
   int stage_iterations = 300;     // iteration cap of each stage
   double stage_tolerance = 1e-9;  // relative decrease of F that ends a stage
   double presmooth_above = 5.0;   // presmooth the nodes of cells at or above this condition
-  int presmooth_sweeps = 2;       // smart-Laplace sweeps before the first stage (0: none)
+  // Smart-Laplace sweeps (colour passes) before the first stage (0: none). 3: in colour order
+  // two sweeps left one cell of the 100^3 benchmark grid at kappa/3 7.3 (Gauss-Seidel in node
+  // order had all below 5), which doubled the shape stage's evaluations; the third sweep is
+  // cheap (bad cells' nodes only) and ends where node order did (bench/README.md).
+  int presmooth_sweeps = 3;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
