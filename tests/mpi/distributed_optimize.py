@@ -5,9 +5,12 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
   match NP   the run over NP ranks ends where the single process does: worst kappa/n and F within
              1e-9 relative, nothing tangled, "ranks" = NP, "elements_per_rank" sums to the cells
              with every rank holding some, and the halo/reduction counters are present; for
-             paper-cg (the paper's preset: culling, floor), lbfgs and worst-cg without presmoothing
-  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and the
-             scaled-Jacobian polish the same
+             paper-cg (the paper's preset: culling, floor), lbfgs, worst-cg without presmoothing
+             and the default (the fast preset: worst-cg with its presmoothing, then the
+             scaled-Jacobian polish, both colour passes; their result within 1e-9); and the
+             colour passes alone (--max-iterations 0) write the single process's file, bit for bit
+  nlopt      nlopt:LD_LBFGS under np 2: exit 2, one line on stderr, no output file; `run` and
+             smart-laplace (one node at a time) the same
   pieces NP  IN a .pvtu of `hexshape partition --parts NP`, OUT a .pvtu: each rank reads and writes
              its own piece ("mpi": {"io": "per-rank pieces"}); the result is the one of the run that
              reads the .vtu on rank 0 (within 1e-12) and of the single process (1e-9), OUT's pieces
@@ -51,6 +54,7 @@ CONFIGURATIONS = {
     "paper-cg": ["--preset", "paper"],
     "lbfgs": ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"],
     "worst-cg": ["--optimizer", "worst-cg", "--settings", '{"presmooth_sweeps": 0}', "--p", "1.3", "--no-sj-polish"],
+    "default": [],
 }
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -81,6 +85,16 @@ with tempfile.TemporaryDirectory() as tmp:
             check(relative(f_s, f_d) <= 1e-9, f"{name}: F {f_d} against {f_s}")
             check(s["iterations"] == d["iterations"], f"{name}: iterations {d['iterations']} against {s['iterations']}")
             check(worst_s < s["before"]["condition"]["max"], f"{name}: the optimizer did not improve the worst element")
+            if name == "default":
+                # The polish starts from the shape stage's result, which agrees to rounding only:
+                # its accepted steps may differ in number, its result not beyond 1e-9.
+                sp, dp = s["sj_polish"], d["sj_polish"]
+                check(sp is not None and dp is not None and sp["moves"] > 0, f"{name}: the polish did not run: {sp} {dp}")
+                if sp and dp:
+                    for key in ("min_scaled_jacobian", "worst_condition"):
+                        check(relative(sp[key]["after"], dp[key]["after"]) <= 1e-9, f"{name}: polish {key} {dp[key]} against {sp[key]}")
+                check(relative(s["after"]["scaled_jacobian"]["min"], d["after"]["scaled_jacobian"]["min"]) <= 1e-9,
+                      f"{name}: min SJ {d['after']['scaled_jacobian']['min']} against {s['after']['scaled_jacobian']['min']}")
             mpi = d["mpi"]
             check(mpi["reductions_per_iteration"] > 0 and len(mpi["halo_bytes_per_exchange"]) == NP,
                   f"{name}: mpi counters {mpi}")
@@ -88,6 +102,27 @@ with tempfile.TemporaryDirectory() as tmp:
             print(f"{name}: np {NP}: worst {worst_d:.12g} (single {worst_s:.12g}), F {f_d:.12g} (single {f_s:.12g}), "
                   f"{d['iterations']} iterations, {mpi['reductions_per_iteration']:.1f} reductions per iteration, "
                   f"elements per rank {per_rank}")
+
+        # The colour passes alone (no shape iteration: the presmoothing, then the polish) see the
+        # single process's positions at every colour step: the same moves and the same file.
+        common = ["--json", "--threads", "1", "--max-iterations", "0"]
+        serial = run(["optimize", grid, os.path.join(tmp, "passes_serial.vtu"), *common])
+        distributed = run(["optimize", grid, os.path.join(tmp, "passes_np.vtu"), *common], ranks=NP)
+        check(serial.returncode == 0 and distributed.returncode == 0, f"colour passes: {serial.stderr} {distributed.stderr}")
+        if not failures:
+            s, d = json.loads(serial.stdout), json.loads(distributed.stdout)
+            sp, dp = s["sj_polish"], d["sj_polish"]
+            check(sp["moves"] > 0 and (sp["moves"], sp["visits"], sp["sweeps"]) == (dp["moves"], dp["visits"], dp["sweeps"]),
+                  f"colour passes: polish {dp} against {sp}")
+            check(d["after"]["condition"]["max"] == s["after"]["condition"]["max"] and
+                  d["after"]["scaled_jacobian"]["min"] == s["after"]["scaled_jacobian"]["min"],
+                  f"colour passes: after {d['after']['condition']['max']!r}, {d['after']['scaled_jacobian']['min']!r} against "
+                  f"{s['after']['condition']['max']!r}, {s['after']['scaled_jacobian']['min']!r}")
+            check(s["after"]["condition"]["max"] < 0.1 * s["before"]["condition"]["max"], "colour passes: the presmoothing did nothing")
+            with open(os.path.join(tmp, "passes_serial.vtu"), "rb") as a, open(os.path.join(tmp, "passes_np.vtu"), "rb") as b:
+                check(a.read() == b.read(), f"colour passes: np {NP} wrote another file than the single process")
+            print(f"colour passes: np {NP}: worst {d['after']['condition']['max']!r}, min SJ {d['after']['scaled_jacobian']['min']!r}, "
+                  f"polish {dp['moves']} moves in {dp['visits']} visits: the single process's bits")
 
     elif CHECK == "pieces":
         parts = os.path.join(tmp, "parts")
@@ -100,7 +135,7 @@ with tempfile.TemporaryDirectory() as tmp:
             check(q.returncode == 0, f"quality {path}: {q.stderr}")
             return json.loads(q.stdout) if q.returncode == 0 else None
 
-        for name in ("paper-cg", "worst-cg"):
+        for name in ("paper-cg", "worst-cg", "default"):
             common = ["--json", "--threads", "1", *CONFIGURATIONS[name]]
             serial = run(["optimize", grid, os.path.join(tmp, "serial.vtu"), *common])
             scattered_out = os.path.join(tmp, f"{name}_scattered.vtu")
@@ -196,12 +231,12 @@ with tempfile.TemporaryDirectory() as tmp:
         r = run(["run", os.path.join(tmp, "missing.json")], ranks=2, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
         check(r.returncode == 2 and len(lines) == 1 and "not distributed" in lines[0], f"run under np 2: {r.stderr!r}")
-        # The fast preset's scaled-Jacobian polish moves one node at a time: refused, naming the flag.
-        out = os.path.join(tmp, "polish.vtu")
-        r = run(["optimize", grid, out, "--optimizer", "lbfgs", "--quiet"], ranks=2, quiet_mpirun=True)
+        # smart-laplace moves one node at a time (Gauss-Seidel): refused, naming what runs instead.
+        out = os.path.join(tmp, "laplace.vtu")
+        r = run(["optimize", grid, out, "--optimizer", "smart-laplace", "--quiet"], ranks=2, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
-        check(r.returncode == 2 and len(lines) == 1 and "--no-sj-polish" in lines[0], f"polish under np 2: {r.stderr!r}")
-        check(not os.path.exists(out), "polish under np 2 wrote OUT")
+        check(r.returncode == 2 and len(lines) == 1 and "one node at a time" in lines[0], f"smart-laplace under np 2: {r.stderr!r}")
+        check(not os.path.exists(out), "smart-laplace under np 2 wrote OUT")
 
     elif CHECK == "kill":
         out = os.path.join(tmp, "killed.vtu")
