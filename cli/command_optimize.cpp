@@ -20,7 +20,6 @@ namespace {
 
 // The input is tangled and the untangling stage could not untangle it (with the boundary and
 // fixed nodes where they are), or ran out of time.
-constexpr int kExitUntangleFailed = 4;
 
 void print_boundary(const optimizers::OptimizeResult& r) {
   if (!r.boundary) return;

@@ -22,5 +22,7 @@ int command_partition(const Args& args);
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInputError = 1;
 inline constexpr int kExitUsage = 2;
+// The input could not be untangled with its boundary and fixed nodes where they are.
+inline constexpr int kExitUntangleFailed = 4;
 
 }  // namespace hexshape::cli

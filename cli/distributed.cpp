@@ -171,7 +171,6 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   if (request.polish_scaled_jacobian)
     return "optimize: the scaled-Jacobian polish (the fast preset's) moves one node at a time and" + where + "; add --no-sj-polish";
   if (request.boundary == optimizers::BoundaryMode::kSlide) return "optimize: --boundary slide" + where + "; use --boundary fixed";
-  if (request.untangle == optimizers::UntangleMode::kAlways) return "optimize: --untangle always" + where;
   return "";
 }
 
@@ -291,15 +290,22 @@ struct PieceRun {
   int code = -1;
   std::shared_ptr<MpiProcessGroup> group;
   std::shared_ptr<optimizers::Distribution> distribution;
+  std::optional<optimizers::UntangleResult> untangle;  // set when the untangling stage ran
   std::unique_ptr<optimizers::Problem> problem;
   Eigen::VectorXd x;
   optimizers::Summary summary;
   long reductions = 0, exchanges = 0;
 };
 
+bool untangle_failed(const PieceRun& run) { return run.untangle && !run.untangle->success(); }
+
+// `tangled`: the input's tangled cells over all ranks. When the untangling stage runs (as in
+// optimize(): a tangled input, or --untangle always), every rank untangles its part together and
+// piece.mesh becomes the untangled piece (its ghost nodes included); when it fails, nothing else
+// runs. `qualities` are those of the input, used only when it was not untangled.
 template <int K>
-PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::OptimizeRequest request, const parallel::Piece<K>& piece,
-                        const std::vector<metrics::ElementQuality>* qualities) {
+PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::OptimizeRequest request, parallel::Piece<K>& piece,
+                        const std::vector<metrics::ElementQuality>* qualities, int tangled) {
   PieceRun run;
   run.group = std::make_shared<MpiProcessGroup>(comm, piece);
   run.distribution = std::make_shared<optimizers::Distribution>();
@@ -319,6 +325,34 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     request.problem.threads = std::max(1, omp_get_num_procs() / local);
   }
 
+  const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
+  const bool untangles = request.untangle == optimizers::UntangleMode::kAlways ||
+                         (request.untangle == optimizers::UntangleMode::kAuto && tangled > 0);
+  if (untangles) {
+    optimizers::UntangleOptions u = request.untangling;
+    u.time_limit = std::min(u.time_limit, request.options.time_limit);
+    u.interrupt = request.options.interrupt;
+    u.progress = request.options.progress;
+    u.threads = request.problem.threads;
+    u.distribution = run.distribution;
+    try {
+      run.untangle = optimizers::untangle(piece.mesh, u);
+    } catch (const InputError&) {
+      // Raised on every rank alike, before any reduction of the stage (the settings, the kind of mesh).
+      if (comm.rank() == 0) throw;
+      run.code = kExitInputError;
+      return run;
+    }
+    if (!run.untangle->success()) {
+      run.summary = run.untangle->summary;
+      run.reductions = comm.reductions() - reductions_before;
+      run.exchanges = run.group->exchanges() - exchanges_before;
+      return run;
+    }
+    request.options.time_limit -= run.untangle->summary.wall_seconds;
+    qualities = nullptr;
+  }
+
   // Every rank builds the problem and runs the optimizer: the same calls in the same order, so
   // an input error (a tangled cell that would move, a bad option) is raised on all of them.
   try {
@@ -332,7 +366,8 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   }
   const std::unique_ptr<optimizers::Optimizer> optimizer = optimizers::make_optimizer(request.optimizer);
   run.x = run.problem->initial_point();
-  const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
+  // The counters of the shape stage alone (the untangling stage's are in its own figures).
+  const long shape_reductions = comm.reductions(), shape_exchanges = run.group->exchanges();
   try {
     run.summary = optimizer->minimize(*run.problem, run.x, request.options);
   } catch (const std::exception& e) {
@@ -340,8 +375,8 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     std::fprintf(stderr, "hexshape: error: rank %d: %s\n", comm.rank(), e.what());
     MPI_Abort(comm.comm(), kExitInputError);
   }
-  run.reductions = comm.reductions() - reductions_before;
-  run.exchanges = run.group->exchanges() - exchanges_before;
+  run.reductions = comm.reductions() - shape_reductions;
+  run.exchanges = run.group->exchanges() - shape_exchanges;
   return run;
 }
 
@@ -382,6 +417,35 @@ int report(const parallel::Communicator& comm, const DistributedJob& job, optimi
   return result.interrupted() ? kExitInterrupted : kExitOk;
 }
 
+// The untangling stage failed: as one process, rank 0 prints the JSON (no output) or the summary,
+// then the error line; nothing is written. `after`: the best mesh reached (rank 0's is used).
+int report_untangle_failure(const parallel::Communicator& comm, const DistributedJob& job, optimizers::OptimizeResult& result,
+                            const PieceRun& run, const metrics::QualitySummary& after) {
+  const std::vector<int> own_cells = gather_one(comm, run.distribution->own_cells, MPI_INT);
+  const optimizers::UntangleResult& u = *run.untangle;
+  const int code = u.summary.status == optimizers::Status::kInterrupted ? kExitInterrupted : kExitUntangleFailed;
+  // The others exit 0 and rank 0's code is mpirun's: another rank's non-zero exit first would make
+  // mpirun end rank 0 while it reports.
+  if (comm.rank() != 0) return kExitOk;
+  result.summary = u.summary;
+  result.summary.reason = "could not untangle: " + u.summary.reason;
+  result.after = after;
+  if (job.json) {
+    nlohmann::json j = optimizers::to_json(result);
+    j["input"] = job.input;
+    j["output"] = nullptr;
+    j["ranks"] = comm.size();
+    j["elements_per_rank"] = own_cells;
+    j["mpi"] = {{"reductions", run.reductions}, {"halo_exchanges", run.exchanges}};
+    std::cout << j.dump(2) << "\n";
+  } else if (!job.quiet) {
+    print_summary(result, std::string());
+  }
+  std::cerr << "hexshape: error: could not untangle " << job.input << ": " << u.summary.reason
+            << "; nothing written (a distributed run writes no partial result)\n";
+  return code;
+}
+
 constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
 constexpr const char* kPerRank = "per-rank pieces";
 
@@ -393,12 +457,11 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   parallel::Partition partition;
   if (const int code = on_root(comm, [&] {
         before = metrics::summarize(*whole);
-        if (before.tangled > 0 && job.request.untangle != optimizers::UntangleMode::kNever)
-          throw InputError(job.input + ": " + std::to_string(before.tangled) +
-                           " tangled cells: the untangling stage cannot run distributed; untangle with one process first");
         partition = parallel::partition_cells(*whole, comm.size());
       }))
     return code;
+  int tangled = before.tangled;
+  MPI_Bcast(&tangled, 1, MPI_INT, 0, comm.comm());
   if (root) {
     for (int part = 1; part < comm.size(); ++part)
       send_piece(parallel::make_piece(*whole, partition, part), part, comm.comm());
@@ -409,45 +472,57 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   int cut_faces = partition.cut_faces;
   MPI_Bcast(&cut_faces, 1, MPI_INT, 0, comm.comm());
 
-  PieceRun run = optimize_piece(comm, job.request, piece, nullptr);
+  PieceRun run = optimize_piece(comm, job.request, piece, nullptr, tangled);
   if (run.code >= 0) return run.code;
 
-  // Rank 0 gathers the positions of the nodes each rank owns.
-  const Eigen::Matrix3Xd points = run.problem->points_at(run.x.data());
-  std::vector<int> ids;
-  std::vector<double> coordinates;
-  for (std::size_t i = 0; i < piece.global_node.size(); ++i)
-    if (run.distribution->owned[i]) {
-      ids.push_back(piece.global_node[i]);
-      for (int d = 0; d < 3; ++d) coordinates.push_back(points(d, static_cast<Eigen::Index>(i)));
+  // Rank 0 gathers into the whole mesh the positions of the nodes each rank owns.
+  const auto gather_points = [&](const Eigen::Matrix3Xd& points) {
+    std::vector<int> ids;
+    std::vector<double> coordinates;
+    for (std::size_t i = 0; i < piece.global_node.size(); ++i)
+      if (run.distribution->owned[i]) {
+        ids.push_back(piece.global_node[i]);
+        for (int d = 0; d < 3; ++d) coordinates.push_back(points(d, static_cast<Eigen::Index>(i)));
+      }
+    const std::vector<int> counts = gather_one(comm, static_cast<int>(ids.size()), MPI_INT);
+    std::vector<int> offsets(counts.size() + 1, 0), coordinate_counts(counts.size()), coordinate_offsets(counts.size());
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      offsets[r + 1] = offsets[r] + counts[r];
+      coordinate_counts[r] = 3 * counts[r];
+      coordinate_offsets[r] = 3 * offsets[r];
     }
-  const std::vector<int> counts = gather_one(comm, static_cast<int>(ids.size()), MPI_INT);
-  std::vector<int> offsets(counts.size() + 1, 0), coordinate_counts(counts.size()), coordinate_offsets(counts.size());
-  for (std::size_t r = 0; r < counts.size(); ++r) {
-    offsets[r + 1] = offsets[r] + counts[r];
-    coordinate_counts[r] = 3 * counts[r];
-    coordinate_offsets[r] = 3 * offsets[r];
-  }
-  std::vector<int> all_ids(root ? offsets.back() : 0);
-  std::vector<double> all_coordinates(3 * all_ids.size());
-  MPI_Gatherv(ids.data(), static_cast<int>(ids.size()), MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, 0,
-              comm.comm());
-  MPI_Gatherv(coordinates.data(), static_cast<int>(coordinates.size()), MPI_DOUBLE, all_coordinates.data(),
-              coordinate_counts.data(), coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
+    std::vector<int> all_ids(root ? offsets.back() : 0);
+    std::vector<double> all_coordinates(3 * all_ids.size());
+    MPI_Gatherv(ids.data(), static_cast<int>(ids.size()), MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, 0,
+                comm.comm());
+    MPI_Gatherv(coordinates.data(), static_cast<int>(coordinates.size()), MPI_DOUBLE, all_coordinates.data(),
+                coordinate_counts.data(), coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
+    for (std::size_t i = 0; i < all_ids.size(); ++i)
+      for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
+  };
 
   optimizers::OptimizeResult result;
   result.before = before;
+  result.untangle = run.untangle;
+  if (run.untangle) gather_points(piece.mesh.points);  // the untangled mesh (or the best one reached)
+  if (untangle_failed(run)) {
+    metrics::QualitySummary after;
+    if (root) after = metrics::summarize(*whole);
+    return report_untangle_failure(comm, job, result, run, after);
+  }
+  metrics::QualitySummary start_summary = before;
+  if (root && run.untangle) start_summary = metrics::summarize(*whole);
+  const Eigen::Matrix3Xd start = root ? whole->points : Eigen::Matrix3Xd();
+  gather_points(run.problem->points_at(run.x.data()));
+
   result.summary = run.summary;
   result.shape_stage = true;
   result.active_cells = static_cast<int>(run.problem->total_active_cells());
   result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
   if (root) {
-    const Eigen::Matrix3Xd start = whole->points;
-    for (std::size_t i = 0; i < all_ids.size(); ++i)
-      for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
     metrics::QualityAssessment after = metrics::assess(*whole);
     if (job.request.do_no_harm) {
-      result.no_harm = optimizers::keep_no_worse(*whole, start, before, nullptr, after);
+      result.no_harm = optimizers::keep_no_worse(*whole, start, start_summary, nullptr, after);
       if (result.no_harm->applied)
         result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
     }
@@ -472,16 +547,17 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
     a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
     return a;
   };
-  const metrics::QualityAssessment start = assess();
-  if (start.summary.tangled > 0 && job.request.untangle != optimizers::UntangleMode::kNever) {
-    if (!root) return kExitInputError;
-    throw InputError(job.input + ": " + std::to_string(start.summary.tangled) +
-                     " tangled cells: the untangling stage cannot run distributed; untangle with one process first");
-  }
+  const metrics::QualityAssessment input = assess();
   const int cut_faces = count_cut_faces(comm, piece);
 
-  PieceRun run = optimize_piece(comm, job.request, piece, &start.cells);
+  PieceRun run = optimize_piece(comm, job.request, piece, &input.cells, input.summary.tangled);
   if (run.code >= 0) return run.code;
+  optimizers::OptimizeResult result;
+  result.before = input.summary;
+  result.untangle = run.untangle;
+  if (untangle_failed(run)) return report_untangle_failure(comm, job, result, run, assess().summary);
+  // Where the shape stage started: the untangled piece when untangling ran.
+  const metrics::QualitySummary start_summary = run.untangle ? assess().summary : input.summary;
 
   // The ghost layer's nodes from their owners, so that this piece of OUT is complete.
   const Eigen::Matrix3Xd start_points = piece.mesh.points;
@@ -489,8 +565,6 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
   run.group->exchange(end);
   piece.mesh.points = end;
 
-  optimizers::OptimizeResult result;
-  result.before = start.summary;
   result.summary = run.summary;
   result.shape_stage = true;
   result.active_cells = static_cast<int>(run.problem->total_active_cells());
@@ -505,7 +579,7 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
       move_to(t);
       return assess();
     };
-    result.no_harm = optimizers::keep_no_worse(place, move_to, start.summary, after);
+    result.no_harm = optimizers::keep_no_worse(place, move_to, start_summary, after);
     if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }
   result.after = after.summary;

@@ -12,9 +12,10 @@
 // from each rank's own cells, rank r writes piece r of OUT and rank 0 the index after every piece
 // is in place ("mpi": {"io": "per-rank pieces"}).
 //
+// A tangled input is untangled first, distributed the same way (optimizers/untangle_problem.hpp).
 // Not distributed (refused with one line under np > 1; with one process under mpirun they run
 // as without it): NLopt's serial algorithms, the node-by-node smoothers, worst-cg's
-// presmoothing, the untangling stage and the sliding boundary.
+// presmoothing, the untangling-only optimizers and the sliding boundary.
 #include "cli/commands.hpp"
 #include "optimizers/optimize.hpp"
 

@@ -34,4 +34,17 @@ struct Distribution {
   std::vector<std::uint8_t> owned;  // per mesh node: this process owns it
 };
 
+// Per node of the piece: whether it moves anywhere, from its owner (`movable` is right for the
+// nodes this process owns, all of whose cells are in the piece, and wrong near the ghost layer's
+// outer faces, which look like boundary from here). One exchange.
+inline std::vector<std::uint8_t> movable_anywhere(const Distribution& d, const std::vector<int>& movable_nodes, int num_points) {
+  Eigen::Matrix3Xd flags = Eigen::Matrix3Xd::Zero(3, num_points);
+  for (int v : movable_nodes)
+    if (d.owned[v]) flags(0, v) = 1.0;
+  d.group->exchange(flags);
+  std::vector<std::uint8_t> out(num_points);
+  for (int v = 0; v < num_points; ++v) out[v] = flags(0, v) != 0.0;
+  return out;
+}
+
 }  // namespace hexshape::optimizers

@@ -77,18 +77,16 @@ ActiveSet restrict_to_owned(const mesh::CellMesh<K>& mesh, const ActiveSet& set,
   const int np = mesh.num_points();
   ActiveSet out;
   out.free.index.assign(np, -1);
-  Eigen::Matrix3Xd free_anywhere = Eigen::Matrix3Xd::Zero(3, np);
   for (int v : set.free.nodes)
     if (d.owned[v]) {
       out.free.index[v] = out.free.size();
       out.free.nodes.push_back(v);
-      free_anywhere(0, v) = 1.0;
     }
-  d.group->exchange(free_anywhere);
+  const std::vector<std::uint8_t> free_anywhere = movable_anywhere(d, set.free.nodes, np);
   for (int c = 0; c < mesh.num_cells(); ++c) {
     const auto& cell = mesh.cells[c];
     const bool in_e =
-        c < d.own_cells ? !cull || std::any_of(cell.begin(), cell.end(), [&](int v) { return free_anywhere(0, v) != 0.0; })
+        c < d.own_cells ? !cull || std::any_of(cell.begin(), cell.end(), [&](int v) { return free_anywhere[v] != 0; })
                         : std::any_of(cell.begin(), cell.end(), [&](int v) { return out.free.index[v] >= 0; });
     if (in_e) out.active_cells.push_back(c);
   }

@@ -123,8 +123,17 @@ CornerCheck UntangleRun::observe(const Eigen::VectorXd& x) {
 }
 
 std::optional<Status> UntangleRun::limit() const {
-  if (options_.interrupt && options_.interrupt->load(std::memory_order_relaxed)) return Status::kInterrupted;
-  if (elapsed() > options_.time_limit) return Status::kTimeLimit;
+  bool interrupted = options_.interrupt && options_.interrupt->load(std::memory_order_relaxed);
+  bool out_of_time = elapsed() > options_.time_limit;
+  if (const Reduction& reduce = problem_.reduction(); reduce.distributed()) {
+    // One process's clock or signal stops every process at the same iteration.
+    double flags[2] = {interrupted ? 1.0 : 0.0, out_of_time ? 1.0 : 0.0};
+    reduce.max(flags, 2);
+    interrupted = flags[0] > 0.0;
+    out_of_time = flags[1] > 0.0;
+  }
+  if (interrupted) return Status::kInterrupted;
+  if (out_of_time) return Status::kTimeLimit;
   if (iterations_ >= options_.max_iterations) return Status::kIterationLimit;
   return std::nullopt;
 }
@@ -188,13 +197,13 @@ UntangleResult untangle(mesh::CellMesh<K>& mesh, const UntangleOptions& options)
   std::vector<nlohmann::json> settings;
   for (UntangleMethod m : methods) settings.push_back(settings_for(options, m));
 
-  std::unique_ptr<UntangleProblem> problem = make_untangle_problem(mesh, options.threads, options.surface);
+  std::unique_ptr<UntangleProblem> problem = make_untangle_problem(mesh, options.threads, options.surface, options.distribution);
   Eigen::VectorXd x = problem->initial_point();
 
   UntangleResult result;
   result.before = result.after = problem->check(x.data());
   result.stuck_cells = problem->stuck_cells();
-  result.free_nodes = problem->num_free_nodes();
+  result.free_nodes = static_cast<int>(problem->total_free_nodes());
   result.method = to_string(options.method);
   Summary& s = result.summary;
   auto finish = [&](Status status, std::string reason) {

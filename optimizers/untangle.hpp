@@ -61,6 +61,9 @@ struct UntangleOptions {
   int threads = 0;        // 0: OpenMP's default
   // Set: boundary nodes slide on this surface of the mesh (node_map.hpp); unset: they stay.
   std::shared_ptr<const boundary::SurfaceModel> surface;
+  // Set: the mesh is one piece of a partitioned mesh and every process untangles its part
+  // together (untangle_problem.hpp; hexes, boundary fixed); the limits are decided together.
+  std::shared_ptr<const Distribution> distribution;
   // Method settings; unknown keys are errors. Defaults chosen by measurement (untangle.cpp).
   //   knupp:       beta (fraction of the mean |det|, default 0.1), exponent q (default 2),
   //                retries (beta / 4 each, default 2), patience (iterations without progress

@@ -83,43 +83,71 @@ struct Frame {
 template <int K>
 class CellUntangleProblem final : public UntangleProblem {
  public:
-  CellUntangleProblem(const mesh::CellMesh<K>& mesh, int threads, std::shared_ptr<const boundary::SurfaceModel> surface)
-      : cells_(mesh.cells), points_(mesh.points), threads_(threads > 0 ? threads : omp_get_max_threads()) {
+  CellUntangleProblem(const mesh::CellMesh<K>& mesh, int threads, std::shared_ptr<const boundary::SurfaceModel> surface,
+                      std::shared_ptr<const Distribution> distribution)
+      : cells_(mesh.cells),
+        points_(mesh.points),
+        threads_(threads > 0 ? threads : omp_get_max_threads()),
+        distribution_(std::move(distribution)) {
     const mesh::Topology<K> topology = mesh::build_topology(mesh);
-    const mesh::FreeNodes free = movable_nodes(mesh, topology, surface.get());
+    mesh::FreeNodes free = movable_nodes(mesh, topology, surface.get());
+    const int m = mesh.num_cells();
+    // Distributed: `movable` from each node's owner; the variables are the owned movable nodes.
+    std::vector<std::uint8_t> movable(mesh.num_points(), 0);
+    if (distribution_) {
+      if (surface) throw InputError("boundary slide: the untangling stage cannot slide the boundary in a distributed run (use --boundary fixed)");
+      if constexpr (K == 4)
+        throw InputError("untangling a quad mesh is not available in a distributed run (its reference normals are the whole mesh's); untangle it with one process");
+      movable = movable_anywhere(*distribution_, free.nodes, mesh.num_points());
+      mesh::FreeNodes owned;
+      owned.index.assign(mesh.num_points(), -1);
+      for (int v : free.nodes)
+        if (distribution_->owned[v]) {
+          owned.index[v] = owned.size();
+          owned.nodes.push_back(v);
+        }
+      free = std::move(owned);
+    } else {
+      for (int v : free.nodes) movable[v] = 1;
+    }
+    own_cells_ = distribution_ ? distribution_->own_cells : m;
     free_nodes_ = free.nodes;
     free_index_ = free.index;
     node_map_ = NodeMap(std::move(surface), free);
     free_ = free;
-    const int m = mesh.num_cells();
     if constexpr (K == 4) frames_ = reference_frames(mesh, topology);
 
-    // Cells that can move, their scale, and the corners nothing can fix.
-    double sum_abs = 0.0;
-    long corners = 0;
+    // Cells that can move, their scale, and the corners nothing can fix (the own cells of a
+    // piece; its ghost cells around a node it owns are in E too, for that node's gradient).
+    double sums[5] = {0.0};  // sum |det|, corners, stuck corners, stuck cells, cells that move
     std::vector<int> slot_of(m, -1);
     for (int c = 0; c < m; ++c) {
-      bool movable = false;
-      for (int v : cells_[c]) movable |= free_index_[v] >= 0;
-      double det[K];
-      determinants(c, det);
-      bool stuck = false;
-      for (int k = 0; k < K; ++k) {
-        bool corner_moves = free_index_[cells_[c][k]] >= 0;
-        for (int j = 0; j < kNeighbors; ++j) corner_moves |= free_index_[cells_[c][neighbor(k, j)]] >= 0;
-        if (!corner_moves && !(det[k] > 0.0)) {
-          ++stuck_corners_;
-          stuck = true;
-        }
+      const bool own = c < own_cells_;
+      bool moves = false, moves_here = false;
+      for (int v : cells_[c]) {
+        moves |= movable[v] != 0;
+        moves_here |= free_index_[v] >= 0;
       }
-      stuck_cells_ += stuck;
-      if (!movable) continue;
+      if (!(own ? moves : moves_here)) {
+        if (own) count_stuck(c, movable, sums);
+        continue;
+      }
       slot_of[c] = static_cast<int>(active_.size());
       active_.push_back(c);
-      for (double d : det) sum_abs += std::abs(d);
-      corners += K;
+      if (!own) continue;
+      count_stuck(c, movable, sums);
+      double det[K];
+      determinants(c, det);
+      for (double d : det) sums[0] += std::abs(d);
+      sums[1] += K;
+      sums[4] += 1;
     }
-    scale_ = corners > 0 && sum_abs > 0.0 ? sum_abs / corners : 1.0;
+    own_active_ = static_cast<int>(std::lower_bound(active_.begin(), active_.end(), own_cells_) - active_.begin());
+    reduction().sum(sums, 5);
+    scale_ = sums[1] > 0 && sums[0] > 0.0 ? sums[0] / sums[1] : 1.0;
+    stuck_corners_ = static_cast<int>(sums[2]);
+    stuck_cells_ = static_cast<int>(sums[3]);
+    total_active_ = static_cast<long>(sums[4]);
 
     x0_.resize(3 * free_nodes_.size());
     for (std::size_t i = 0; i < free_nodes_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_nodes_[i]);
@@ -132,25 +160,31 @@ class CellUntangleProblem final : public UntangleProblem {
       gather_offsets_[i + 1] = static_cast<int>(gather_.size());
     }
 
-    double edge_sum = 0.0;
+    double edges[2] = {0.0, static_cast<double>(free_nodes_.size())};
     for (int v : free_nodes_) {
       double shortest = kInf;
       for (int e = topology.edge_offsets[v]; e < topology.edge_offsets[v + 1]; ++e)
         shortest = std::min(shortest, (points_.col(topology.edge_neighbors[e]) - points_.col(v)).norm());
-      edge_sum += std::isfinite(shortest) ? shortest : 0.0;
+      edges[0] += std::isfinite(shortest) ? shortest : 0.0;
     }
-    if (!free_nodes_.empty() && edge_sum > 0.0) typical_edge_ = edge_sum / free_nodes_.size();
+    reduction().sum(edges, 2);
+    total_free_nodes_ = static_cast<long>(edges[1]);
+    if (edges[1] > 0 && edges[0] > 0.0) typical_edge_ = edges[0] / edges[1];
 
     cell_grad_.resize(active_.size() * 3 * K);
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
-    check_blocks_.resize((cells_.size() + kBlock - 1) / kBlock);
+    check_blocks_.resize((own_cells_ + kBlock - 1) / kBlock);
   }
 
   int num_cells() const override { return static_cast<int>(cells_.size()); }
+  const Reduction& reduction() const override {
+    return distribution_ ? static_cast<const Reduction&>(*distribution_->group) : Reduction::local();
+  }
 
+  // The own cells' corners (a piece's ghost cells are their owners'), over all processes.
   CornerCheck check(const double* x) override {
     sync(x);
-    const int m = static_cast<int>(cells_.size());
+    const int m = own_cells_;
     const int blocks = static_cast<int>(check_blocks_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
@@ -179,6 +213,13 @@ class CellUntangleProblem final : public UntangleProblem {
       all.negative_corners += b.negative_corners;
       all.min_determinant = std::min(all.min_determinant, b.min_determinant);
     }
+    if (distribution_) {
+      double counts[2] = {static_cast<double>(all.tangled_cells), static_cast<double>(all.negative_corners)};
+      reduction().sum(counts, 2);
+      all.tangled_cells = static_cast<int>(counts[0]);
+      all.negative_corners = static_cast<int>(counts[1]);
+      all.min_determinant = -reduction().max_of(-all.min_determinant);
+    }
     all.min_determinant /= scale_;
     return all;
   }
@@ -186,6 +227,7 @@ class CellUntangleProblem final : public UntangleProblem {
   Eigen::Matrix3Xd points_at(const double* x) const override {
     Eigen::Matrix3Xd p = points_;
     for (std::size_t i = 0; i < free_nodes_.size(); ++i) p.col(free_nodes_[i]) = node_map_.position(static_cast<int>(i), x);
+    if (distribution_) distribution_->group->exchange(p);
     return p;
   }
 
@@ -193,18 +235,23 @@ class CellUntangleProblem final : public UntangleProblem {
   double evaluate(const double* x, double* g) override {
     sync(x);
     const int n = static_cast<int>(active_.size());
-    if (n == 0) return 0.0;
+    if (total_active_ == 0) return 0.0;
     const int blocks = static_cast<int>(block_sums_.size());
+    const int own = own_active_;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
       double sum = 0.0;
       const int end = std::min(n, (b + 1) * kBlock);
-      for (int s = b * kBlock; s < end; ++s) sum += cell_term(active_[s], g ? cell_grad_.data() + 3 * K * s : nullptr);
+      for (int s = b * kBlock; s < end; ++s) {
+        const double t = cell_term(active_[s], g ? cell_grad_.data() + 3 * K * s : nullptr);
+        if (s < own) sum += t;  // a ghost cell's term is its owner's
+      }
       block_sums_[b] = sum;
     }
     double total = 0.0;
     for (double s : block_sums_) total += s;
-    const double inv = 1.0 / (static_cast<double>(K) * n);
+    reduction().sum(&total, 1);
+    const double inv = 1.0 / (static_cast<double>(K) * total_active_);
     if (g && total < kInf) {
       gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), inv, threads_,
                             static_cast<int>(free_nodes_.size()) >= kParallelBlocks * kBlock, g);
@@ -223,6 +270,23 @@ class CellUntangleProblem final : public UntangleProblem {
 
   void sync(const double* x) {
     node_map_.place(x, free_, points_, threads_, static_cast<int>(free_nodes_.size()) >= kParallelBlocks * kBlock);
+    if (distribution_) distribution_->group->exchange(points_);
+  }
+
+  // Corners of cell c with determinant <= 0 none of whose nodes moves: sums[2] and, the cell, sums[3].
+  void count_stuck(int c, const std::vector<std::uint8_t>& movable, double* sums) const {
+    double det[K];
+    determinants(c, det);
+    bool stuck = false;
+    for (int k = 0; k < K; ++k) {
+      bool corner_moves = movable[cells_[c][k]] != 0;
+      for (int j = 0; j < kNeighbors; ++j) corner_moves |= movable[cells_[c][neighbor(k, j)]] != 0;
+      if (!corner_moves && !(det[k] > 0.0)) {
+        sums[2] += 1;
+        stuck = true;
+      }
+    }
+    sums[3] += stuck;
   }
 
   // Corner determinants of cell c at the current points (quads along the reference normal).
@@ -341,6 +405,9 @@ class CellUntangleProblem final : public UntangleProblem {
   std::vector<int> gather_offsets_, gather_;
   std::vector<double> cell_grad_, block_sums_;
   std::vector<CornerCheck> check_blocks_;
+  std::shared_ptr<const Distribution> distribution_;
+  int own_cells_ = 0, own_active_ = 0;  // one process: every cell
+  long total_active_ = 0;               // cells that move, over all processes
 };
 
 }  // namespace
@@ -380,8 +447,9 @@ double UntangleProblem::value_and_gradient(const double* x, double* g) {
 
 template <int K>
 std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads,
-                                                       std::shared_ptr<const boundary::SurfaceModel> surface) {
-  return std::make_unique<CellUntangleProblem<K>>(mesh, threads, std::move(surface));
+                                                       std::shared_ptr<const boundary::SurfaceModel> surface,
+                                                       std::shared_ptr<const Distribution> distribution) {
+  return std::make_unique<CellUntangleProblem<K>>(mesh, threads, std::move(surface), std::move(distribution));
 }
 
 template <int K>
@@ -394,15 +462,17 @@ int count_tangled(const mesh::CellMesh<K>& mesh) {
     for (int c = 0; c < m; ++c) tangled += mesh::cell_tangled(mesh::cell_points(mesh, c));
     return tangled;
   } else {
-    CellUntangleProblem<K> problem(mesh, 0, nullptr);
+    CellUntangleProblem<K> problem(mesh, 0, nullptr, nullptr);
     return problem.check(problem.initial_point().data()).tangled_cells;
   }
 }
 
 template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<8>&, int,
-                                                                std::shared_ptr<const boundary::SurfaceModel>);
+                                                                std::shared_ptr<const boundary::SurfaceModel>,
+                                                                std::shared_ptr<const Distribution>);
 template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<4>&, int,
-                                                                std::shared_ptr<const boundary::SurfaceModel>);
+                                                                std::shared_ptr<const boundary::SurfaceModel>,
+                                                                std::shared_ptr<const Distribution>);
 template int count_tangled(const mesh::CellMesh<8>&);
 template int count_tangled(const mesh::CellMesh<4>&);
 

@@ -28,6 +28,7 @@
 // depend on the number of threads.
 #include "boundary/surface_model.hpp"
 #include "mesh/cell_mesh.hpp"
+#include "optimizers/distribution.hpp"
 #include "optimizers/objective.hpp"
 
 #include <Eigen/Core>
@@ -52,6 +53,8 @@ class UntangleProblem : public Objective {
  public:
   int num_variables() const override { return static_cast<int>(x0_.size()); }
   int num_free_nodes() const { return num_variables() / 3; }
+  // Over all processes (distribution.hpp); num_free_nodes() on one.
+  long total_free_nodes() const { return total_free_nodes_; }
   const Eigen::VectorXd& initial_point() const { return x0_; }
   // Mean |alpha| over the corners of the cells that can move, at the start (volume or area
   // scale); determinants, beta and delta are measured in this unit. (A per-cell unit, the mean
@@ -89,12 +92,19 @@ class UntangleProblem : public Objective {
   double scale_ = 1.0, typical_edge_ = 1.0;
   int stuck_corners_ = 0, stuck_cells_ = 0;
   long evaluations_ = 0;
+  long total_free_nodes_ = 0;
 };
 
-// With a surface (made from the same mesh), boundary nodes slide on it (node_map.hpp).
+// With a surface (made from the same mesh), boundary nodes slide on it (node_map.hpp). With a
+// distribution (hexes, boundary fixed), `mesh` is one piece of a partitioned mesh and the problem
+// is this process's part of the whole mesh's, as the shape Problem's (distribution.hpp): the
+// variables are the free nodes it owns, F and the corner checks are over all processes (each
+// counts its own cells), and the positions of the nodes it holds but does not own come from
+// their owners once per evaluation; every process must make the same calls.
 template <int K>
 std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads = 0,
-                                                       std::shared_ptr<const boundary::SurfaceModel> surface = nullptr);
+                                                       std::shared_ptr<const boundary::SurfaceModel> surface = nullptr,
+                                                       std::shared_ptr<const Distribution> distribution = nullptr);
 
 // Cells with a corner determinant <= 0, quads measured along the reference normals above (so a
 // mirrored quad counts as tangled, unlike metrics::quad_quality).

@@ -92,6 +92,11 @@ if(TARGET hexshape_mpi)
     set_tests_properties(Mpi.optimize_per_rank_pieces_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
                          ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
   endforeach()
+  foreach(np 1 2 3)
+    add_test(NAME Mpi.optimize_untangles_np${np} COMMAND ${distributed_check} untangle ${np})
+    set_tests_properties(Mpi.optimize_untangles_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
+                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
+  endforeach()
   add_test(NAME Mpi.optimize_refuses_nlopt COMMAND ${distributed_check} nlopt)
   add_test(NAME Mpi.optimize_killed_rank_ends_cleanly COMMAND ${distributed_check} kill)
   set_tests_properties(Mpi.optimize_refuses_nlopt Mpi.optimize_killed_rank_ends_cleanly

@@ -13,6 +13,12 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              reads the .vtu on rank 0 (within 1e-12) and of the single process (1e-9), OUT's pieces
              join into that mesh and are pieces a next run reads per rank again; a .pvtu of another
              number of parts goes through rank 0
+  untangle NP the tangled Mesquite meshes (hex_5_tangled, pave2) untangled over NP ranks, reading the
+             whole file on rank 0 and per-rank pieces: untangled, nothing tangled, the two paths
+             alike to 1e-12, and the single process's figures: hex_5_tangled (14 untangling
+             iterations) within 1e-9 with the same iterations; pave2 (65 L-BFGS iterations with
+             the strong Wolfe search, smoothing included) drifts by rounding to ~1e-5, compared
+             to 1e-3; out of time while untangling: exit 4, one line on stderr, no output
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
              (nor, reading and writing per-rank pieces, any of OUT's pieces)
@@ -181,6 +187,64 @@ with tempfile.TemporaryDirectory() as tmp:
                  *CONFIGURATIONS["worst-cg"]], ranks=NP)
         check(r.returncode == 0 and json.loads(r.stdout)["mpi"]["io"] != "per-rank pieces",
               f"{NP + 1} parts under np {NP}: {r.stderr or json.loads(r.stdout)['mpi']['io']}")
+
+    elif CHECK == "untangle":
+        shared = os.path.join(os.environ["HEXSHAPE_SHARED_DIR"], "meshes", "mesquite")
+        common = ["--json", "--threads", "1", "--optimizer", "worst-cg", "--settings", '{"presmooth_sweeps": 0}', "--no-sj-polish"]
+        for mesh, tolerance in (("hex_5_tangled.vtk", 1e-9), ("pave2.e.vtk", 1e-3)):
+            path = os.path.join(shared, mesh)
+            parts = os.path.join(tmp, mesh + "_parts")
+            r = run(["partition", path, parts, "--parts", str(NP), "--quiet"])
+            check(r.returncode == 0, f"partition {mesh}: {r.stderr}")
+            index = os.path.join(parts, os.path.splitext(mesh)[0] + ".pvtu")
+            index = index if os.path.exists(index) else next(os.path.join(parts, f) for f in os.listdir(parts) if f.endswith(".pvtu"))
+            serial = run(["optimize", path, os.path.join(tmp, "serial.vtu"), *common])
+            scattered = run(["optimize", path, os.path.join(tmp, "scattered.vtu"), *common], ranks=NP)
+            pieces = run(["optimize", index, os.path.join(tmp, "pieces.pvtu"), *common], ranks=NP)
+            for label, r in (("single", serial), ("scattered", scattered), ("pieces", pieces)):
+                check(r.returncode == 0, f"{mesh}: {label}: exit {r.returncode}: {r.stderr}")
+            if failures:
+                break
+            s, c, p = (json.loads(r.stdout) for r in (serial, scattered, pieces))
+            check(s["before"]["tangled"] > 0 and s["untangle"]["status"] == "untangled", f"{mesh}: single process {s['untangle']}")
+            check(p["mpi"]["io"] == "per-rank pieces", f"{mesh}: pieces read {p['mpi']['io']}")
+            for label, d in (("scattered", c), ("pieces", p)):
+                u, su = d["untangle"], s["untangle"]
+                check(d["ranks"] == NP and u is not None and u["status"] == "untangled", f"{mesh}: {label}: untangle {u}")
+                if u is None:
+                    continue
+                check(d["before"]["tangled"] == s["before"]["tangled"] and d["after"]["tangled"] == 0,
+                      f"{mesh}: {label}: tangled {d['before']['tangled']} -> {d['after']['tangled']}")
+                check(u["free_nodes"] == su["free_nodes"] and u["tangled"] == su["tangled"], f"{mesh}: {label}: untangle counts {u} against {su}")
+                check([st["method"] for st in u["stages"]] == [st["method"] for st in su["stages"]], f"{mesh}: {label}: stages {u['stages']}")
+                check(tolerance > 1e-9 or u["iterations"] == su["iterations"],
+                      f"{mesh}: {label}: untangle iterations {u['iterations']} against {su['iterations']}")
+                check(relative(u["min_determinant"]["after"], su["min_determinant"]["after"]) <= tolerance,
+                      f"{mesh}: {label}: untangled min determinant {u['min_determinant']['after']} against {su['min_determinant']['after']}")
+                # F = mean metric - 1 is ~1e-7 on a mesh that untangles to a near-perfect grid: its
+                # rounding is compared against the mean metric, F + 1.
+                for what, a, b in (("F + 1", 1 + d["summary"]["final_objective"], 1 + s["summary"]["final_objective"]),
+                                   ("worst", d["after"]["condition"]["max"], s["after"]["condition"]["max"]),
+                                   ("min SJ", d["after"]["scaled_jacobian"]["min"], s["after"]["scaled_jacobian"]["min"])):
+                    check(relative(a, b) <= tolerance, f"{mesh}: {label}: {what} {a} against {b} (single)")
+                check(tolerance > 1e-9 or d["iterations"] == s["iterations"],
+                      f"{mesh}: {label}: iterations {d['iterations']} against {s['iterations']}")
+            for what, a, b in (("worst", p["after"]["condition"]["max"], c["after"]["condition"]["max"]),
+                               ("min SJ", p["after"]["scaled_jacobian"]["min"], c["after"]["scaled_jacobian"]["min"]),
+                               ("untangled min determinant", p["untangle"]["min_determinant"]["after"], c["untangle"]["min_determinant"]["after"])):
+                check(relative(a, b) <= 1e-12, f"{mesh}: per-rank pieces {what} {a} against {b} (rank 0 reads)")
+            print(f"{mesh}: np {NP}: tangled {p['before']['tangled']} -> 0 in {p['untangle']['iterations']} untangling iterations "
+                  f"(single {s['untangle']['iterations']}), worst {p['after']['condition']['max']:.12g} (rank 0 reads "
+                  f"{c['after']['condition']['max']:.12g}, single {s['after']['condition']['max']:.12g})")
+        # Out of time during the untangling stage (one rank's clock stops them all): exit 4, one
+        # line on stderr, nothing written, as one process.
+        out = os.path.join(tmp, "failed.vtu")
+        r = run(["optimize", os.path.join(shared, "hex_5_tangled.vtk"), out, "--quiet", "--time-limit", "0.000001", *common[3:]],
+                ranks=NP, quiet_mpirun=True)
+        lines = [l for l in r.stderr.splitlines() if l.strip()]
+        check(r.returncode == 4 and len(lines) == 1 and "could not untangle" in lines[0] and "nothing written" in lines[0],
+              f"untangling out of time under np {NP}: exit {r.returncode}, stderr {r.stderr!r}")
+        check(not os.path.exists(out), f"untangling out of time under np {NP} wrote OUT")
 
     elif CHECK == "nlopt":
         out = os.path.join(tmp, "nlopt.vtu")
