@@ -1,5 +1,6 @@
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
+#include "cli/distributed.hpp"
 #include "cli/help_lists.hpp"
 #include "cli/interrupt.hpp"
 #include "experiments/experiment_file.hpp"
@@ -21,7 +22,9 @@ int command_run(const Args& argv) {
                  "before and after), summary.csv (one row per run), trace-<run>.csv and the meshes the spec asks\n"
                  "for, each atomically. Ctrl-C stops the current run at its next iteration, keeps what has\n"
                  "finished (marked interrupted) and exits 130. A spec's \"type\" selects what runs; an optimize\n"
-                 "spec starts from its \"preset\" (default paper)." +
+                 "spec starts from its \"preset\" (default paper). Under mpirun with N > 1 processes every\n"
+                 "run of an optimize experiment is distributed over them (rank 0 writes and prints); runs\n"
+                 "that cannot be distributed are refused before the first one." +
                      help_section("Experiment types (\"type\")", experiment_types_help()) +
                      help_section("Presets (\"preset\")", presets_help()) +
                      help_section("Metrics (\"metric\")", metrics_help()) +
@@ -33,15 +36,28 @@ int command_run(const Args& argv) {
   if (!args.parse(argv)) return kExitOk;
   if (threads < 0) throw UsageError("run: --threads must be >= 0");
 
-  // Parsed (and validated) once; the typed spec is what runs.
-  const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
+  // Distributed, every process runs the same experiment and meets the same errors: rank 0 says
+  // them (main), the others exit with the same code silently.
+  const bool distributed = mpi_size() > 1;
+  experiments::RunOutcome outcome;
   experiments::RunContext context;
-  context.out_dir = out.empty() ? std::filesystem::path("results") / spec.name : std::filesystem::path(out);
-  context.threads = threads;
-  context.quiet = quiet;
-  context.interrupt = &interrupt_flag();
-  const experiments::RunOutcome outcome = experiments::record_experiment(spec, context);
-  if (!quiet) std::cerr << "run: " << outcome.status << "; results in " << (context.out_dir / "results.json").string() << "\n";
+  try {
+    // Parsed (and validated) once; the typed spec is what runs.
+    const experiments::ExperimentSpec spec = experiments::load_experiment(spec_file);
+    context.out_dir = out.empty() ? std::filesystem::path("results") / spec.name : std::filesystem::path(out);
+    context.threads = threads;
+    context.quiet = quiet;
+    context.interrupt = &interrupt_flag();
+    distribute_experiment(spec, context);
+    outcome = experiments::record_experiment(spec, context);
+  } catch (const UsageError&) {
+    if (distributed && mpi_rank() != 0) return kExitUsage;
+    throw;
+  } catch (const std::exception&) {
+    if (distributed && mpi_rank() != 0) return kExitInputError;
+    throw;
+  }
+  if (!context.quiet) std::cerr << "run: " << outcome.status << "; results in " << (context.out_dir / "results.json").string() << "\n";
   return outcome.status == "interrupted" ? kExitInterrupted : kExitOk;
 }
 

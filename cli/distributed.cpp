@@ -46,6 +46,7 @@ MpiSession::~MpiSession() = default;
 int mpi_size() { return 1; }
 int mpi_rank() { return 0; }
 std::optional<int> optimize_distributed(const DistributedJob&) { return std::nullopt; }
+bool distribute_experiment(const experiments::ExperimentSpec&, experiments::RunContext&) { return false; }
 
 #else
 
@@ -446,6 +447,90 @@ int report_untangle_failure(const parallel::Communicator& comm, const Distribute
   return code;
 }
 
+// The positions (`points`, of the piece's nodes) of the nodes each rank owns, written into the
+// whole mesh: on rank 0 only (`whole` null elsewhere), or with `everyone` on every rank.
+template <int K>
+void gather_owned_points(const parallel::Communicator& comm, const parallel::Piece<K>& piece, const optimizers::Distribution& d,
+                         const Eigen::Matrix3Xd& points, mesh::CellMesh<K>* whole, bool everyone) {
+  std::vector<int> ids;
+  std::vector<double> coordinates;
+  for (std::size_t i = 0; i < piece.global_node.size(); ++i)
+    if (d.owned[i]) {
+      ids.push_back(piece.global_node[i]);
+      for (int k = 0; k < 3; ++k) coordinates.push_back(points(k, static_cast<Eigen::Index>(i)));
+    }
+  const int mine = static_cast<int>(ids.size());
+  std::vector<int> counts(comm.size());
+  MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm.comm());
+  std::vector<int> offsets(counts.size() + 1, 0), coordinate_counts(counts.size()), coordinate_offsets(counts.size());
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    offsets[r + 1] = offsets[r] + counts[r];
+    coordinate_counts[r] = 3 * counts[r];
+    coordinate_offsets[r] = 3 * offsets[r];
+  }
+  const bool receives = everyone || comm.rank() == 0;
+  std::vector<int> all_ids(receives ? offsets.back() : 0);
+  std::vector<double> all_coordinates(3 * all_ids.size());
+  if (everyone) {
+    MPI_Allgatherv(ids.data(), mine, MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, comm.comm());
+    MPI_Allgatherv(coordinates.data(), 3 * mine, MPI_DOUBLE, all_coordinates.data(), coordinate_counts.data(),
+                   coordinate_offsets.data(), MPI_DOUBLE, comm.comm());
+  } else {
+    MPI_Gatherv(ids.data(), mine, MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, 0, comm.comm());
+    MPI_Gatherv(coordinates.data(), 3 * mine, MPI_DOUBLE, all_coordinates.data(), coordinate_counts.data(),
+                coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
+  }
+  for (std::size_t i = 0; i < all_ids.size(); ++i)
+    for (int k = 0; k < 3; ++k) whole->points(k, all_ids[i]) = all_coordinates[3 * i + k];
+}
+
+// One optimize run of a distributed `hexshape run`: every rank holds the same whole mesh (each
+// built it from the spec), partitions it the same way (METIS, fixed seed), optimizes its piece
+// with the others and receives every rank's positions, so every rank returns the same result;
+// the steps after the shape stage (do no harm, the assessment) are optimize()'s on the whole mesh.
+template <int K>
+optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& comm, mesh::CellMesh<K>& mesh,
+                                               const optimizers::OptimizeRequest& request) {
+  if (const std::string refusal = not_distributed(request, comm.size()); !refusal.empty()) throw InputError(refusal);
+  optimizers::OptimizeResult result;
+  metrics::QualityAssessment initial = metrics::assess(mesh);
+  result.before = initial.summary;
+  if (request.keep_input_cells) result.before_cells = initial.cells;
+  result.target_matrix = request.problem.target_matrix;
+  parallel::Piece<K> piece = parallel::make_piece(mesh, parallel::partition_cells(mesh, comm.size()), comm.rank());
+  result.elements_per_rank.resize(comm.size());
+  MPI_Allgather(&piece.own_cells, 1, MPI_INT, result.elements_per_rank.data(), 1, MPI_INT, comm.comm());
+
+  PieceRun run = optimize_piece(comm, request, piece, nullptr, initial.summary.tangled);
+  // Rank 0 has thrown what every rank met; the others' message is not printed.
+  if (run.code >= 0) throw InputError("the distributed run failed (rank 0 says why)");
+  result.untangle = run.untangle;
+  if (run.untangle) gather_owned_points(comm, piece, *run.distribution, piece.mesh.points, &mesh, true);
+  if (untangle_failed(run)) {
+    result.summary = run.untangle->summary;
+    result.summary.reason = "could not untangle: " + run.untangle->summary.reason;
+    metrics::QualityAssessment after = metrics::assess(mesh);
+    result.after = std::move(after.summary);
+    result.after_cells = std::move(after.cells);
+    return result;
+  }
+  const metrics::QualitySummary start_summary = run.untangle ? metrics::summarize(mesh) : initial.summary;
+  const Eigen::Matrix3Xd start = mesh.points;
+  gather_owned_points(comm, piece, *run.distribution, run.problem->points_at(run.x.data()), &mesh, true);
+  result.summary = run.summary;
+  result.shape_stage = true;
+  result.active_cells = static_cast<int>(run.problem->total_active_cells());
+  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
+  metrics::QualityAssessment after = metrics::assess(mesh);
+  if (request.do_no_harm) {
+    result.no_harm = optimizers::keep_no_worse(mesh, start, start_summary, nullptr, after);
+    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  }
+  result.after = std::move(after.summary);
+  result.after_cells = std::move(after.cells);
+  return result;
+}
+
 constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
 constexpr const char* kPerRank = "per-rank pieces";
 
@@ -475,31 +560,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   PieceRun run = optimize_piece(comm, job.request, piece, nullptr, tangled);
   if (run.code >= 0) return run.code;
 
-  // Rank 0 gathers into the whole mesh the positions of the nodes each rank owns.
-  const auto gather_points = [&](const Eigen::Matrix3Xd& points) {
-    std::vector<int> ids;
-    std::vector<double> coordinates;
-    for (std::size_t i = 0; i < piece.global_node.size(); ++i)
-      if (run.distribution->owned[i]) {
-        ids.push_back(piece.global_node[i]);
-        for (int d = 0; d < 3; ++d) coordinates.push_back(points(d, static_cast<Eigen::Index>(i)));
-      }
-    const std::vector<int> counts = gather_one(comm, static_cast<int>(ids.size()), MPI_INT);
-    std::vector<int> offsets(counts.size() + 1, 0), coordinate_counts(counts.size()), coordinate_offsets(counts.size());
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      offsets[r + 1] = offsets[r] + counts[r];
-      coordinate_counts[r] = 3 * counts[r];
-      coordinate_offsets[r] = 3 * offsets[r];
-    }
-    std::vector<int> all_ids(root ? offsets.back() : 0);
-    std::vector<double> all_coordinates(3 * all_ids.size());
-    MPI_Gatherv(ids.data(), static_cast<int>(ids.size()), MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, 0,
-                comm.comm());
-    MPI_Gatherv(coordinates.data(), static_cast<int>(coordinates.size()), MPI_DOUBLE, all_coordinates.data(),
-                coordinate_counts.data(), coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
-    for (std::size_t i = 0; i < all_ids.size(); ++i)
-      for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
-  };
+  const auto gather_points = [&](const Eigen::Matrix3Xd& points) { gather_owned_points(comm, piece, *run.distribution, points, whole, false); };
 
   optimizers::OptimizeResult result;
   result.before = before;
@@ -701,6 +762,31 @@ std::optional<int> optimize_distributed(const DistributedJob& job) {
   MPI_Bcast(&hex, 1, MPI_INT, 0, comm.comm());
   if (hex) return run_distributed<8>(comm, job, input ? &*input->hex : nullptr);
   return run_distributed<4>(comm, job, input ? &*input->quad : nullptr);
+}
+
+bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments::RunContext& context) {
+  if (!g_mpi_started || mpi_size() == 1) return false;
+  const auto comm = std::make_shared<const parallel::Communicator>();
+  const std::string where = " (mpirun -np " + std::to_string(comm->size()) + ")";
+  if (spec.type != "optimize")
+    throw UsageError("run: an experiment of type '" + spec.type + "' is not distributed" + where +
+                     "; only optimize experiments are (run it without mpirun)");
+  for (std::size_t i = 0; i < spec.runs.size(); ++i)
+    if (const std::string refusal = not_distributed(spec.runs[i].request, comm->size()); !refusal.empty())
+      throw UsageError("run: run " + std::to_string(i) + (spec.runs[i].label.empty() ? "" : " (" + spec.runs[i].label + ")") +
+                       ": " + refusal.substr(refusal.find(": ") + 2));
+  if (comm->rank() != 0) {
+    context.out_dir.clear();  // rank 0 writes every file
+    context.quiet = true;
+  }
+  context.optimize_hex = [comm](mesh::HexMesh& m, const optimizers::OptimizeRequest& r) { return optimize_replicated(*comm, m, r); };
+  context.optimize_quad = [comm](mesh::QuadMesh& m, const optimizers::OptimizeRequest& r) { return optimize_replicated(*comm, m, r); };
+  context.stop_requested = [comm, flag = context.interrupt] {
+    double stop = flag && flag->load() ? 1.0 : 0.0;
+    comm->max(&stop, 1);
+    return stop > 0.0;
+  };
+  return true;
 }
 
 #endif

@@ -17,6 +17,8 @@
 // as without it): NLopt's serial algorithms, the node-by-node smoothers, worst-cg's
 // presmoothing, the untangling-only optimizers and the sliding boundary.
 #include "cli/commands.hpp"
+#include "experiments/run_context.hpp"
+#include "experiments/spec.hpp"
 #include "optimizers/optimize.hpp"
 
 #include <optional>
@@ -49,6 +51,13 @@ struct DistributedJob {
 // The exit code of the distributed run; nullopt when it should run as a single process (one
 // process under mpirun and a request that is not distributed).
 std::optional<int> optimize_distributed(const DistributedJob& job);
+
+// `mpirun -np N hexshape run EXP.json` (N > 1): sets the context's hooks so that every run of an
+// optimize experiment is distributed over the N processes, each of which runs the whole
+// experiment (the same meshes, the same runs, the same decisions) while rank 0 alone writes and
+// prints. Throws UsageError (one line) for another experiment type or a run whose request is not
+// distributed. False (nothing set) on one process.
+bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments::RunContext& context);
 
 // Shared with the single-process command (command_optimize.cpp).
 void print_summary(const optimizers::OptimizeResult& r, const std::string& output);

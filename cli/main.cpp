@@ -71,11 +71,11 @@ int main(int argc, char** argv) {
   for (const auto& c : kCommands) {
     if (name != c.name) continue;
     try {
-      if (mpi_size() > 1 && name != "optimize") {
-        // Only optimize is distributed; N copies of another command would race on its outputs.
+      if (mpi_size() > 1 && name != "optimize" && name != "run") {
+        // Only optimize and run are distributed; N copies of another command would race on its outputs.
         if (mpi_rank() == 0)
           std::cerr << "hexshape: " << name << " is not distributed: under mpirun with " << mpi_size()
-                    << " processes only `optimize` is (run it without mpirun)\n";
+                    << " processes only `optimize` and `run` are (run it without mpirun)\n";
         return kExitUsage;
       }
       return c.run(args);

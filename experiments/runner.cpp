@@ -51,7 +51,8 @@ template <int K>
 void run_cells(mesh::CellMesh<K>& m, const BuiltMesh& built, const optimizers::OptimizeRequest& request,
                const RunContext& context, const Outputs& outputs, RunRecord& rec) {
   const mesh::CellMesh<K> initial = m;
-  rec.result = optimizers::optimize(m, request);
+  if constexpr (K == 8) rec.result = context.optimize_hex ? context.optimize_hex(m, request) : optimizers::optimize(m, request);
+  else rec.result = context.optimize_quad ? context.optimize_quad(m, request) : optimizers::optimize(m, request);
   unfloored_objective(initial, m.points, request, rec);
   if (m.num_points() > 0) rec.max_displacement = (m.points - initial.points).colwise().norm().maxCoeff();
   if (built.unperturbed) {
@@ -117,7 +118,7 @@ ExperimentResult run_experiment(const ExperimentSpec& spec, const RunContext& co
   const int total = static_cast<int>(spec.runs.size());
   write_outputs(spec, result, context);  // results.json says "running" from the start
   for (int index = 0; index < total; ++index) {
-    if (context.interrupt && context.interrupt->load()) {
+    if (context.stop_requested ? context.stop_requested() : context.interrupt && context.interrupt->load()) {
       result.status = "interrupted";
       break;
     }

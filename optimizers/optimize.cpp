@@ -352,7 +352,7 @@ template OptimizeResult optimize(mesh::CellMesh<8>&, const OptimizeRequest&);
 template OptimizeResult optimize(mesh::CellMesh<4>&, const OptimizeRequest&);
 
 nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
-  return {{"status", to_string(r.summary.status)},
+  nlohmann::json j = {{"status", to_string(r.summary.status)},
           {"reason", r.summary.reason},
           {"optimizer", r.summary.optimizer},
           {"iterations", r.summary.iterations},
@@ -382,6 +382,11 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
           {"before", metrics::to_json(r.before)},
           {"after", metrics::to_json(r.after)},
           {"summary", to_json(r.summary, with_trace)}};
+  if (!r.elements_per_rank.empty()) {
+    j["ranks"] = r.elements_per_rank.size();
+    j["elements_per_rank"] = r.elements_per_rank;
+  }
+  return j;
 }
 
 }  // namespace hexshape::optimizers

@@ -128,6 +128,8 @@ struct OptimizeResult {
   metrics::TargetKind target_matrix = metrics::TargetKind::kIdeal;
   // Set when the scaled-Jacobian polish ran.
   std::optional<SjPolishReport> sj_polish;
+  // A distributed run (cli/distributed.hpp): the cells each process owned; empty on one process.
+  std::vector<int> elements_per_rank;
 
   // The untangling stage ran and left tangled elements: the shape stage did not run and the mesh
   // holds the best iterate reached.

@@ -92,6 +92,11 @@ if(TARGET hexshape_mpi)
     set_tests_properties(Mpi.optimize_per_rank_pieces_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
                          ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
   endforeach()
+  foreach(np 2 3)
+    add_test(NAME Mpi.run_experiment_np${np} COMMAND ${distributed_check} run ${np})
+    set_tests_properties(Mpi.run_experiment_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
+                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
+  endforeach()
   foreach(np 1 2 3)
     add_test(NAME Mpi.optimize_untangles_np${np} COMMAND ${distributed_check} untangle ${np})
     set_tests_properties(Mpi.optimize_untangles_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}

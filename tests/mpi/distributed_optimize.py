@@ -19,6 +19,12 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              iterations) within 1e-9 with the same iterations; pave2 (65 L-BFGS iterations with
              the strong Wolfe search, smoothing included) drifts by rounding to ~1e-5, compared
              to 1e-3; out of time while untangling: exit 4, one line on stderr, no output
+  run NP     `hexshape run` of an optimize experiment (paper-cg on a perturbed box, the biased Mesquite
+             block and a quad grid) under np NP: every run distributed ("ranks" = NP and
+             elements_per_rank in results.json), results within 1e-9 of the single process's
+             `run` (the biased block, 300 iterations short of p: 1e-7), rank 0 alone writes (the same files); a spec with a run that cannot be
+             distributed (the fast preset) and an experiment of another type: exit 2,
+             one line, nothing written
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
              (nor, reading and writing per-rank pieces, any of OUT's pieces)
@@ -31,6 +37,7 @@ import tempfile
 import time
 
 HEXSHAPE, MPIEXEC, CHECK = sys.argv[1], sys.argv[2], sys.argv[3]
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NP = int(sys.argv[4]) if len(sys.argv) > 4 else 2
 MPI = [MPIEXEC, "--allow-run-as-root", "--oversubscribe"]
 ENV = dict(os.environ, OMPI_MCA_btl_vader_single_copy_mechanism="none")
@@ -246,6 +253,64 @@ with tempfile.TemporaryDirectory() as tmp:
               f"untangling out of time under np {NP}: exit {r.returncode}, stderr {r.stderr!r}")
         check(not os.path.exists(out), f"untangling out of time under np {NP} wrote OUT")
 
+    elif CHECK == "run":
+        shared = os.environ["HEXSHAPE_SHARED_DIR"]
+        spec = {"name": "mpi-run", "metric": "condition", "optimizer": "paper-cg",
+                "mesh": {"generator": "box", "cells": [7, 6, 5], "perturb": {"amplitude": 0.35, "seed": 2}},
+                "problem": {"p": 1.3, "floor": 0, "cull": False, "measure": "worst"},
+                "stop": {"at_target": True, "max_iterations": 300},
+                "sweep": {"paths": ["label", "optimizer", "mesh"], "values": [
+                    ["box", "paper-cg", {"generator": "box", "cells": [7, 6, 5], "perturb": {"amplitude": 0.35, "seed": 2}}],
+                    ["biased block", "paper-cg", {"file": f"{shared}/meshes/mesquite/1000hex-block-internal-bias.vtk"}],
+                    ["quads", "paper-cg", {"generator": "rectangle", "cells": [9, 7], "perturb": {"amplitude": 0.35, "seed": 3}}]]},
+                "outputs": {"trace": True, "meshes": "final", "format": "vtu"}}
+        path = os.path.join(tmp, "exp.json")
+        with open(path, "w") as f:
+            json.dump(spec, f)
+        single, multi = os.path.join(tmp, "single"), os.path.join(tmp, "multi")
+        r1 = run(["run", path, "--out", single, "--threads", "1", "--quiet"])
+        r2 = run(["run", path, "--out", multi, "--threads", "1"], ranks=NP)
+        check(r1.returncode == 0, f"run, single process: {r1.stderr}")
+        check(r2.returncode == 0, f"run under np {NP}: exit {r2.returncode}: {r2.stderr}")
+        if not failures:
+            a, b = (json.load(open(os.path.join(d, "results.json"))) for d in (single, multi))
+            check(sorted(os.listdir(single)) == sorted(os.listdir(multi)), f"files {os.listdir(multi)} against {os.listdir(single)}")
+            runs_a, runs_b = a["runs"], b["runs"]
+            check(len(runs_a) == len(runs_b) == 3, f"runs {len(runs_b)} against {len(runs_a)}")
+            for x, y in zip(runs_a, runs_b):
+                label = x["label"]
+                check("ranks" not in x and y.get("ranks") == NP and sum(y.get("elements_per_rank", [])) == x["mesh"]["cells"],
+                      f"run {label}: ranks {y.get('ranks')}, elements per rank {y.get('elements_per_rank')}")
+                check(y["after"]["tangled"] == 0 and y["status"] == x["status"], f"run {label}: {y['status']} against {x['status']}")
+                check((x["untangle"] is None) == (y["untangle"] is None), f"run {label}: untangle {y['untangle']}")
+                for what, u, v in (("worst", x["after"]["condition"]["max"], y["after"]["condition"]["max"]),
+                                   ("F + 1", 1 + x["objective"]["final"], 1 + y["objective"]["final"]),
+                                   ("min SJ", x["after"]["scaled_jacobian"]["min"], y["after"]["scaled_jacobian"]["min"])):
+                    # The biased block (cells graded 1:100) runs all 300 iterations without reaching p:
+                    # the sums' rounding in another order grows to a few 1e-9 there.
+                    check(relative(u, v) <= (1e-7 if label == "biased block" else 1e-9), f"run {label}: {what} {v} against {u}")
+                check(x["iterations"] == y["iterations"], f"run {label}: iterations {y['iterations']} against {x['iterations']}")
+            print(f"run: np {NP}: " + ", ".join(f"{y['label']} worst {y['after']['condition']['max']:.12g} "
+                                               f"(single {x['after']['condition']['max']:.12g}) on {y.get('elements_per_rank')}"
+                                               for x, y in zip(runs_a, runs_b)))
+        # Refused before the first run, one line, nothing written: a run with the polish, another type.
+        if NP > 1:
+            polished = dict(spec, preset="fast")  # worst-cg with presmoothing, then the polish
+            polished.pop("optimizer")
+            polished["problem"] = {"p": 1.3}
+            with open(path, "w") as f:
+                json.dump(polished, f)
+            out = os.path.join(tmp, "refused")
+            r = run(["run", path, "--out", out], ranks=NP, quiet_mpirun=True)
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            check(r.returncode == 2 and len(lines) == 1 and "run 0" in lines[0] and "distributed" in lines[0],
+                  f"run with the polish under np {NP}: exit {r.returncode}, {r.stderr!r}")
+            check(not os.path.exists(os.path.join(out, "results.json")), "a refused distributed run wrote results.json")
+            level = os.path.join(REPO, "experiments", "levelset-fig2.json")
+            r = run(["run", level, "--out", out], ranks=NP, quiet_mpirun=True)
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            check(r.returncode == 2 and len(lines) == 1 and "level-set" in lines[0], f"a level-set experiment under np {NP}: {r.stderr!r}")
+
     elif CHECK == "nlopt":
         out = os.path.join(tmp, "nlopt.vtu")
         # mpirun --quiet: without it mpirun adds its own paragraph about the non-zero exit.
@@ -256,10 +321,10 @@ with tempfile.TemporaryDirectory() as tmp:
               f"nlopt under np 2: stderr {r.stderr!r}")
         check(r.stdout == "", f"nlopt under np 2: stdout {r.stdout!r}")
         check(not os.path.exists(out), "nlopt under np 2 wrote OUT")
-        # `run` (experiments) is not distributed: refused the same way.
-        r = run(["run", os.path.join(tmp, "missing.json")], ranks=2, quiet_mpirun=True)
+        # Another command than optimize and run is not distributed: refused the same way.
+        r = run(["quality", grid], ranks=2, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
-        check(r.returncode == 2 and len(lines) == 1 and "not distributed" in lines[0], f"run under np 2: {r.stderr!r}")
+        check(r.returncode == 2 and len(lines) == 1 and "not distributed" in lines[0], f"quality under np 2: {r.stderr!r}")
         # The fast preset's scaled-Jacobian polish moves one node at a time: refused, naming the flag.
         out = os.path.join(tmp, "polish.vtu")
         r = run(["optimize", grid, out, "--optimizer", "lbfgs", "--quiet"], ranks=2, quiet_mpirun=True)
