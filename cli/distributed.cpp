@@ -47,6 +47,7 @@ MpiSession::~MpiSession() = default;
 int mpi_size() { return 1; }
 int mpi_rank() { return 0; }
 std::optional<int> optimize_distributed(const DistributedJob&) { return std::nullopt; }
+bool distribute_experiment(const experiments::ExperimentSpec&, experiments::RunContext&) { return false; }
 
 #else
 
@@ -169,7 +170,6 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   if (name == "laplace" || name == "smart-laplace" || name == "newton-colour")
     return "optimize: " + name + " moves one node at a time (Gauss-Seidel) and" + where + "; use paper-cg, lbfgs or worst-cg";
   if (request.boundary == optimizers::BoundaryMode::kSlide) return "optimize: --boundary slide" + where + "; use --boundary fixed";
-  if (request.untangle == optimizers::UntangleMode::kAlways) return "optimize: --untangle always" + where;
   return "";
 }
 
@@ -289,6 +289,7 @@ struct PieceRun {
   int code = -1;
   std::shared_ptr<MpiProcessGroup> group;
   std::shared_ptr<optimizers::Distribution> distribution;
+  std::optional<optimizers::UntangleResult> untangle;  // set when the untangling stage ran
   std::unique_ptr<optimizers::Problem> problem;
   Eigen::VectorXd x;
   optimizers::Summary summary;
@@ -296,9 +297,15 @@ struct PieceRun {
   int threads = 1;
 };
 
+bool untangle_failed(const PieceRun& run) { return run.untangle && !run.untangle->success(); }
+
+// `tangled`: the input's tangled cells over all ranks. When the untangling stage runs (as in
+// optimize(): a tangled input, or --untangle always), every rank untangles its part together and
+// piece.mesh becomes the untangled piece (its ghost nodes included); when it fails, nothing else
+// runs. `qualities` are those of the input, used only when it was not untangled.
 template <int K>
-PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::OptimizeRequest request, const parallel::Piece<K>& piece,
-                        const std::vector<metrics::ElementQuality>* qualities) {
+PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::OptimizeRequest request, parallel::Piece<K>& piece,
+                        const std::vector<metrics::ElementQuality>* qualities, int tangled) {
   PieceRun run;
   run.group = std::make_shared<MpiProcessGroup>(comm, piece);
   run.distribution = std::make_shared<optimizers::Distribution>();
@@ -321,6 +328,34 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   }
   run.threads = request.problem.threads;
 
+  const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
+  const bool untangles = request.untangle == optimizers::UntangleMode::kAlways ||
+                         (request.untangle == optimizers::UntangleMode::kAuto && tangled > 0);
+  if (untangles) {
+    optimizers::UntangleOptions u = request.untangling;
+    u.time_limit = std::min(u.time_limit, request.options.time_limit);
+    u.interrupt = request.options.interrupt;
+    u.progress = request.options.progress;
+    u.threads = request.problem.threads;
+    u.distribution = run.distribution;
+    try {
+      run.untangle = optimizers::untangle(piece.mesh, u);
+    } catch (const InputError&) {
+      // Raised on every rank alike, before any reduction of the stage (the settings, the kind of mesh).
+      if (comm.rank() == 0) throw;
+      run.code = kExitInputError;
+      return run;
+    }
+    if (!run.untangle->success()) {
+      run.summary = run.untangle->summary;
+      run.reductions = comm.reductions() - reductions_before;
+      run.exchanges = run.group->exchanges() - exchanges_before;
+      return run;
+    }
+    request.options.time_limit -= run.untangle->summary.wall_seconds;
+    qualities = nullptr;
+  }
+
   // Every rank builds the problem and runs the optimizer: the same calls in the same order, so
   // an input error (a tangled cell that would move, a bad option) is raised on all of them.
   try {
@@ -334,7 +369,8 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   }
   const std::unique_ptr<optimizers::Optimizer> optimizer = optimizers::make_optimizer(request.optimizer);
   run.x = run.problem->initial_point();
-  const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
+  // The counters of the shape stage alone (the untangling stage's are in its own figures).
+  const long shape_reductions = comm.reductions(), shape_exchanges = run.group->exchanges();
   try {
     run.summary = optimizer->minimize(*run.problem, run.x, request.options);
   } catch (const std::exception& e) {
@@ -342,8 +378,8 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     std::fprintf(stderr, "hexshape: error: rank %d: %s\n", comm.rank(), e.what());
     MPI_Abort(comm.comm(), kExitInputError);
   }
-  run.reductions = comm.reductions() - reductions_before;
-  run.exchanges = run.group->exchanges() - exchanges_before;
+  run.reductions = comm.reductions() - shape_reductions;
+  run.exchanges = run.group->exchanges() - shape_exchanges;
   return run;
 }
 
@@ -432,6 +468,129 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
     }
   }
   return after;
+// The untangling stage failed: as one process, rank 0 prints the JSON (no output) or the summary,
+// then the error line; nothing is written. `after`: the best mesh reached (rank 0's is used).
+int report_untangle_failure(const parallel::Communicator& comm, const DistributedJob& job, optimizers::OptimizeResult& result,
+                            const PieceRun& run, const metrics::QualitySummary& after) {
+  const std::vector<int> own_cells = gather_one(comm, run.distribution->own_cells, MPI_INT);
+  const optimizers::UntangleResult& u = *run.untangle;
+  const int code = u.summary.status == optimizers::Status::kInterrupted ? kExitInterrupted : kExitUntangleFailed;
+  // The others exit 0 and rank 0's code is mpirun's: another rank's non-zero exit first would make
+  // mpirun end rank 0 while it reports.
+  if (comm.rank() != 0) return kExitOk;
+  result.summary = u.summary;
+  result.summary.reason = "could not untangle: " + u.summary.reason;
+  result.after = after;
+  if (job.json) {
+    nlohmann::json j = optimizers::to_json(result);
+    j["input"] = job.input;
+    j["output"] = nullptr;
+    j["ranks"] = comm.size();
+    j["elements_per_rank"] = own_cells;
+    j["mpi"] = {{"reductions", run.reductions}, {"halo_exchanges", run.exchanges}};
+    std::cout << j.dump(2) << "\n";
+  } else if (!job.quiet) {
+    print_summary(result, std::string());
+  }
+  std::cerr << "hexshape: error: could not untangle " << job.input << ": " << u.summary.reason
+            << "; nothing written (a distributed run writes no partial result)\n";
+  return code;
+}
+
+// The positions (`points`, of the piece's nodes) of the nodes each rank owns, written into the
+// whole mesh: on rank 0 only (`whole` null elsewhere), or with `everyone` on every rank.
+template <int K>
+void gather_owned_points(const parallel::Communicator& comm, const parallel::Piece<K>& piece, const optimizers::Distribution& d,
+                         const Eigen::Matrix3Xd& points, mesh::CellMesh<K>* whole, bool everyone) {
+  std::vector<int> ids;
+  std::vector<double> coordinates;
+  for (std::size_t i = 0; i < piece.global_node.size(); ++i)
+    if (d.owned[i]) {
+      ids.push_back(piece.global_node[i]);
+      for (int k = 0; k < 3; ++k) coordinates.push_back(points(k, static_cast<Eigen::Index>(i)));
+    }
+  const int mine = static_cast<int>(ids.size());
+  std::vector<int> counts(comm.size());
+  MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm.comm());
+  std::vector<int> offsets(counts.size() + 1, 0), coordinate_counts(counts.size()), coordinate_offsets(counts.size());
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    offsets[r + 1] = offsets[r] + counts[r];
+    coordinate_counts[r] = 3 * counts[r];
+    coordinate_offsets[r] = 3 * offsets[r];
+  }
+  const bool receives = everyone || comm.rank() == 0;
+  std::vector<int> all_ids(receives ? offsets.back() : 0);
+  std::vector<double> all_coordinates(3 * all_ids.size());
+  if (everyone) {
+    MPI_Allgatherv(ids.data(), mine, MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, comm.comm());
+    MPI_Allgatherv(coordinates.data(), 3 * mine, MPI_DOUBLE, all_coordinates.data(), coordinate_counts.data(),
+                   coordinate_offsets.data(), MPI_DOUBLE, comm.comm());
+  } else {
+    MPI_Gatherv(ids.data(), mine, MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, 0, comm.comm());
+    MPI_Gatherv(coordinates.data(), 3 * mine, MPI_DOUBLE, all_coordinates.data(), coordinate_counts.data(),
+                coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
+  }
+  for (std::size_t i = 0; i < all_ids.size(); ++i)
+    for (int k = 0; k < 3; ++k) whole->points(k, all_ids[i]) = all_coordinates[3 * i + k];
+}
+
+// One optimize run of a distributed `hexshape run`: every rank holds the same whole mesh (each
+// built it from the spec), partitions it the same way (METIS, fixed seed), optimizes its piece
+// with the others and receives every rank's positions, so every rank returns the same result;
+// the steps after the shape stage (do no harm, the assessment) are optimize()'s on the whole mesh.
+template <int K>
+optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& comm, mesh::CellMesh<K>& mesh,
+                                               const optimizers::OptimizeRequest& request) {
+  if (const std::string refusal = not_distributed(request, comm.size()); !refusal.empty()) throw InputError(refusal);
+  optimizers::OptimizeResult result;
+  metrics::QualityAssessment initial = metrics::assess(mesh);
+  result.before = initial.summary;
+  if (request.keep_input_cells) result.before_cells = initial.cells;
+  result.target_matrix = request.problem.target_matrix;
+  parallel::Piece<K> piece = parallel::make_piece(mesh, parallel::partition_cells(mesh, comm.size()), comm.rank());
+  result.elements_per_rank.resize(comm.size());
+  MPI_Allgather(&piece.own_cells, 1, MPI_INT, result.elements_per_rank.data(), 1, MPI_INT, comm.comm());
+
+  PieceRun run = optimize_piece(comm, request, piece, nullptr, initial.summary.tangled);
+  // Rank 0 has thrown what every rank met; the others' message is not printed.
+  if (run.code >= 0) throw InputError("the distributed run failed (rank 0 says why)");
+  result.untangle = run.untangle;
+  if (run.untangle) gather_owned_points(comm, piece, *run.distribution, piece.mesh.points, &mesh, true);
+  if (untangle_failed(run)) {
+    result.summary = run.untangle->summary;
+    result.summary.reason = "could not untangle: " + run.untangle->summary.reason;
+    metrics::QualityAssessment after = metrics::assess(mesh);
+    result.after = std::move(after.summary);
+    result.after_cells = std::move(after.cells);
+    return result;
+  }
+  const metrics::QualitySummary start_summary = run.untangle ? metrics::summarize(mesh) : initial.summary;
+  const Eigen::Matrix3Xd start = mesh.points;
+  gather_owned_points(comm, piece, *run.distribution, run.problem->points_at(run.x.data()), &mesh, true);
+  result.summary = run.summary;
+  result.shape_stage = true;
+  result.active_cells = static_cast<int>(run.problem->total_active_cells());
+  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
+  metrics::QualityAssessment after = metrics::assess(mesh);
+  if (request.do_no_harm) {
+    result.no_harm = optimizers::keep_no_worse(mesh, start, start_summary, nullptr, after);
+    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
+  }
+  if constexpr (K == 8) {
+    if (request.polish_scaled_jacobian && after.summary.tangled == 0) {
+      // optimize()'s polish on every rank's copy of the whole mesh (colour passes: the same moves
+      // for any thread count), bounded by node visits, not by the clock or a signal, which could
+      // stop the copies at different nodes.
+      optimizers::SjPolishOptions polish;
+      polish.threads = run.threads;
+      const optimizers::SjPolishReport& p = *(result.sj_polish = optimizers::polish_scaled_jacobian(mesh, polish));
+      if (p.moves > 0) after = metrics::assess(mesh);
+      result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + optimizers::describe(p);
+    }
+  }
+  result.after = std::move(after.summary);
+  result.after_cells = std::move(after.cells);
+  return result;
 }
 
 constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
@@ -445,12 +604,11 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   parallel::Partition partition;
   if (const int code = on_root(comm, [&] {
         before = metrics::summarize(*whole);
-        if (before.tangled > 0 && job.request.untangle != optimizers::UntangleMode::kNever)
-          throw InputError(job.input + ": " + std::to_string(before.tangled) +
-                           " tangled cells: the untangling stage cannot run distributed; untangle with one process first");
         partition = parallel::partition_cells(*whole, comm.size());
       }))
     return code;
+  int tangled = before.tangled;
+  MPI_Bcast(&tangled, 1, MPI_INT, 0, comm.comm());
   if (root) {
     for (int part = 1; part < comm.size(); ++part)
       send_piece(parallel::make_piece(*whole, partition, part), part, comm.comm());
@@ -461,48 +619,32 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   int cut_faces = partition.cut_faces;
   MPI_Bcast(&cut_faces, 1, MPI_INT, 0, comm.comm());
 
-  // Do no harm compares with the start's summary, reduced from the pieces (its minima and maxima,
-  // which decide, are rank 0's exactly).
+  PieceRun run = optimize_piece(comm, job.request, piece, nullptr, tangled);
+  if (run.code >= 0) return run.code;
+  optimizers::OptimizeResult result;
+  result.before = before;
+  result.untangle = run.untangle;
+  // Rank 0 gathers into the whole mesh the positions of the nodes each rank owns.
+  const auto gather_points = [&](const Eigen::Matrix3Xd& points) { gather_owned_points(comm, piece, *run.distribution, points, whole, false); };
+  if (untangle_failed(run)) {
+    gather_points(piece.mesh.points);  // the best mesh reached
+    metrics::QualitySummary after;
+    if (root) after = metrics::summarize(*whole);
+    return report_untangle_failure(comm, job, result, run, after);
+  }
+  // Do no harm compares with the start's summary (the untangled mesh's when untangling ran),
+  // reduced from the pieces (its minima and maxima, which decide, are rank 0's exactly).
   std::optional<metrics::QualitySummary> start;
   if (job.request.do_no_harm) {
     int own_nodes = 0;
     for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
     start = global_summary(comm, metrics::assess(piece.mesh).cells, piece.own_cells, own_nodes);
   }
-  PieceRun run = optimize_piece(comm, job.request, piece, nullptr);
-  if (run.code >= 0) return run.code;
-  optimizers::OptimizeResult result;
-  result.before = before;
   result.summary = run.summary;
   result.shape_stage = true;
   finish_piece(comm, job, run, piece, start ? &*start : nullptr, result);
-
-  // Rank 0 gathers the positions of the nodes each rank owns.
-  const Eigen::Matrix3Xd& points = piece.mesh.points;
-  std::vector<int> ids;
-  std::vector<double> coordinates;
-  for (std::size_t i = 0; i < piece.global_node.size(); ++i)
-    if (run.distribution->owned[i]) {
-      ids.push_back(piece.global_node[i]);
-      for (int d = 0; d < 3; ++d) coordinates.push_back(points(d, static_cast<Eigen::Index>(i)));
-    }
-  const std::vector<int> counts = gather_one(comm, static_cast<int>(ids.size()), MPI_INT);
-  std::vector<int> offsets(counts.size() + 1, 0), coordinate_counts(counts.size()), coordinate_offsets(counts.size());
-  for (std::size_t r = 0; r < counts.size(); ++r) {
-    offsets[r + 1] = offsets[r] + counts[r];
-    coordinate_counts[r] = 3 * counts[r];
-    coordinate_offsets[r] = 3 * offsets[r];
-  }
-  std::vector<int> all_ids(root ? offsets.back() : 0);
-  std::vector<double> all_coordinates(3 * all_ids.size());
-  MPI_Gatherv(ids.data(), static_cast<int>(ids.size()), MPI_INT, all_ids.data(), counts.data(), offsets.data(), MPI_INT, 0,
-              comm.comm());
-  MPI_Gatherv(coordinates.data(), static_cast<int>(coordinates.size()), MPI_DOUBLE, all_coordinates.data(),
-              coordinate_counts.data(), coordinate_offsets.data(), MPI_DOUBLE, 0, comm.comm());
-
+  gather_points(piece.mesh.points);
   if (root) {
-    for (std::size_t i = 0; i < all_ids.size(); ++i)
-      for (int d = 0; d < 3; ++d) whole->points(d, all_ids[i]) = all_coordinates[3 * i + d];
     metrics::QualityAssessment after = metrics::assess(*whole);
     result.after = std::move(after.summary);
     result.after_cells = std::move(after.cells);
@@ -525,21 +667,20 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
     a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
     return a;
   };
-  const metrics::QualityAssessment start = assess();
-  if (start.summary.tangled > 0 && job.request.untangle != optimizers::UntangleMode::kNever) {
-    if (!root) return kExitInputError;
-    throw InputError(job.input + ": " + std::to_string(start.summary.tangled) +
-                     " tangled cells: the untangling stage cannot run distributed; untangle with one process first");
-  }
+  const metrics::QualityAssessment input = assess();
   const int cut_faces = count_cut_faces(comm, piece);
 
-  PieceRun run = optimize_piece(comm, job.request, piece, &start.cells);
+  PieceRun run = optimize_piece(comm, job.request, piece, &input.cells, input.summary.tangled);
   if (run.code >= 0) return run.code;
   optimizers::OptimizeResult result;
-  result.before = start.summary;
+  result.before = input.summary;
+  result.untangle = run.untangle;
+  if (untangle_failed(run)) return report_untangle_failure(comm, job, result, run, assess().summary);
+  // Where the shape stage started: the untangled piece when untangling ran.
+  const metrics::QualitySummary start_summary = run.untangle ? assess().summary : input.summary;
   result.summary = run.summary;
   result.shape_stage = true;
-  const metrics::QualityAssessment after = finish_piece(comm, job, run, piece, &start.summary, result);
+  const metrics::QualityAssessment after = finish_piece(comm, job, run, piece, &start_summary, result);
   result.after = after.summary;
 
   std::vector<mesh::PvtuArray> point_arrays, cell_arrays;
@@ -659,6 +800,31 @@ std::optional<int> optimize_distributed(const DistributedJob& job) {
   MPI_Bcast(&hex, 1, MPI_INT, 0, comm.comm());
   if (hex) return run_distributed<8>(comm, job, input ? &*input->hex : nullptr);
   return run_distributed<4>(comm, job, input ? &*input->quad : nullptr);
+}
+
+bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments::RunContext& context) {
+  if (!g_mpi_started || mpi_size() == 1) return false;
+  const auto comm = std::make_shared<const parallel::Communicator>();
+  const std::string where = " (mpirun -np " + std::to_string(comm->size()) + ")";
+  if (spec.type != "optimize")
+    throw UsageError("run: an experiment of type '" + spec.type + "' is not distributed" + where +
+                     "; only optimize experiments are (run it without mpirun)");
+  for (std::size_t i = 0; i < spec.runs.size(); ++i)
+    if (const std::string refusal = not_distributed(spec.runs[i].request, comm->size()); !refusal.empty())
+      throw UsageError("run: run " + std::to_string(i) + (spec.runs[i].label.empty() ? "" : " (" + spec.runs[i].label + ")") +
+                       ": " + refusal.substr(refusal.find(": ") + 2));
+  if (comm->rank() != 0) {
+    context.out_dir.clear();  // rank 0 writes every file
+    context.quiet = true;
+  }
+  context.optimize_hex = [comm](mesh::HexMesh& m, const optimizers::OptimizeRequest& r) { return optimize_replicated(*comm, m, r); };
+  context.optimize_quad = [comm](mesh::QuadMesh& m, const optimizers::OptimizeRequest& r) { return optimize_replicated(*comm, m, r); };
+  context.stop_requested = [comm, flag = context.interrupt] {
+    double stop = flag && flag->load() ? 1.0 : 0.0;
+    comm->max(&stop, 1);
+    return stop > 0.0;
+  };
+  return true;
 }
 
 #endif
