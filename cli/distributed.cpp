@@ -468,6 +468,8 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
     }
   }
   return after;
+}
+
 // The untangling stage failed: as one process, rank 0 prints the JSON (no output) or the summary,
 // then the error line; nothing is written. `after`: the best mesh reached (rank 0's is used).
 int report_untangle_failure(const parallel::Communicator& comm, const DistributedJob& job, optimizers::OptimizeResult& result,

@@ -39,8 +39,12 @@ def main(binary, source, shared):
           f"tangled {after['tangled']}")
     failed = 0
     checks = [("tangled", after["tangled"] == 0),
-              # the shape stage alone (--no-sj-polish) ends at 0.2724, the polish at 0.2934
-              ("min SJ >= 0.275", after["min_scaled_jacobian"] >= 0.275),
+              # Before worst-cg's stall rule and the colour-order polish: shape stage 0.2724, polish
+              # 0.2934. Now (2026-12-20) the shape stage stops once the worst element stalls (341
+              # evaluations instead of 1 092) at 0.2418 and the polish, colour by colour, ends at
+              # 0.2716: a measured trade of min SJ for 10x less time, still far above hexsmoothing's
+              # 0.184 and Mesquite's 0.224 (below). This bound catches a polish that stops working.
+              ("min SJ >= 0.27", after["min_scaled_jacobian"] >= 0.27),
               ("min SJ >= Mesquite condition CG's 0.224", after["min_scaled_jacobian"] >= 0.224),
               ("worst kappa/3 <= input's", after["worst_condition"] <= before["worst_condition"]),
               ("worst kappa/3 <= Mesquite condition CG's 4.1015", after["worst_condition"] <= 4.1015)]
