@@ -420,6 +420,16 @@ int report(const parallel::Communicator& comm, const DistributedJob& job, optimi
   return result.interrupted() ? kExitInterrupted : kExitOk;
 }
 
+// The piece's cell qualities with the summary over all ranks (each its own cells and nodes).
+template <int K>
+metrics::QualityAssessment assess_piece(const parallel::Communicator& comm, const parallel::Piece<K>& piece) {
+  int own_nodes = 0;
+  for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
+  metrics::QualityAssessment a = metrics::assess(piece.mesh);
+  a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
+  return a;
+}
+
 // After the shape stage, on every rank: the piece at the result (its ghost nodes from their
 // owners), do no harm's search against `start` (every rank moves its piece by the same t: the
 // decisions read reduced summaries only), then the scaled-Jacobian polish over node colours,
@@ -429,13 +439,7 @@ template <int K>
 metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, const DistributedJob& job, PieceRun& run,
                                         parallel::Piece<K>& piece, const metrics::QualitySummary* start,
                                         optimizers::OptimizeResult& result) {
-  int own_nodes = 0;
-  for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
-  const auto assess = [&] {
-    metrics::QualityAssessment a = metrics::assess(piece.mesh);
-    a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
-    return a;
-  };
+  const auto assess = [&] { return assess_piece(comm, piece); };
   result.active_cells = static_cast<int>(run.problem->total_active_cells());
   result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
   const Eigen::Matrix3Xd start_points = piece.mesh.points;
@@ -637,11 +641,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   // Do no harm compares with the start's summary (the untangled mesh's when untangling ran),
   // reduced from the pieces (its minima and maxima, which decide, are rank 0's exactly).
   std::optional<metrics::QualitySummary> start;
-  if (job.request.do_no_harm) {
-    int own_nodes = 0;
-    for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
-    start = global_summary(comm, metrics::assess(piece.mesh).cells, piece.own_cells, own_nodes);
-  }
+  if (job.request.do_no_harm) start = assess_piece(comm, piece).summary;
   result.summary = run.summary;
   result.shape_stage = true;
   finish_piece(comm, job, run, piece, start ? &*start : nullptr, result);
@@ -662,13 +662,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
 template <int K>
 int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, parallel::Piece<K> piece) {
   const bool root = comm.rank() == 0;
-  int own_nodes = 0;
-  for (int owner : piece.node_owner) own_nodes += owner == comm.rank();
-  const auto assess = [&] {
-    metrics::QualityAssessment a = metrics::assess(piece.mesh);
-    a.summary = global_summary(comm, a.cells, piece.own_cells, own_nodes);
-    return a;
-  };
+  const auto assess = [&] { return assess_piece(comm, piece); };
   const metrics::QualityAssessment input = assess();
   const int cut_faces = count_cut_faces(comm, piece);
 
