@@ -1,6 +1,7 @@
 #include "mesh/topology.hpp"
 
 #include "mesh/element_geometry.hpp"
+#include "mesh/node_incidence.hpp"
 
 #include <algorithm>
 
@@ -44,22 +45,11 @@ Topology<K> build_topology(const CellMesh<K>& mesh) {
   const int n = mesh.num_points();
   const int m = mesh.num_cells();
 
-  // node -> (cell, corner), filled in cell order so each node's list is sorted by cell.
-  t.node_offsets.assign(n + 1, 0);
-  for (const auto& cell : mesh.cells)
-    for (int v : cell) ++t.node_offsets[v + 1];
-  for (int v = 0; v < n; ++v) t.node_offsets[v + 1] += t.node_offsets[v];
-  t.node_cells.resize(t.node_offsets[n]);
-  t.node_corners.resize(t.node_offsets[n]);
-  {
-    std::vector<int> fill(t.node_offsets.begin(), t.node_offsets.end() - 1);
-    for (int c = 0; c < m; ++c)
-      for (int k = 0; k < K; ++k) {
-        const int slot = fill[mesh.cells[c][k]]++;
-        t.node_cells[slot] = c;
-        t.node_corners[slot] = static_cast<std::uint8_t>(k);
-      }
-  }
+  // node -> (cell, corner), each node's list sorted by cell.
+  NodeIncidence incidence = node_incidence<K>(mesh.cells, n);
+  t.node_offsets = std::move(incidence.offsets);
+  t.node_cells = std::move(incidence.cells);
+  t.node_corners = std::move(incidence.corners);
 
   // Edge neighbours: both directions of every cell edge, then sort and deduplicate per node.
   build_csr<int>(

@@ -1,5 +1,7 @@
 #include "optimizers/node_colouring.hpp"
 
+#include "mesh/node_incidence.hpp"
+
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -21,17 +23,9 @@ std::uint64_t mix(std::uint64_t z) {
 template <int K>
 NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int num_points, const Distribution* distribution) {
   const int n = num_points;
-  // Node -> cells.
-  std::vector<int> offsets(n + 1, 0), around;
-  for (const auto& cell : cells)
-    for (int v : cell) ++offsets[v + 1];
-  for (int v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
-  around.resize(offsets.back());
-  {
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (int c = 0; c < static_cast<int>(cells.size()); ++c)
-      for (int v : cells[c]) around[fill[v]++] = c;
-  }
+  const mesh::NodeIncidence incidence = mesh::node_incidence<K>(cells, n);
+  const std::vector<int>& offsets = incidence.offsets;
+  const std::vector<int>& around = incidence.cells;
   const bool ids = distribution && !distribution->global_node.empty();
   std::vector<std::uint64_t> key(n);
   for (int v = 0; v < n; ++v) key[v] = mix(static_cast<std::uint64_t>(ids ? distribution->global_node[v] : v));
