@@ -42,12 +42,13 @@ void corner_value(benchmark::State& state, const std::string& name, bool gradien
   state.SetItemsProcessed(state.iterations() * static_cast<long>(corners.size()));
 }
 
-void hex_sums(benchmark::State& state, const std::string& name, bool gradient) {
+// exponent != 1: worst-cg's stages, sum of (mu / scale)^exponent.
+void hex_sums(benchmark::State& state, const std::string& name, bool gradient, double exponent) {
   const auto metric = metrics::make_metric(name);
   const int count = 1024;
   const auto x = random_hexes(count);
   std::vector<double> sums(count), grads(24 * count);
-  const metrics::ElementObjective element(*metric, 0.0);
+  const metrics::ElementObjective element(*metric, 0.0, metrics::Power{exponent, exponent == 1.0 ? 1.0 : 1.7});
   for (auto _ : state) {
     for (int e = 0; e < count; ++e)
       sums[e] = element.hex(x.data() + 24 * e, gradient ? grads.data() + 24 * e : nullptr);
@@ -75,9 +76,14 @@ int register_all() {
     const std::string name = n;
     benchmark::RegisterBenchmark(("corner/" + name + "/value").c_str(), corner_value, name, false);
     benchmark::RegisterBenchmark(("corner/" + name + "/gradient").c_str(), corner_value, name, true);
-    benchmark::RegisterBenchmark(("hex_sum/" + name + "/value").c_str(), hex_sums, name, false);
-    benchmark::RegisterBenchmark(("hex_sum/" + name + "/gradient").c_str(), hex_sums, name, true);
+    benchmark::RegisterBenchmark(("hex_sum/" + name + "/value").c_str(), hex_sums, name, false, 1.0);
+    benchmark::RegisterBenchmark(("hex_sum/" + name + "/gradient").c_str(), hex_sums, name, true, 1.0);
   }
+  // worst-cg's stages raise each corner's mu to q = 2, 4, ..., 32.
+  for (const bool gradient : {false, true})
+    for (const double q : {2.0, 8.0, 32.0})
+      benchmark::RegisterBenchmark(("hex_sum_power/condition/q" + std::to_string(int(q)) + (gradient ? "/gradient" : "/value")).c_str(),
+                                   hex_sums, std::string("condition"), gradient, q);
   return 0;
 }
 const int registered = register_all();

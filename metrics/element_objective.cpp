@@ -70,6 +70,18 @@ HEXSHAPE_INLINE void times_target_transpose(M3<Lanes>& g, const HexTarget& w) {
     for (int i = 0; i < 3; ++i) g.c[m][i] = gT.c[0][i] * w.inverse[m][0] + gT.c[1][i] * w.inverse[m][1] + gT.c[2][i] * w.inverse[m][2];
 }
 
+// x^n lane by lane for a whole n >= 2, and x^(n-1) beside it (the gradient's factor): binary
+// powering of x^(n-1), then one more product.
+HEXSHAPE_INLINE void whole_power(const Lanes& x, int n, Lanes& xn, Lanes& xn1) {
+  Lanes base = x;
+  xn1 = Lanes::Ones();
+  for (int m = n - 1; m > 0; m >>= 1) {
+    if (m & 1) xn1 *= base;
+    if (m > 1) base *= base;
+  }
+  xn = xn1 * x;
+}
+
 // Parametric coordinates of the unit cube's (square's) nodes, VTK order.
 constexpr int kHexParam[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
 constexpr int kQuadParam[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
@@ -94,13 +106,22 @@ double ElementObjective::hex_soa(const double* x, double* grad, CellStats* stats
   const Lanes mu = metric_->hex_corners(t, grad ? &g : nullptr);
   if (target && grad) times_target_transpose(g, *target);
   const auto keep = mu > floor_;
-  const Lanes floored = keep.select(mu, Lanes::Constant(floor_)) / power_.scale;
-  Lanes factor = keep.select(Lanes::Constant(1.0 / power_.scale), Lanes::Zero());
+  const Lanes kept = keep.select(mu, Lanes::Constant(floor_));
+  Lanes factor;
   double sum;
   if (power_.exponent == 1.0) {
-    sum = floored.sum();
+    // The paper's F has scale 1: no division of eight lanes per cell for it.
+    sum = power_.scale == 1.0 ? kept.sum() : Lanes(kept / power_.scale).sum();
+    factor = keep.select(Lanes::Constant(1.0 / power_.scale), Lanes::Zero());
+  } else if (integer_exponent_ > 0) {
+    // (mu/s)^n and its derivative n (mu/s)^(n-1) / s, zero where floored.
+    const double inverse_scale = 1.0 / power_.scale;
+    Lanes terms, below;
+    whole_power(kept * inverse_scale, integer_exponent_, terms, below);
+    sum = terms.sum();
+    factor = keep.select((power_.exponent * inverse_scale) * below, Lanes::Zero());
   } else {
-    const Lanes terms = (power_.exponent * floored.log()).exp();
+    const Lanes terms = (power_.exponent * Lanes(kept / power_.scale).log()).exp();
     sum = terms.sum();
     factor = keep.select(power_.exponent * terms / mu, Lanes::Zero());
   }

@@ -29,7 +29,7 @@ struct Power {
 class ElementObjective {
  public:
   ElementObjective(const ShapeMetric& metric, double corner_floor, Power power = {})
-      : metric_(&metric), floor_(corner_floor), power_(power) {}
+      : metric_(&metric), floor_(corner_floor), power_(power), integer_exponent_(integer_exponent(power.exponent)) {}
 
   const ShapeMetric& metric() const { return *metric_; }
   double corner_floor() const { return floor_; }
@@ -49,9 +49,15 @@ class ElementObjective {
   double quad_max_corner(const double* x, const QuadTarget* target = nullptr) const;
 
  private:
+  // An exponent that is a whole number in [2, 64] (worst-cg's stages: 2, 4, ..., 32) is applied by
+  // repeated multiplication instead of exp(exponent log x), which cost as much as the rest of the
+  // hex kernel; 0 for any other exponent.
+  static int integer_exponent(double e) { return e >= 2.0 && e <= 64.0 && e == static_cast<int>(e) ? static_cast<int>(e) : 0; }
+
   const ShapeMetric* metric_;
   double floor_;
   Power power_;
+  int integer_exponent_;
 };
 
 // Worst-corner and RMS-corner kappa(T)/n of one cell against its target (T = A W^-1; +infinity

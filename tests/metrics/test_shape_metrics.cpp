@@ -223,13 +223,18 @@ TEST_P(EveryMetric, PowerRaisesEachFlooredCorner) {
     for (int j = 0; j < 3; ++j) T.col(j) = x.col(mesh::kHexCornerNeighbors[k][j]) - x.col(k);
     mu[k] = metric->corner(T, nullptr);
   }
-  const double floor = *std::min_element(mu, mu + 8) * 1.01, scale = *std::max_element(mu, mu + 8), q = 5.0;
-  const metrics::ElementObjective element(*metric, floor, {q, scale});
-  double expected = 0.0;
-  for (double m : mu) expected += std::pow(std::max(m, floor) / scale, q);
-  Eigen::Matrix<double, 3, 8> g;
-  EXPECT_NEAR(element.hex(x.data(), g.data()), expected, 1e-12 * expected);
-  expect_gradient_matches<8>([&](const Eigen::Matrix<double, 3, 8>& y) { return element.hex(y.data(), nullptr); }, x, g);
+  const double floor = *std::min_element(mu, mu + 8) * 1.01, scale = *std::max_element(mu, mu + 8);
+  // Whole exponents take repeated multiplication (odd, a power of two, the largest), others exp/log.
+  for (const double q : {5.0, 32.0, 64.0, 2.5}) {
+    SCOPED_TRACE(q);
+    const metrics::ElementObjective powered(*metric, floor, {q, scale});
+    double expected = 0.0;
+    for (double m : mu) expected += std::pow(std::max(m, floor) / scale, q);
+    Eigen::Matrix<double, 3, 8> g;
+    EXPECT_NEAR(powered.hex(x.data(), g.data()), expected, 1e-12 * expected);
+    expect_gradient_matches<8>([&](const Eigen::Matrix<double, 3, 8>& y) { return powered.hex(y.data(), nullptr); }, x, g);
+  }
+  const metrics::ElementObjective element(*metric, floor, {5.0, scale});
   double soa[24];
   for (int k = 0; k < 8; ++k)
     for (int d = 0; d < 3; ++d) soa[8 * d + k] = x(d, k);
