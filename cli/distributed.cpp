@@ -291,6 +291,8 @@ struct PieceRun {
   std::shared_ptr<optimizers::Distribution> distribution;
   std::optional<optimizers::UntangleResult> untangle;  // set when the untangling stage ran
   std::unique_ptr<optimizers::Problem> problem;
+  // The node colours of the piece, shared by the presmoothing and the polish (computed once).
+  std::shared_ptr<optimizers::NodeColourCache> colours = std::make_shared<optimizers::NodeColourCache>();
   Eigen::VectorXd x;
   optimizers::Summary summary;
   long reductions = 0, exchanges = 0;
@@ -317,6 +319,7 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   run.distribution->global_cell = piece.global_cell;
 
   request.problem.distribution = run.distribution;
+  request.problem.colours = run.colours;
   if (request.problem.threads == 0) {
     // The cores of this node shared among its ranks.
     MPI_Comm node;
@@ -463,6 +466,7 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
     if (job.request.polish_scaled_jacobian && after.summary.tangled == 0) {
       optimizers::SjPolishOptions polish;
       polish.distribution = run.distribution;
+      polish.colours = run.colours;
       polish.threads = run.threads;
       polish.time_limit = job.request.options.time_limit - result.summary.wall_seconds;
       polish.interrupt = job.request.options.interrupt;

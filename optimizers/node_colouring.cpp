@@ -5,7 +5,9 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
+#include <stdexcept>
 
 namespace hexshape::optimizers {
 namespace {
@@ -18,10 +20,32 @@ std::uint64_t mix(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
+std::atomic<long> colourings{0};
+
 }  // namespace
+
+long node_colourings() { return colourings.load(std::memory_order_relaxed); }
+
+template <int K>
+const NodeColours& NodeColourCache::colours(const std::vector<std::array<int, K>>& cells, int num_points,
+                                            const Distribution* distribution) {
+  if (!colours_) {
+    colours_ = mesh_node_colours<K>(cells, num_points, distribution);
+    cells_ = cells.size();
+    points_ = num_points;
+    distribution_ = distribution;
+  } else if (cells.size() != cells_ || num_points != points_ || distribution != distribution_) {
+    throw std::logic_error("NodeColourCache: asked for the colours of another mesh or distribution");
+  }
+  return *colours_;
+}
+
+template const NodeColours& NodeColourCache::colours<8>(const std::vector<std::array<int, 8>>&, int, const Distribution*);
+template const NodeColours& NodeColourCache::colours<4>(const std::vector<std::array<int, 4>>&, int, const Distribution*);
 
 template <int K>
 NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int num_points, const Distribution* distribution) {
+  colourings.fetch_add(1, std::memory_order_relaxed);
   const int n = num_points;
   const mesh::NodeIncidence incidence = mesh::node_incidence<K>(cells, n);
   const std::vector<int>& offsets = incidence.offsets;

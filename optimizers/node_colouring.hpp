@@ -18,6 +18,7 @@
 #include "optimizers/distribution.hpp"
 
 #include <array>
+#include <optional>
 #include <vector>
 
 namespace hexshape::optimizers {
@@ -32,6 +33,28 @@ struct NodeColours {
 // when empty, and its owners); null: the whole mesh.
 template <int K>
 NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int num_points, const Distribution* distribution);
+
+// Colourings computed by mesh_node_colours since the process started (each costs a pass over
+// every node's cells, ~0.8 s at 100^3; tests/optimizers/test_colour_passes.cpp counts them).
+long node_colourings();
+
+// One run's colouring, computed when first asked for and then handed to every pass of the run
+// (worst-cg's presmoothing, the scaled-Jacobian polish): the colours depend on the connectivity
+// and the distribution alone, which the passes of one run share, so it is computed once instead
+// of once per pass. Asked for the colours of another mesh (another cell or point count, another
+// distribution), it throws std::logic_error rather than hand out wrong colours.
+class NodeColourCache {
+ public:
+  template <int K>
+  const NodeColours& colours(const std::vector<std::array<int, K>>& cells, int num_points, const Distribution* distribution);
+  bool computed() const { return colours_.has_value(); }
+
+ private:
+  std::optional<NodeColours> colours_;
+  std::size_t cells_ = 0;
+  int points_ = 0;
+  const Distribution* distribution_ = nullptr;
+};
 
 // The nodes `nodes` (mesh ids) grouped by colour, each group in the order of `nodes`.
 std::vector<std::vector<int>> group_by_colour(const std::vector<int>& nodes, const NodeColours& colours);

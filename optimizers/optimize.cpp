@@ -360,6 +360,8 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     options.time_limit -= result.untangle->summary.wall_seconds;
   }
   problem_options.surface = surface;
+  // worst-cg's presmoothing and the polish sweep the same node colours: computed once a run.
+  if (!problem_options.colours) problem_options.colours = std::make_shared<NodeColourCache>();
 
   std::optional<metrics::QualityAssessment> untangled;
   if (result.untangle) untangled = metrics::assess(mesh);
@@ -397,6 +399,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     polish.time_limit = options.time_limit - result.summary.wall_seconds;
     polish.interrupt = options.interrupt;
     polish.threads = request.problem.threads;
+    polish.colours = problem_options.colours;
     const SjPolishReport& p = *(result.sj_polish = polish_scaled_jacobian(mesh, polish));
     if (p.moves > 0) after = metrics::assess(mesh);  // unmoved, the mesh is the one assessed
     result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + describe(p);

@@ -26,9 +26,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBlock = 256;
 // Below this many blocks a loop runs on one thread: fork/join costs more than it saves.
 constexpr int kParallelBlocks = 8;
-// Cells per chunk of the gradient (a multiple of kBlock): its buffer is 25 MB for hexes instead of 24 doubles
-// per cell of the mesh; chunks are large because each costs two barriers (slow when a thread is descheduled).
-constexpr int kChunk = 512 * kBlock;
+// Cells per chunk of the gradient (a multiple of kBlock): its buffer is 12.6 MB for hexes instead of 24 doubles
+// per cell of the mesh; chunks are large because each costs two barriers (slow when a thread is descheduled:
+// 16 384 cells were 1.7x slower under load, 65 536 as fast as 131 072 and 12.6 MB less at the peak).
+constexpr int kChunk = 256 * kBlock;
 
 // Statistics over a set of cells, combinable in a fixed order.
 struct QualityAccumulator {
@@ -106,6 +107,7 @@ class CellProblem final : public Problem, private CellMeasure {
     floor_ = options.floor.value_or(metric_->default_floor(options.p).value_or(0.0));
     if (!(floor_ >= 0.0)) throw InputError("floor must be >= 0");
     threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
+    colours_ = options.colours ? options.colours : std::make_shared<NodeColourCache>();
     points_ = mesh.points;
 
     // Qualities of every cell at the start: culling, the tangle check, the statistics of the
@@ -210,6 +212,8 @@ class CellProblem final : public Problem, private CellMeasure {
     reduction().sum(edges, 2);
     if (edges[1] > 0) typical_edge_ = edges[0] / edges[1];
     total_variables_ = 3 * static_cast<long>(edges[1]);
+    // Only the numerical gradient's steps need them past this point.
+    if (options.gradient == GradientMode::kAnalytic) std::vector<double>().swap(shortest_edge_);
 
     if constexpr (K == 4)
       for (int c : active_) reference_normals_.push_back(mesh::quad_normal(mesh::cell_points(mesh, c)));
@@ -241,7 +245,6 @@ class CellProblem final : public Problem, private CellMeasure {
     cursor_.resize(free_.size());
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
-    cached_x_.reserve(3 * free_.size());
     if constexpr (K == 4) flipped_.assign(active_.size(), 0);  // each quad against its own start
     assessed_quality_ = accumulate_active();
     mark_assessed(x0_.data());
@@ -259,8 +262,8 @@ class CellProblem final : public Problem, private CellMeasure {
     return *neighbourhood_;
   }
 
-  NodeColours node_colours() const override {
-    return mesh_node_colours<K>(cells_, static_cast<int>(points_.cols()), options_.distribution.get());
+  const NodeColours& node_colours() const override {
+    return colours_->colours<K>(cells_, static_cast<int>(points_.cols()), options_.distribution.get());
   }
 
   void exchange_positions(const double* x) override {
@@ -274,7 +277,7 @@ class CellProblem final : public Problem, private CellMeasure {
     const int blocks = static_cast<int>(block_sums_.size());
     // Statistics come with gradient evaluations (the points optimizers accept), not with every
     // line-search trial.
-    if (g) cached_quality_valid_ = false;
+    if (g) fused_at_held_ = false;
     // Distributed, every process goes on to the reductions even when it met a tangled cell, so
     // that all make the same calls.
     const bool distributed = options_.distribution != nullptr;
@@ -301,8 +304,8 @@ class CellProblem final : public Problem, private CellMeasure {
       QualityAccumulator all = fixed_quality_;
       for (const auto& q : block_quality_) all.add(q);
       cached_quality_ = finish_quality(all);
-      cached_x_.assign(x, x + num_variables());
-      cached_quality_valid_ = true;
+      hold(x);
+      fused_at_held_ = true;
     }
     if (n == 0) return 0.0;
     double total = 0.0;
@@ -392,8 +395,8 @@ class CellProblem final : public Problem, private CellMeasure {
     if (!(sums[0] < kInf)) return kInf;
     if (g) {
       cached_quality_ = finish_quality(all);
-      cached_x_.assign(x, x + num_variables());
-      cached_quality_valid_ = true;
+      hold(x);
+      fused_at_held_ = true;
       const double scale = normalizer_ > 0 ? 1.0 / normalizer_ : 0.0;
       const int nv = num_variables();
 #pragma omp parallel for schedule(static) num_threads(threads_) if (free_.size() >= kParallelBlocks * kBlock)
@@ -449,7 +452,7 @@ class CellProblem final : public Problem, private CellMeasure {
   }
 
   const IterateQuality* fused_quality(const double* x) const override {
-    return cached_quality_valid_ && std::equal(cached_x_.begin(), cached_x_.end(), x) ? &cached_quality_ : nullptr;
+    return fused_at_held_ && holds(x) ? &cached_quality_ : nullptr;
   }
 
   void assess(const double* x) override {
@@ -670,13 +673,13 @@ class CellProblem final : public Problem, private CellMeasure {
   std::vector<double> block_sums_;
   std::vector<QualityAccumulator> block_quality_;
   QualityAccumulator fixed_quality_;
-  // The quality at the last feasible evaluated point, so monitors need no extra pass.
-  std::vector<double> cached_x_;
+  // The quality at the last feasible gradient evaluation (at held_x_ while fused_at_held_), so
+  // monitors need no extra pass.
   IterateQuality cached_quality_;
-  bool cached_quality_valid_ = false;
   const double* cached_sync_x_ = nullptr;  // the x of numerical_gradient's shifts
   std::vector<std::uint8_t> flipped_;  // quads: per cell of E, flipped at the assessed x
   mutable std::unique_ptr<NodeNeighbourhood> neighbourhood_;  // built when first asked for
+  std::shared_ptr<NodeColourCache> colours_;                  // options_.colours, or the problem's own
 };
 
 }  // namespace
@@ -731,8 +734,8 @@ IterateQuality Problem::assessed_quality(const double* x) {
 }
 
 void Problem::assess_at(const double* x) {
-  const double* at = assessed_at_start_ ? x0_.data() : assessed_x_.data();
-  bool current = assessed_ && std::equal(at, at + num_variables(), x);
+  bool current = assessed_ && (assessed_at_start_ ? std::equal(x0_.data(), x0_.data() + num_variables(), x)
+                                                  : assessed_at_held_ && holds(x));
   if (options_.distribution) {
     // Every process must take the same branch (assessing reduces).
     double stale = current ? 0.0 : 1.0;
@@ -745,15 +748,24 @@ void Problem::assess_at(const double* x) {
 }
 
 void Problem::mark_assessed(const double* x) {
-  // At the start point x0_ is the copy (one vector of the size of x less at the peak).
+  // At the start point x0_ is the copy.
   assessed_at_start_ = x == x0_.data();
-  if (assessed_at_start_) {
-    std::vector<double>().swap(assessed_x_);
-  } else {
-    assessed_x_.assign(x, x + num_variables());
+  if (!assessed_at_start_) {
+    hold(x);
+    assessed_at_held_ = true;
   }
   assessed_ = true;
   summary_valid_ = false;
+}
+
+bool Problem::holds(const double* x) const {
+  return static_cast<int>(held_x_.size()) == num_variables() && std::equal(held_x_.begin(), held_x_.end(), x);
+}
+
+void Problem::hold(const double* x) {
+  if (holds(x)) return;
+  held_x_.assign(x, x + num_variables());
+  fused_at_held_ = assessed_at_held_ = false;
 }
 
 Eigen::Matrix3Xd Problem::points_at(const double* x) const {

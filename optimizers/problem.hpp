@@ -72,6 +72,9 @@ struct ProblemOptions {
   // A sliding boundary is not available then; of the node-local queries only colour passes
   // with an exchange per colour (worst-cg's presmoothing) are right.
   std::shared_ptr<const Distribution> distribution;
+  // Set: node_colours() comes from this cache, which the run's other colour passes share (the
+  // scaled-Jacobian polish: SjPolishOptions::colours); unset: the problem keeps its own.
+  std::shared_ptr<NodeColourCache> colours;
 };
 
 // Quality of the whole mesh at an iterate (all elements, not only E).
@@ -155,9 +158,10 @@ class Problem {
   // (exchange_positions): only a pass over node colours with an exchange after each colour
   // (worst-cg's presmoothing) sees the single process's positions.
   virtual const NodeNeighbourhood& neighbourhood() const = 0;
-  // The colours of the problem's mesh nodes (node_colouring.hpp); distributed, the same global
-  // colouring on every process (every process must call it).
-  virtual NodeColours node_colours() const = 0;
+  // The colours of the problem's mesh nodes (node_colouring.hpp), computed at the first call
+  // (ProblemOptions::colours); distributed, the same global colouring on every process (every
+  // process must make the first call).
+  virtual const NodeColours& node_colours() const = 0;
   // Distributed: the positions at x of the nodes this process owns go to the processes that
   // hold them, and theirs come here (one halo exchange); nothing on one process.
   virtual void exchange_positions(const double* x) = 0;
@@ -188,14 +192,22 @@ class Problem {
   int used_nodes_ = 0;  // nodes used by some cell, for the summary
   void mark_assessed(const double* x);  // assessment_ now holds the mesh at x
   long total_variables_ = 0, total_active_cells_ = 0;
+  // One copy of an iterate answers both "were the statistics of the last gradient evaluation
+  // taken at x" (fused_at_held_) and "is assessment_ the mesh at x" (assessed_at_held_): a
+  // second copy would be 24 bytes per free node more at the peak (23 MB at 100^3). When one of
+  // them moves to another x the other's answer is dropped (asked again, it is recomputed).
+  bool holds(const double* x) const;  // held_x_ is x
+  void hold(const double* x);         // held_x_ becomes x (both flags cleared when it was another)
+  bool fused_at_held_ = false;
 
  private:
-  void assess_at(const double* x);  // assess(x) unless assessed_x_ is x
+  void assess_at(const double* x);  // assess(x) unless assessment_ is the mesh at x
 
-  std::vector<double> assessed_x_;  // empty while assessed_at_start_
+  std::vector<double> held_x_;
   bool assessed_ = false;
   bool assessed_at_start_ = false;  // assessment_ holds the mesh at x0_
-  bool summary_valid_ = false;  // assessment_.summary is that of assessed_x_
+  bool assessed_at_held_ = false;   // assessment_ holds the mesh at held_x_
+  bool summary_valid_ = false;      // assessment_.summary is that of the assessed x
 };
 
 // Builds the problem for a mesh and a metric (by registry name). Throws InputError when an

@@ -111,16 +111,15 @@ double centre_sj(const Eigen::Matrix<double, 3, 8>& p) {
   return X.determinant();
 }
 
-double cell_sj(const Eigen::Matrix<double, 3, 8>& x) {
-  double sj = centre_sj(x);
-  for (int k = 0; k < 8; ++k) sj = std::min(sj, corner_of(x, k).sj);
-  return sj;
-}
-
-double cell_kappa(const Eigen::Matrix<double, 3, 8>& x) {
-  double kappa = 0.0;
-  for (int k = 0; k < 8; ++k) kappa = std::max(kappa, corner_of(x, k).kappa);
-  return kappa;
+// The hex's SJ (corners and centre) and its worst kappa/3, each corner computed once.
+Corner cell_sj_kappa(const Eigen::Matrix<double, 3, 8>& x) {
+  Corner cell{centre_sj(x), 0.0};
+  for (int k = 0; k < 8; ++k) {
+    const Corner c = corner_of(x, k);
+    cell.sj = std::min(cell.sj, c.sj);
+    cell.kappa = std::max(cell.kappa, c.kappa);
+  }
+  return cell;
 }
 
 // Corners of a hex that depend on local node `local`: the node's own and its three neighbours'.
@@ -194,25 +193,39 @@ class Polisher {
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     const Distribution* d = options_.distribution.get();
     const Reduction& reduce = d ? static_cast<const Reduction&>(*d->group) : Reduction::local();
-    const int m = mesh_.num_cells(), own = d ? d->own_cells : m, threads = threads_;
-    std::vector<double> sj(m);
+    const int m = mesh_.num_cells(), np = mesh_.num_points(), own = d ? d->own_cells : m, threads = threads_;
+    std::vector<double> sj(m), kappa(m);
     double threshold = kInf, deficit = 0.0;
+    // The points the cells were last measured at (none yet): a sweep moves a few nodes, so only
+    // the cells with a node that moved since (here, in pull_back, or on another process, through
+    // the exchange) are measured again; the others' SJ and kappa are those bits already.
+    Eigen::Matrix3Xd measured;
+    std::vector<std::uint8_t> moved(np, 1);
     // Every cell's SJ (a piece's ghost cells too: they order the nodes they share with own
     // cells); the figures over the own cells, reduced. The shortfall below the band is summed
     // in fixed point (units of 2^-24), so that it is exact: the same for any thread count or
     // partition.
     auto measure = [&] {
+      if (measured.cols() == np) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (int v = 0; v < np; ++v) moved[v] = mesh_.points.col(v) != measured.col(v);
+      }
       double worst = 0.0, lowest = kInf;
       long long below = 0;
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(max : worst) reduction(min : lowest) reduction(+ : below)
       for (int c = 0; c < m; ++c) {
-        const auto x = mesh::cell_points(mesh_, c);
-        sj[c] = cell_sj(x);
+        const auto& cell = mesh_.cells[c];
+        if (std::any_of(cell.begin(), cell.end(), [&](int v) { return moved[v] != 0; })) {
+          const Corner q = cell_sj_kappa(mesh::cell_points(mesh_, c));
+          sj[c] = q.sj;
+          kappa[c] = q.kappa;
+        }
         if (c >= own) continue;
-        worst = std::max(worst, cell_kappa(x));
+        worst = std::max(worst, kappa[c]);
         lowest = std::min(lowest, sj[c]);
         if (threshold < kInf) below += std::llround(std::ldexp(std::max(0.0, threshold - sj[c]), 24));
       }
+      measured = mesh_.points;
       double maxima[2] = {worst, -lowest}, sums[1] = {static_cast<double>(below)};
       reduce.max(maxima, 2);
       reduce.sum(sums, 1);
@@ -232,7 +245,8 @@ class Polisher {
     // (a min SJ pinned by fixed nodes does not stop the rest of the low tail from rising).
     threshold = lowest + options_.band;
     measure();
-    const NodeColours colours = mesh_node_colours<8>(mesh_.cells, mesh_.num_points(), d);
+    NodeColourCache own_colours;
+    const NodeColours& colours = (options_.colours ? *options_.colours : own_colours).colours<8>(mesh_.cells, mesh_.num_points(), d);
     long moves = 0;
     for (int sweep = 0; sweep < options_.max_sweeps; ++sweep) {
       const long cap = std::min<long>(options_.max_visits_per_sweep, options_.max_visits - report.visits);
@@ -441,13 +455,14 @@ class Polisher {
   // Up to a few ascent steps at node v; returns the number accepted.
   int improve_at(int v) {
     int accepted = 0;
+    Local after_step;  // local(v) at the last accepted step's position (where the next iteration starts)
     double shortest = kInf;
     for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
       shortest = std::min(shortest, (mesh_.points.col(topology_.edge_neighbors[e]) - mesh_.points.col(v)).norm());
     if (!(shortest > 0.0 && shortest < kInf)) return 0;
     double step = 0.1 * shortest;
     for (int iteration = 0; iteration < 6; ++iteration) {
-      const Local now = local(v);
+      const Local now = accepted > 0 ? after_step : local(v);
       const Eigen::Vector3d p = mesh_.points.col(v);
       const Eigen::Matrix3d P = tangent_projector(v, p);
       const double distance = off_.empty() || !off_[v] ? 0.0 : options_.surface->distance_to_surface(p);
@@ -475,7 +490,10 @@ class Polisher {
         if (!near_enough(v, q, distance)) continue;
         mesh_.points.col(v) = q;
         const Local next = local(v);
-        if (!next.tangled && next.sj > now.sj && next.kappa <= kappa_cap) moved = true;
+        if (!next.tangled && next.sj > now.sj && next.kappa <= kappa_cap) {
+          moved = true;
+          after_step = next;
+        }
       }
       if (!moved) {
         mesh_.points.col(v) = p;

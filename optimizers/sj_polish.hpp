@@ -23,6 +23,7 @@
 #include "boundary/surface_model.hpp"
 #include "mesh/cell_mesh.hpp"
 #include "optimizers/distribution.hpp"
+#include "optimizers/node_colouring.hpp"
 
 #include <Eigen/Core>
 
@@ -74,6 +75,9 @@ struct SjPolishOptions {
   // Set: the mesh is one piece of a partitioned mesh (distribution.hpp; fixed boundary only):
   // each process moves the nodes it owns, and the result is the single process's.
   std::shared_ptr<const Distribution> distribution;
+  // Set: the node colours come from this cache (shared with the run's shape stage, whose
+  // presmoothing sweeps the same colours: ProblemOptions::colours); unset: computed here.
+  std::shared_ptr<NodeColourCache> colours;
 };
 
 struct SjPolishReport {

@@ -54,7 +54,7 @@ class WorstCg final : public Optimizer {
     const MinimizerOptions cg = paper_cg_minimizer(PaperCgSettings{}, problem);
     IterationMonitor monitor(problem, options, name());
     if (presmooth_sweeps > 0) {
-      const NodeColours colours = problem.node_colours();
+      const NodeColours& colours = problem.node_colours();
       for (int sweep = 0; sweep < presmooth_sweeps; ++sweep)
         if (presmooth(problem, colours, x, presmooth_above) == 0) break;
     }

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace hexshape::testing {
 namespace {
 
@@ -116,6 +118,36 @@ TEST(Assessment, ProblemReusesAnAssessmentAtTheSamePoint) {
   EXPECT_EQ(problem->assessment(x.data()).summary.condition.max, moved);
   EXPECT_EQ(metrics::assessment_passes() - before, 1);
   EXPECT_NE(moved, start.summary.condition.max);
+}
+
+// One copy of x serves the gradient evaluation's statistics and the assessment (Problem::hold):
+// a gradient evaluation at another point drops the assessment, which is then measured again
+// (the same bits), and the statistics of that evaluation are still the monitor's at its point.
+TEST(Assessment, ProblemAssessesAgainAfterAGradientEvaluationElsewhere) {
+  const mesh::HexMesh m = perturbed_box(4, 0.3, 7);
+  optimizers::ProblemOptions o;
+  o.cull = false;
+  o.floor = 0.0;
+  o.threads = 1;
+  const auto problem = optimizers::make_problem(m, "condition", o);
+  const Eigen::VectorXd x0 = problem->initial_point();
+  const Eigen::VectorXd a = x0 * (1.0 + 1e-3), b = x0 * (1.0 - 1e-3);
+  const metrics::QualitySummary at_a = problem->assessment(a.data()).summary;
+  const optimizers::IterateQuality assessed_a = problem->assessed_quality(a.data());
+  Eigen::VectorXd g(b.size());
+  ASSERT_LT(problem->value_and_gradient(b.data(), g.data()), std::numeric_limits<double>::infinity());
+  const long before = metrics::assessment_passes();
+  const optimizers::IterateQuality fused_b = problem->quality(b.data());  // from the evaluation: no pass
+  EXPECT_EQ(metrics::assessment_passes() - before, 0);
+  const metrics::QualitySummary again = problem->assessment(a.data()).summary;  // measured again
+  EXPECT_EQ(metrics::assessment_passes() - before, 1);
+  EXPECT_EQ(again.condition.max, at_a.condition.max);
+  EXPECT_EQ(again.scaled_jacobian.min, at_a.scaled_jacobian.min);
+  EXPECT_EQ(problem->assessed_quality(a.data()).max_worst_corner, assessed_a.max_worst_corner);
+  EXPECT_EQ(metrics::assessment_passes() - before, 1);
+  // Measured directly, the mesh at b has the evaluation's worst condition.
+  EXPECT_NEAR(fused_b.max_worst_corner, problem->assessed_quality(b.data()).max_worst_corner, 1e-12);
+  EXPECT_NE(fused_b.max_worst_corner, assessed_a.max_worst_corner);
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include "mesh/element_geometry.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/node_colouring.hpp"
+#include "optimizers/optimize.hpp"
+#include "optimizers/presets.hpp"
 #include "optimizers/sj_polish.hpp"
 #include "parallel/partition.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
@@ -14,6 +16,7 @@
 
 #include <barrier>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 namespace hexshape::testing {
@@ -206,6 +209,54 @@ TEST(ColourPasses, WorstCgsPresmoothingIsTheSameForAnyThreadCount) {
   // The presmoothing moved nodes: without it the run ends elsewhere.
   options.settings["presmooth_sweeps"] = 0;
   EXPECT_FALSE(run_optimizer(m, "worst-cg", "condition", p1, options).x == one.x);
+}
+
+// The default run (worst-cg's presmoothing, then the polish) colours the mesh once: both passes
+// sweep the colours of one NodeColourCache, and a cache filled beforehand with the colouring
+// gives the run's result bit for bit.
+TEST(NodeColours, ARunColoursTheMeshOnce) {
+  const mesh::HexMesh input = perturbed_box(10, 0.4, 3);
+  optimizers::OptimizeRequest request;
+  optimizers::apply(optimizers::preset("fast"), request);
+  request.problem.threads = 2;
+  request.options.settings = {{"presmooth_above", 1.5}};
+  mesh::HexMesh computed = input;
+  const long before = optimizers::node_colourings();
+  const optimizers::OptimizeResult r = optimizers::optimize(computed, request);
+  EXPECT_EQ(optimizers::node_colourings() - before, 1);
+  ASSERT_TRUE(r.sj_polish);
+  EXPECT_GT(r.sj_polish->moves, 0);
+
+  auto cache = std::make_shared<optimizers::NodeColourCache>();
+  EXPECT_FALSE(cache->computed());
+  cache->colours<8>(input.cells, input.num_points(), nullptr);
+  EXPECT_TRUE(cache->computed());
+  request.problem.colours = cache;
+  mesh::HexMesh injected = input;
+  const long filled = optimizers::node_colourings();
+  optimizers::optimize(injected, request);
+  EXPECT_EQ(optimizers::node_colourings(), filled);
+  EXPECT_TRUE(injected.points == computed.points) << "the shared colouring changed the result";
+  // The colours of another mesh are refused, not handed out.
+  const mesh::HexMesh other = perturbed_box(6, 0.3, 3);
+  EXPECT_THROW(cache->colours<8>(other.cells, other.num_points(), nullptr), std::logic_error);
+}
+
+// The polish measures only the cells around the nodes that moved after a sweep: its final
+// figures are still those of the whole polished mesh.
+TEST(ColourPasses, ThePolishsFiguresAreThoseOfThePolishedMesh) {
+  mesh::HexMesh m = perturbed_box(10, 0.35, 2);
+  optimizers::SjPolishOptions o;
+  o.threads = 2;
+  o.max_visits_per_sweep = 60;  // several sweeps, each moving a few nodes
+  o.max_visits = 300;
+  const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(m, o);
+  EXPECT_GE(r.sweeps, 3);
+  EXPECT_GT(r.moves, 0);
+  const metrics::QualitySummary after = metrics::summarize(m);
+  EXPECT_NEAR(r.min_sj_after, after.scaled_jacobian.min, 1e-12);
+  EXPECT_NEAR(r.worst_condition_after, after.condition.max, 1e-9);
+  EXPECT_GT(r.min_sj_after, r.min_sj_before);
 }
 
 }  // namespace

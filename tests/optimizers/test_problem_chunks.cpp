@@ -1,5 +1,5 @@
-// The Problem gathers the analytic gradient to the nodes one chunk of cells at a time (131 072
-// cells): on a mesh of two chunks (with culling on), it must equal the central
+// The Problem gathers the analytic gradient to the nodes one chunk of cells at a time (65 536
+// cells): on a mesh of three chunks (with culling on), it must equal the central
 // differences of the local sums (an independent path), and be the same for 1 and 2 threads.
 #include "tests/optimizers/optimizer_test_util.hpp"
 
@@ -9,14 +9,14 @@ namespace hexshape::testing {
 namespace {
 
 TEST(ProblemChunks, GradientOverTwoChunksMatchesDifferences) {
-  const mesh::HexMesh m = perturbed_box(51, 0.15, 9);  // 132 651 hexes: two chunks
+  const mesh::HexMesh m = perturbed_box(51, 0.15, 9);  // 132 651 hexes: three chunks
   optimizers::ProblemOptions o;
   o.cull = true;
   o.floor = 0.0;
   o.p = 1.1;
   o.threads = 2;
   auto analytic = optimizers::make_problem(m, "condition", o);
-  ASSERT_GT(analytic->num_active_cells(), 131072);
+  ASSERT_GT(analytic->num_active_cells(), 2 * 65536);
   o.gradient = optimizers::GradientMode::kNumerical;
   auto numerical = optimizers::make_problem(m, "condition", o);
   o.gradient = optimizers::GradientMode::kAnalytic;
