@@ -237,6 +237,9 @@ class Polisher {
     for (int sweep = 0; sweep < options_.max_sweeps; ++sweep) {
       const long cap = std::min<long>(options_.max_visits_per_sweep, options_.max_visits - report.visits);
       if (cap <= 0) break;  // the visits are spent
+      // The same on every process (reduced figures), so the distributed pass moves the same nodes.
+      sweep_lowest_ = lowest;
+      sweep_worst_ = report.worst_condition_after;
       const std::vector<int> nodes = worst_nodes(sj, lowest + options_.band, cap, reduce);
       // The visits of each colour over all processes.
       std::vector<double> per_colour(colours.count, 0.0);
@@ -452,9 +455,10 @@ class Polisher {
       const Eigen::Matrix3d P = tangent_projector(v, p);
       const double distance = off_.empty() || !off_[v] ? 0.0 : options_.surface->distance_to_surface(p);
       // The worst kappa/3 around the node may not rise at all (measured on screw2, swivel2 and
-      // armadillo_out: letting it rise to the mesh's worst gained 0.01-0.04 more min SJ but
-      // raised the mean kappa/3 by 0.01-0.09; bench/README.md).
-      const double kappa_cap = now.kappa;
+      // armadillo_out: letting it rise to the mesh's worst everywhere gained 0.01-0.04 more min
+      // SJ but raised the mean kappa/3 by 0.01-0.09; bench/README.md), except at the nodes that
+      // hold the mesh's min SJ (trade_band), which may raise it up to the mesh's worst.
+      const double kappa_cap = now.sj <= sweep_lowest_ + options_.trade_band ? std::max(now.kappa, sweep_worst_) : now.kappa;
       gradients_.clear();
       for_each_cell_around(v, [&](const Eigen::Matrix<double, 3, 8>& x, int lv) {
         for (int k = 0; k < 8; ++k) {
@@ -498,6 +502,8 @@ class Polisher {
   double off_limit_ = 0.0;         // off_surface in the mesh's units
   std::atomic<int> lifted_{0};
   int threads_ = 1;
+  // The mesh's min SJ and worst kappa/3 at the start of the current sweep.
+  double sweep_lowest_ = 0.0, sweep_worst_ = 0.0;
 };
 
 thread_local std::vector<Eigen::Vector3d> Polisher::gradients_;

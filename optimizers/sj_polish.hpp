@@ -46,6 +46,14 @@ struct SjPolishOptions {
   long max_visits = 50000;
   // Corner SJs within this of the local minimum count as active in the ascent direction.
   double active = 0.02;
+  // A node whose smallest SJ around it is within this of the mesh's min SJ (at the start of the
+  // sweep) may let the worst kappa/3 around it rise up to the mesh's worst (at the start of the
+  // sweep); every other node may not raise the worst kappa/3 around it at all. At a corner with
+  // three fixed nodes (a boundary cell's) the one free node trades the corner's SJ against its
+  // kappa: held to its own kappa, the polish stopped there (screw2: 0.2716 at a corner of kappa/3
+  // 2.36 in a mesh whose worst is 2.79). Only the few nodes that set the min SJ trade, so the mean
+  // kappa/3 moves little (bench/README.md, "The polish's kappa rule near the min SJ"). 0: none.
+  double trade_band = 0.01;
   // Stop when a sweep raises the mesh's min SJ by less than this.
   double tolerance = 1e-4;
   double time_limit = std::numeric_limits<double>::infinity();  // wall seconds

@@ -3,8 +3,10 @@
 2 699 hexes, boundary fixed) judged by scripts/independent_quality.py: untangled, min scaled
 Jacobian clearly above the input's (0.218), the shape stage's alone (0.272) and the peers' (Mesquite's condition-number CG 0.224,
 hexsmoothing 0.184, bench/README.md), worst kappa/3 no higher than the input's or Mesquite's 4.10.
-(The bound was 0.285 before worst-cg's stall rule, when the result was 0.293; with it the run is
-3x shorter and ends at 0.279, worst 2.7905: bench/README.md, "Issue 15, third round".)
+(The bound was 0.285 when the result was 0.293, then 0.27 with worst-cg's stall rule and the
+colour-order polish (0.2716); since the nodes at the min SJ may trade kappa up to the mesh's
+worst, the result is 0.3466, worst 2.7905: bench/README.md, "The polish's kappa rule near the
+min SJ".)
 Usage: check_real_polish.py HEXSHAPE_BINARY SOURCE_DIR SHARED_DIR"""
 import subprocess
 import sys
@@ -39,12 +41,12 @@ def main(binary, source, shared):
           f"tangled {after['tangled']}")
     failed = 0
     checks = [("tangled", after["tangled"] == 0),
-              # Before worst-cg's stall rule and the colour-order polish: shape stage 0.2724, polish
-              # 0.2934. Now (2026-12-20) the shape stage stops once the worst element stalls (341
-              # evaluations instead of 1 092) at 0.2418 and the polish, colour by colour, ends at
-              # 0.2716: a measured trade of min SJ for 10x less time, still far above hexsmoothing's
-              # 0.184 and Mesquite's 0.224 (below). This bound catches a polish that stops working.
-              ("min SJ >= 0.27", after["min_scaled_jacobian"] >= 0.27),
+              # The shape stage (stopped once the worst element stalls, 341 evaluations) ends at
+              # 0.2418; the polish raises it to 0.3466. Held to each node's own kappa (the rule
+              # before trade_band) it stopped at 0.2716, at a boundary corner whose three other
+              # nodes are fixed. This bound (0.3466 less a margin for rounding across compilers)
+              # catches a polish that loses the trade.
+              ("min SJ >= 0.335", after["min_scaled_jacobian"] >= 0.335),
               ("min SJ >= Mesquite condition CG's 0.224", after["min_scaled_jacobian"] >= 0.224),
               ("worst kappa/3 <= input's", after["worst_condition"] <= before["worst_condition"]),
               ("worst kappa/3 <= Mesquite condition CG's 4.1015", after["worst_condition"] <= 4.1015)]

@@ -3,9 +3,11 @@
 // boundary where it belongs, and a real rise of the min SJ on a distorted mesh.
 #include "boundary/surface_model.hpp"
 #include "mesh/element_geometry.hpp"
+#include "mesh/mesh_file.hpp"
 #include "metrics/quality.hpp"
 #include "optimizers/sj_polish.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
+#include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -87,6 +89,28 @@ TEST(SjPolish, RaisesTheMinScaledJacobianWithTheBoundaryFixed) {
       EXPECT_EQ(out.points.col(v), input.points.col(v)) << "boundary node " << v << " moved";
     }
   }
+}
+
+// The nodes that hold the mesh's min SJ may let the kappa/3 around them rise up to the mesh's
+// worst (trade_band); held to each node's own kappa (0) or trading everywhere (1), the polish
+// keeps its promises all the same: min SJ no lower, worst kappa/3 no higher, nothing tangled.
+// On screw2 (a polycube mesh, boundary fixed) the rule changes where the polish ends. That it
+// pays after the shape stage (0.2716 held, 0.3466 traded) is checked end to end by
+// Independent.real_polish.
+TEST(SjPolish, NodesAtTheMinSjTradeKappaOnlyUpToTheMeshsWorst) {
+  const mesh::HexMesh input = mesh::take_hex_mesh(mesh::read_mesh_file(shared_mesh("real/hexsmoothing_screw2_2699.mesh")));
+  std::vector<mesh::HexMesh> out;
+  for (const double band : {0.0, optimizers::SjPolishOptions{}.trade_band, 1.0}) {
+    optimizers::SjPolishOptions o;
+    o.trade_band = band;
+    out.push_back(input);
+    const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(out.back(), o);
+    SCOPED_TRACE(band);
+    expect_polished(input, out.back(), r);
+    EXPECT_GT(r.min_sj_after, r.min_sj_before + 0.1);
+  }
+  EXPECT_FALSE(out[0].points == out[1].points) << "trade_band changed nothing";
+  EXPECT_FALSE(out[1].points == out[2].points) << "trade_band changed nothing";
 }
 
 // The work is bounded in node visits (per sweep and in all), and a bounded polish is still one.
