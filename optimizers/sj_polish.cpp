@@ -26,6 +26,10 @@ constexpr double kKappaNear = 0.9;
 // A sweep that lowers the shortfall below the band by less than this fraction ends the stage
 // (unless it raised the min SJ).
 constexpr double kDeficitProgress = 0.01;
+// A step must raise the smallest SJ around the node by more than this: gains at the rounding
+// level decide nothing real, and accepting them would let a start that differs in the last bits
+// (a distributed shape stage's) end elsewhere.
+constexpr double kMinGain = 1e-10;
 using boundary::NodeKind;
 using mesh::kHexCornerNeighbors;
 
@@ -479,7 +483,7 @@ class Polisher {
         if (!near_enough(v, q, distance)) continue;
         mesh_.points.col(v) = q;
         const Local next = local(v);
-        if (!next.tangled && next.sj > now.sj && next.kappa <= kappa_cap) moved = true;
+        if (!next.tangled && next.sj > now.sj + kMinGain && next.kappa <= kappa_cap) moved = true;
       }
       if (!moved) {
         mesh_.points.col(v) = p;

@@ -14,7 +14,8 @@
 // max-min step), in the tangent space of its patch or curve for a sliding node. A step is
 // accepted, halving from a fraction of the node's shortest edge, only when the local minimum SJ
 // rises, no cell around v tangles, and the worst kappa/3 over the corners that depend on v does
-// not rise (corners near it constrain the direction too). Sliding nodes are projected onto
+// not rise (near the mesh's min SJ: stays within the mesh's worst, `trade_band`; corners near
+// the cap constrain the direction too). Sliding nodes are projected onto
 // their own patch or curve after each step (SurfaceModel::project); with `off_surface`, a node
 // whose sliding steps all fail may leave the surface by a bounded distance instead.
 //

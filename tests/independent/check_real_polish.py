@@ -5,7 +5,7 @@ Jacobian clearly above the input's (0.218), the shape stage's alone (0.272) and 
 hexsmoothing 0.184, bench/README.md), worst kappa/3 no higher than the input's or Mesquite's 4.10.
 (The bound was 0.285 when the result was 0.293, then 0.27 with worst-cg's stall rule and the
 colour-order polish (0.2716); since the nodes at the min SJ may trade kappa up to the mesh's
-worst, the result is 0.3466, worst 2.7905: bench/README.md, "The polish's kappa rule near the
+worst, the result is 0.3376, worst 2.7905: bench/README.md, "The polish's kappa rule near the
 min SJ".)
 Usage: check_real_polish.py HEXSHAPE_BINARY SOURCE_DIR SHARED_DIR"""
 import subprocess
@@ -42,11 +42,11 @@ def main(binary, source, shared):
     failed = 0
     checks = [("tangled", after["tangled"] == 0),
               # The shape stage (stopped once the worst element stalls, 341 evaluations) ends at
-              # 0.2418; the polish raises it to 0.3466. Held to each node's own kappa (the rule
+              # 0.2418; the polish raises it to 0.3376. Held to each node's own kappa (the rule
               # before trade_band) it stopped at 0.2716, at a boundary corner whose three other
-              # nodes are fixed. This bound (0.3466 less a margin for rounding across compilers)
+              # nodes are fixed. This bound (0.3376 less a margin for rounding across compilers)
               # catches a polish that loses the trade.
-              ("min SJ >= 0.335", after["min_scaled_jacobian"] >= 0.335),
+              ("min SJ >= 0.33", after["min_scaled_jacobian"] >= 0.33),
               ("min SJ >= Mesquite condition CG's 0.224", after["min_scaled_jacobian"] >= 0.224),
               ("worst kappa/3 <= input's", after["worst_condition"] <= before["worst_condition"]),
               ("worst kappa/3 <= Mesquite condition CG's 4.1015", after["worst_condition"] <= 4.1015)]

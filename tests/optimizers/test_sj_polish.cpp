@@ -95,7 +95,7 @@ TEST(SjPolish, RaisesTheMinScaledJacobianWithTheBoundaryFixed) {
 // worst (trade_band); held to each node's own kappa (0) or trading everywhere (1), the polish
 // keeps its promises all the same: min SJ no lower, worst kappa/3 no higher, nothing tangled.
 // On screw2 (a polycube mesh, boundary fixed) the rule changes where the polish ends. That it
-// pays after the shape stage (0.2716 held, 0.3466 traded) is checked end to end by
+// pays after the shape stage (0.2716 held, 0.3376 traded) is checked end to end by
 // Independent.real_polish.
 TEST(SjPolish, NodesAtTheMinSjTradeKappaOnlyUpToTheMeshsWorst) {
   const mesh::HexMesh input = mesh::take_hex_mesh(mesh::read_mesh_file(shared_mesh("real/hexsmoothing_screw2_2699.mesh")));
