@@ -3,6 +3,7 @@
 #include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "mesh/openmesh_bridge.hpp"
+#include "mesh/topology.hpp"
 
 #include <Eigen/Geometry>
 
@@ -79,23 +80,67 @@ SurfaceModel::SurfaceModel(SurfaceModel&&) noexcept = default;
 SurfaceModel& SurfaceModel::operator=(SurfaceModel&&) noexcept = default;
 SurfaceModel::~SurfaceModel() = default;
 
-SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions& options)
-    : trees_(std::make_unique<Trees>()), input_(mesh.points) {
+SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions& options) {
   if (!(options.feature_angle > 0.0 && options.feature_angle < 180.0))
     throw InputError("feature angle: expected degrees in (0, 180), got " + std::to_string(options.feature_angle));
+  BoundaryQuads boundary;
+  boundary.quads = mesh::build_topology(mesh).boundary_faces;
+  // The edges of tangled hexes are no features (build()). (On armadillo_in, 249 of the 672
+  // corners the dihedral angle finds belong to tangled hexes, which pinned them.)
+  for (int c = 0; c < mesh.num_cells(); ++c) {
+    if (!mesh::cell_tangled(mesh::cell_points(mesh, c))) continue;
+    for (const auto& e : mesh::kHexEdges) {
+      const int a = mesh.cells[c][e[0]], b = mesh.cells[c][e[1]];
+      boundary.tangled_edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  const Eigen::Vector3d lo = mesh.points.rowwise().minCoeff(), hi = mesh.points.rowwise().maxCoeff();
+  boundary.diagonal = std::max((hi - lo).norm(), 1e-300);
+  build(boundary, mesh.points, options);
+}
+
+SurfaceModel::SurfaceModel(const BoundaryQuads& boundary, const SurfaceModelOptions& options) {
+  build(boundary, boundary.points, options);
+}
+
+void SurfaceModel::build(const BoundaryQuads& boundary, const Eigen::Matrix3Xd& points, const SurfaceModelOptions& options) {
+  const int num_nodes = static_cast<int>(points.cols());
+  if (!(options.feature_angle > 0.0 && options.feature_angle < 180.0))
+    throw InputError("feature angle: expected degrees in (0, 180), got " + std::to_string(options.feature_angle));
+  const auto trees = std::make_shared<Trees>();
+  // The boundary quads as an OpenMesh surface, its vertices in the order the quads first use
+  // them (as mesh::boundary_surface makes it), which refuses a non-manifold surface.
   std::vector<int> ids;
-  const mesh::SurfaceMesh surface = mesh::boundary_surface(mesh, &ids);
+  mesh::SurfaceMesh surface;
+  {
+    std::vector<mesh::SurfaceMesh::VertexHandle> handles(num_nodes);
+    for (const auto& q : boundary.quads)
+      for (int v : q)
+        if (!handles[v].is_valid()) {
+          handles[v] = surface.add_vertex(mesh::SurfaceMesh::Point(points(0, v), points(1, v), points(2, v)));
+          ids.push_back(v);
+        }
+    const bool err = ::omerr().is_enabled();
+    ::omerr().disable();
+    std::size_t rejected = 0;
+    for (const auto& q : boundary.quads)
+      rejected += !surface.add_face({handles[q[0]], handles[q[1]], handles[q[2]], handles[q[3]]}).is_valid();
+    if (err) ::omerr().enable();
+    if (rejected > 0)
+      throw InputError("the boundary surface is not manifold: OpenMesh rejected " + std::to_string(rejected) + " of " +
+                       std::to_string(boundary.quads.size()) + " boundary faces");
+  }
+  diagonal_ = boundary.diagonal;
+  // Messages name nodes as the mesh does.
+  const auto name = [&](int v) { return std::to_string(boundary.node_ids.empty() ? v : boundary.node_ids[v]); };
   if (surface.n_faces() == 0) throw InputError("the mesh has no boundary surface to slide on");
   for (auto h : surface.halfedges())
     if (surface.is_boundary(h))
-      throw InputError("the boundary surface is not closed: edge " + std::to_string(ids[surface.from_vertex_handle(h).idx()]) +
-                       "-" + std::to_string(ids[surface.to_vertex_handle(h).idx()]) + " has one boundary face");
+      throw InputError("the boundary surface is not closed: edge " + name(ids[surface.from_vertex_handle(h).idx()]) +
+                       "-" + name(ids[surface.to_vertex_handle(h).idx()]) + " has one boundary face");
   for (auto v : surface.vertices())
     if (!surface.is_manifold(v))
-      throw InputError("the boundary surface is not manifold at node " + std::to_string(ids[v.idx()]));
-
-  const Eigen::Vector3d lo = mesh.points.rowwise().minCoeff(), hi = mesh.points.rowwise().maxCoeff();
-  diagonal_ = std::max((hi - lo).norm(), 1e-300);
+      throw InputError("the boundary surface is not manifold at node " + name(ids[v.idx()]));
 
   // Quads as mesh node ids, and their normals (vector area: the cross product of the diagonals).
   const int nf = static_cast<int>(surface.n_faces());
@@ -105,7 +150,7 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
     int k = 0;
     for (auto v : surface.fv_range(f)) quads[f.idx()][k++] = ids[v.idx()];
     const auto& q = quads[f.idx()];
-    const Eigen::Vector3d n = (mesh.points.col(q[2]) - mesh.points.col(q[0])).cross(mesh.points.col(q[3]) - mesh.points.col(q[1]));
+    const Eigen::Vector3d n = (points.col(q[2]) - points.col(q[0])).cross(points.col(q[3]) - points.col(q[1]));
     normals[f.idx()] = n.norm() > 0 ? n.normalized() : n;
   }
 
@@ -117,16 +162,8 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
     for (auto g : surface.ff_range(f)) around += normals[g.idx()];
     folded[f.idx()] = normals[f.idx()].dot(around) < 0.0;
   }
-  // Likewise an edge of a tangled hex: the crease there is the fold's. (On armadillo_in, 249 of
-  // the 672 corners the dihedral angle finds belong to tangled hexes, which pinned them.)
-  std::set<std::pair<int, int>> tangled_edges;
-  for (int c = 0; c < mesh.num_cells(); ++c) {
-    if (!mesh::cell_tangled(mesh::cell_points(mesh, c))) continue;
-    for (const auto& e : mesh::kHexEdges) {
-      const int a = mesh.cells[c][e[0]], b = mesh.cells[c][e[1]];
-      tangled_edges.emplace(std::min(a, b), std::max(a, b));
-    }
-  }
+  // Likewise an edge of a tangled hex: the crease there is the fold's.
+  std::set<std::pair<int, int>> tangled_edges(boundary.tangled_edges.begin(), boundary.tangled_edges.end());
   const double cos_feature = std::cos(options.feature_angle * M_PI / 180.0);
   const int ne = static_cast<int>(surface.n_edges());
   std::vector<std::uint8_t> feature(ne, 0);
@@ -150,8 +187,8 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
   const std::vector<int> patch = label_sets(face_sets, all_faces, &num_patches);
 
   // Node kinds: corners where the feature edges do not continue one curve.
-  kinds_.assign(mesh.num_points(), NodeKind::kInterior);
-  owner_.assign(mesh.num_points(), -1);
+  kinds_.assign(num_nodes, NodeKind::kInterior);
+  owner_.assign(num_nodes, -1);
   for (auto v : surface.vertices()) {
     std::vector<int> around;
     for (auto e : surface.ve_range(v))
@@ -168,7 +205,7 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
       for (int k = 0; k < 2; ++k) {
         const auto h = surface.halfedge_handle(surface.edge_handle(around[k]), 0);
         const auto other = surface.from_vertex_handle(h) == v ? surface.to_vertex_handle(h) : surface.from_vertex_handle(h);
-        d[k] = (mesh.points.col(ids[other.idx()]) - mesh.points.col(node)).normalized();
+        d[k] = (points.col(ids[other.idx()]) - points.col(node)).normalized();
       }
       corner = (-d[0]).dot(d[1]) < cos_feature;  // the curve turns by more than the feature angle
     }
@@ -178,7 +215,7 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
   // Curves: feature edges joined at feature (non-corner) nodes.
   std::vector<int> feature_ids;
   DisjointSets edge_sets(ne);
-  std::vector<int> first_edge_at(mesh.num_points(), -1);
+  std::vector<int> first_edge_at(num_nodes, -1);
   for (auto e : surface.edges()) {
     if (!feature[e.idx()]) continue;
     feature_ids.push_back(e.idx());
@@ -192,25 +229,25 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
   }
   int num_curves = 0;
   const std::vector<int> curve = label_sets(edge_sets, feature_ids, &num_curves);
-  for (int node = 0; node < mesh.num_points(); ++node)
+  for (int node = 0; node < num_nodes; ++node)
     if (kinds_[node] == NodeKind::kFeature) owner_[node] = curve[first_edge_at[node]];
   for (int node : options.released)
-    if (node >= 0 && node < mesh.num_points() && kinds_[node] != NodeKind::kInterior) {
+    if (node >= 0 && node < num_nodes && kinds_[node] != NodeKind::kInterior) {
       kinds_[node] = NodeKind::kReleased;
       owner_[node] = -1;
     }
 
   // Trees: a patch's triangles (each quad split along its shorter diagonal), a curve's segments.
-  trees_->patches.resize(num_patches);
-  for (auto& p : trees_->patches) p = std::make_unique<Trees::Patch>();
-  trees_->curves.resize(num_curves);
-  for (auto& c : trees_->curves) c = std::make_unique<Trees::Curve>();
-  auto at = [&](int node) { return to_point(mesh.points.col(node)); };
+  trees->patches.resize(num_patches);
+  for (auto& p : trees->patches) p = std::make_unique<Trees::Patch>();
+  trees->curves.resize(num_curves);
+  for (auto& c : trees->curves) c = std::make_unique<Trees::Curve>();
+  auto at = [&](int node) { return to_point(points.col(node)); };
   for (int f = 0; f < nf; ++f) {
     const auto& q = quads[f];
-    const bool split02 = (mesh.points.col(q[2]) - mesh.points.col(q[0])).squaredNorm() <=
-                         (mesh.points.col(q[3]) - mesh.points.col(q[1])).squaredNorm();
-    Triangles& t = trees_->patches[patch[f]]->triangles;
+    const bool split02 = (points.col(q[2]) - points.col(q[0])).squaredNorm() <=
+                         (points.col(q[3]) - points.col(q[1])).squaredNorm();
+    Triangles& t = trees->patches[patch[f]]->triangles;
     if (split02) {
       t.emplace_back(at(q[0]), at(q[1]), at(q[2]));
       t.emplace_back(at(q[0]), at(q[2]), at(q[3]));
@@ -218,27 +255,64 @@ SurfaceModel::SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions&
       t.emplace_back(at(q[1]), at(q[2]), at(q[3]));
       t.emplace_back(at(q[1]), at(q[3]), at(q[0]));
     }
-    trees_->all.insert(trees_->all.end(), t.end() - 2, t.end());
+    trees->all.insert(trees->all.end(), t.end() - 2, t.end());
   }
   for (int e : feature_ids) {
     const auto h = surface.halfedge_handle(surface.edge_handle(e), 0);
-    trees_->curves[curve[e]]->segments.emplace_back(at(ids[surface.from_vertex_handle(h).idx()]),
+    trees->curves[curve[e]]->segments.emplace_back(at(ids[surface.from_vertex_handle(h).idx()]),
                                                     at(ids[surface.to_vertex_handle(h).idx()]));
   }
   // Built and accelerated now: queries from several threads must not trigger a lazy build.
-  for (auto& p : trees_->patches) {
+  for (auto& p : trees->patches) {
     p->tree.insert(p->triangles.cbegin(), p->triangles.cend());
     p->tree.build();
     p->tree.accelerate_distance_queries();
   }
-  for (auto& c : trees_->curves) {
+  for (auto& c : trees->curves) {
     c->tree.insert(c->segments.cbegin(), c->segments.cend());
     c->tree.build();
     c->tree.accelerate_distance_queries();
   }
-  trees_->whole.insert(trees_->all.cbegin(), trees_->all.cend());
-  trees_->whole.build();
-  trees_->whole.accelerate_distance_queries();
+  trees->whole.insert(trees->all.cbegin(), trees->all.cend());
+  trees->whole.build();
+  trees->whole.accelerate_distance_queries();
+  trees_ = trees;
+  input_ = points;
+}
+
+SurfaceModel SurfaceModel::renumbered(const std::vector<int>& nodes) const {
+  SurfaceModel m;
+  m.trees_ = trees_;
+  m.feature_edges_ = feature_edges_;
+  m.diagonal_ = diagonal_;
+  const int n = static_cast<int>(nodes.size());
+  m.kinds_.assign(n, NodeKind::kInterior);
+  m.owner_.assign(n, -1);
+  m.input_.setZero(3, n);
+  for (int i = 0; i < n; ++i) {
+    const int v = nodes[i];
+    if (v < 0) continue;
+    m.kinds_[i] = kinds_[v];
+    m.owner_[i] = owner_[v];
+    m.input_.col(i) = input_.col(v);
+  }
+  return m;
+}
+
+SurfaceModel SurfaceModel::with_released(const std::vector<int>& released) const {
+  SurfaceModel m;
+  m.trees_ = trees_;
+  m.feature_edges_ = feature_edges_;
+  m.diagonal_ = diagonal_;
+  m.kinds_ = kinds_;
+  m.owner_ = owner_;
+  m.input_ = input_;
+  for (int node : released)
+    if (node >= 0 && node < static_cast<int>(kinds_.size()) && kinds_[node] != NodeKind::kInterior) {
+      m.kinds_[node] = NodeKind::kReleased;
+      m.owner_[node] = -1;
+    }
+  return m;
 }
 
 int SurfaceModel::num_patches() const { return static_cast<int>(trees_->patches.size()); }

@@ -22,8 +22,10 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace hexshape::boundary {
@@ -40,11 +42,26 @@ struct SurfaceModelOptions {
   std::vector<int> released;
 };
 
+// What a SurfaceModel is made of, in a numbering of its own (a distributed run gathers the
+// boundary of every piece into one): the boundary quads in the
+// order mesh::build_topology lists them, as indices into `points`; the edges (a < b) of the
+// tangled hexes; the bounding-box diagonal of the mesh.
+struct BoundaryQuads {
+  std::vector<std::array<int, 4>> quads;
+  Eigen::Matrix3Xd points;
+  std::vector<std::pair<int, int>> tangled_edges;
+  double diagonal = 1.0;
+  std::vector<int> node_ids;  // for messages: each point's id in the mesh (empty: its index)
+};
+
 class SurfaceModel {
  public:
   // Throws InputError when the boundary is not a closed manifold surface (an open edge, a
   // non-manifold edge or vertex) or the feature angle is out of range.
   SurfaceModel(const mesh::HexMesh& mesh, const SurfaceModelOptions& options = {});
+  // The same model from the boundary alone: nodes are the indices of boundary.points. Given the
+  // boundary of a mesh in its own numbering, it is the model of the constructor above.
+  SurfaceModel(const BoundaryQuads& boundary, const SurfaceModelOptions& options = {});
   ~SurfaceModel();
   SurfaceModel(SurfaceModel&&) noexcept;
   SurfaceModel& operator=(SurfaceModel&&) noexcept;
@@ -76,9 +93,19 @@ class SurfaceModel {
   // Distance from p to the whole input surface (any patch). Thread-safe.
   double distance_to_surface(const Eigen::Vector3d& p) const;
 
+  // The model for another numbering of the nodes, sharing this one's patches, curves and trees:
+  // node i of the copy is node nodes[i] of this one, or an interior node when nodes[i] < 0 (a
+  // piece of a distributed run: its nodes in the model of the whole boundary).
+  SurfaceModel renumbered(const std::vector<int>& nodes) const;
+  // A copy with these nodes (boundary ones; others are ignored) released as well, sharing the trees.
+  SurfaceModel with_released(const std::vector<int>& released) const;
+
  private:
   struct Trees;
-  std::unique_ptr<Trees> trees_;
+  SurfaceModel() = default;
+  // `points`: the nodes' positions (boundary.points, or the mesh's when made from one).
+  void build(const BoundaryQuads& boundary, const Eigen::Matrix3Xd& points, const SurfaceModelOptions& options);
+  std::shared_ptr<const Trees> trees_;
   std::vector<NodeKind> kinds_;
   std::vector<int> owner_;
   Eigen::Matrix3Xd input_;

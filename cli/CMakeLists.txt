@@ -10,6 +10,7 @@ add_library(hexshape_cli STATIC
   command_reproduce.cpp
   command_run.cpp
   distributed.cpp
+  distributed_surface.cpp
   help_lists.cpp
   interrupt.cpp
   mesh_input.cpp)

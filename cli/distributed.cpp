@@ -4,6 +4,7 @@
 
 #ifdef HEXSHAPE_WITH_MPI
 #include "cli/arguments.hpp"
+#include "cli/distributed_surface.hpp"
 #include "cli/interrupt.hpp"
 #include "cli/mesh_input.hpp"
 #include "mesh/element_geometry.hpp"
@@ -13,6 +14,7 @@
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 #include "optimizers/sj_polish.hpp"
+#include "optimizers/untangle_stage.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/partition.hpp"
 #include "parallel/partitioned_io.hpp"
@@ -158,8 +160,9 @@ int on_root(const parallel::Communicator& comm, const std::function<void()>& wor
   return code;
 }
 
-// What cannot run distributed, in one line; empty when the request can.
-std::string not_distributed(const optimizers::OptimizeRequest& request, int ranks) {
+// What cannot run distributed, in one line; empty when the request can. `replicated`: the runs of
+// a distributed `hexshape run` (optimize_replicated).
+std::string not_distributed(const optimizers::OptimizeRequest& request, int ranks, bool replicated = false) {
   const std::string where = " cannot run distributed (mpirun -np " + std::to_string(ranks) + ")";
   const std::string& name = request.optimizer;
   const optimizers::OptimizerEntry entry = optimizers::optimizer_entry(name);
@@ -169,7 +172,8 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   // halo exchange per colour (node_colouring.hpp); these three move one node at a time.
   if (name == "laplace" || name == "smart-laplace" || name == "newton-colour")
     return "optimize: " + name + " moves one node at a time (Gauss-Seidel) and" + where + "; use paper-cg, lbfgs or worst-cg";
-  if (request.boundary == optimizers::BoundaryMode::kSlide) return "optimize: --boundary slide" + where + "; use --boundary fixed";
+  if (replicated && request.boundary == optimizers::BoundaryMode::kSlide)
+    return "optimize: boundary slide in a distributed `hexshape run`" + where + "; run it with one process, or use mpirun hexshape optimize";
   return "";
 }
 
@@ -290,6 +294,10 @@ struct PieceRun {
   std::shared_ptr<MpiProcessGroup> group;
   std::shared_ptr<optimizers::Distribution> distribution;
   std::optional<optimizers::UntangleResult> untangle;  // set when the untangling stage ran
+  // Boundary slide: the input's surface seen from the piece (its nodes released by the untangling
+  // marked), and the piece's input points (the polish pulls far boundary nodes back to them).
+  std::shared_ptr<const boundary::SurfaceModel> surface;
+  Eigen::Matrix3Xd input_points;
   std::unique_ptr<optimizers::Problem> problem;
   Eigen::VectorXd x;
   optimizers::Summary summary;
@@ -328,6 +336,22 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   }
   run.threads = request.problem.threads;
 
+  if (request.boundary == optimizers::BoundaryMode::kSlide) {
+    // The same error on every rank (a quad mesh, a boundary that is not a closed manifold).
+    try {
+      if constexpr (K == 4) {
+        throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
+      } else {
+        run.surface = piece_surface(comm, piece, request.feature_angle);
+        run.input_points = piece.mesh.points;
+      }
+    } catch (const InputError&) {
+      if (comm.rank() == 0) throw;
+      run.code = kExitInputError;
+      return run;
+    }
+  }
+
   const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
   const bool untangles = request.untangle == optimizers::UntangleMode::kAlways ||
                          (request.untangle == optimizers::UntangleMode::kAuto && tangled > 0);
@@ -339,7 +363,14 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     u.threads = request.problem.threads;
     u.distribution = run.distribution;
     try {
-      run.untangle = optimizers::untangle(piece.mesh, u);
+      if (run.surface) {
+        // optimize()'s sequence of tries with the boundary sliding, on the pieces together.
+        optimizers::OptimizeRequest r = request;
+        r.untangling.distribution = run.distribution;
+        run.untangle = optimizers::untangle_stage(piece.mesh, r, nullptr, run.surface);
+      } else {
+        run.untangle = optimizers::untangle(piece.mesh, u);
+      }
     } catch (const InputError&) {
       // Raised on every rank alike, before any reduction of the stage (the settings, the kind of mesh).
       if (comm.rank() == 0) throw;
@@ -358,6 +389,7 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
 
   // Every rank builds the problem and runs the optimizer: the same calls in the same order, so
   // an input error (a tangled cell that would move, a bad option) is raised on all of them.
+  request.problem.surface = run.surface;
   try {
     run.problem = optimizers::make_problem(
         piece.mesh, request.metric, request.problem,
@@ -449,8 +481,16 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
   piece.mesh.points = end;
   metrics::QualityAssessment after = assess();
   if (job.request.do_no_harm && start) {
+    // As optimize()'s: the sliding nodes of a partial move projected back onto their patch or curve.
+    const boundary::SurfaceModel* surface = run.surface.get();
     const auto move_to = [&](double t) {
       piece.mesh.points = t == 0.0 ? start_points : Eigen::Matrix3Xd(start_points + t * (end - start_points));
+      if (surface && t != 0.0)
+        for (int v = 0; v < piece.mesh.num_points(); ++v) {
+          const boundary::NodeKind k = surface->kind(v);
+          if (k == boundary::NodeKind::kSurface || k == boundary::NodeKind::kFeature)
+            piece.mesh.points.col(v) = surface->project(v, piece.mesh.points.col(v));
+        }
     };
     const auto place = [&](double t) {
       move_to(t);
@@ -464,6 +504,12 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
       optimizers::SjPolishOptions polish;
       polish.distribution = run.distribution;
       polish.threads = run.threads;
+      if (run.surface) {
+        polish.surface = run.surface;
+        polish.off_surface = job.request.surface_tolerance;
+        polish.max_displacement = job.request.max_boundary_displacement;
+        polish.anchor = &run.input_points;
+      }
       polish.time_limit = job.request.options.time_limit - result.summary.wall_seconds;
       polish.interrupt = job.request.options.interrupt;
       const optimizers::SjPolishReport& p = *(result.sj_polish = optimizers::polish_scaled_jacobian(piece.mesh, polish));
@@ -547,7 +593,7 @@ void gather_owned_points(const parallel::Communicator& comm, const parallel::Pie
 template <int K>
 optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& comm, mesh::CellMesh<K>& mesh,
                                                const optimizers::OptimizeRequest& request) {
-  if (const std::string refusal = not_distributed(request, comm.size()); !refusal.empty()) throw InputError(refusal);
+  if (const std::string refusal = not_distributed(request, comm.size(), true); !refusal.empty()) throw InputError(refusal);
   optimizers::OptimizeResult result;
   metrics::QualityAssessment initial = metrics::assess(mesh);
   result.before = initial.summary;
@@ -599,6 +645,34 @@ optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& com
   return result;
 }
 
+// Boundary slide: the surface's figures as one process reports them (its nodes counted once, by
+// their owners) and, on rank 0, the deviation of `whole` (the result, gathered) from `input`.
+template <int K>
+void report_boundary(const parallel::Communicator& comm, const optimizers::OptimizeRequest& request, const PieceRun& run,
+                     const mesh::CellMesh<K>* input, const mesh::CellMesh<K>* whole, optimizers::OptimizeResult& result) {
+  if (!run.surface) return;
+  const boundary::SurfaceModel& surface = *run.surface;
+  double counts[3] = {0.0, 0.0, 0.0};  // corners, sliding, released
+  for (std::size_t v = 0; v < run.distribution->owned.size(); ++v) {
+    if (!run.distribution->owned[v]) continue;
+    const boundary::NodeKind k = surface.kind(static_cast<int>(v));
+    counts[0] += k == boundary::NodeKind::kCorner;
+    counts[1] += k == boundary::NodeKind::kSurface || k == boundary::NodeKind::kFeature;
+    counts[2] += k == boundary::NodeKind::kReleased;
+  }
+  comm.sum(counts, 3);
+  optimizers::BoundaryReport b;
+  b.feature_angle = request.feature_angle;
+  b.patches = surface.num_patches();
+  b.curves = surface.num_curves();
+  b.corners = static_cast<int>(counts[0]);
+  b.sliding_nodes = static_cast<int>(counts[1]);
+  b.released_nodes = static_cast<int>(counts[2]);
+  if constexpr (K == 8)
+    if (comm.rank() == 0) b.deviation = boundary::surface_deviation(*input, *whole);
+  result.boundary = std::move(b);
+}
+
 constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
 constexpr const char* kPerRank = "per-rank pieces";
 
@@ -624,6 +698,9 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   }
   int cut_faces = partition.cut_faces;
   MPI_Bcast(&cut_faces, 1, MPI_INT, 0, comm.comm());
+  // Boundary slide: the deviation is measured against the input, as one process does.
+  std::optional<mesh::CellMesh<K>> input;
+  if (root && job.request.boundary == optimizers::BoundaryMode::kSlide) input = *whole;
 
   PieceRun run = optimize_piece(comm, job.request, piece, nullptr, tangled);
   if (run.code >= 0) return run.code;
@@ -636,6 +713,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
     gather_points(piece.mesh.points);  // the best mesh reached
     metrics::QualitySummary after;
     if (root) after = metrics::summarize(*whole);
+    report_boundary(comm, job.request, run, input ? &*input : nullptr, whole, result);
     return report_untangle_failure(comm, job, result, run, after);
   }
   // Do no harm compares with the start's summary (the untangled mesh's when untangling ran),
@@ -646,6 +724,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   result.shape_stage = true;
   finish_piece(comm, job, run, piece, start ? &*start : nullptr, result);
   gather_points(piece.mesh.points);
+  report_boundary(comm, job.request, run, input ? &*input : nullptr, whole, result);
   if (root) {
     metrics::QualityAssessment after = metrics::assess(*whole);
     result.after = std::move(after.summary);
@@ -711,7 +790,9 @@ bool has_extension(const std::string& path, const char* extension) {
 // the path that reads the whole file on rank 0, which reports a bad input as one process would.
 bool reads_per_rank(const parallel::Communicator& comm, const DistributedJob& job) {
   int yes = 0;
-  if (comm.rank() == 0 && job.fixed_nodeset.empty() && has_extension(job.input, ".pvtu") && has_extension(job.output, ".pvtu")) {
+  // Boundary slide measures the deviation on the gathered whole mesh: through rank 0.
+  const bool slide = job.request.boundary == optimizers::BoundaryMode::kSlide;
+  if (comm.rank() == 0 && !slide && job.fixed_nodeset.empty() && has_extension(job.input, ".pvtu") && has_extension(job.output, ".pvtu")) {
     try {
       const mesh::PvtuIndex index = mesh::read_pvtu_index(job.input);
       yes = static_cast<int>(index.pieces.size()) == comm.size() && parallel::lists_partition_arrays(index);
@@ -806,7 +887,7 @@ bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments:
     throw UsageError("run: an experiment of type '" + spec.type + "' is not distributed" + where +
                      "; only optimize experiments are (run it without mpirun)");
   for (std::size_t i = 0; i < spec.runs.size(); ++i)
-    if (const std::string refusal = not_distributed(spec.runs[i].request, comm->size()); !refusal.empty())
+    if (const std::string refusal = not_distributed(spec.runs[i].request, comm->size(), true); !refusal.empty())
       throw UsageError("run: run " + std::to_string(i) + (spec.runs[i].label.empty() ? "" : " (" + spec.runs[i].label + ")") +
                        ": " + refusal.substr(refusal.find(": ") + 2));
   if (comm->rank() != 0) {

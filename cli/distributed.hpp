@@ -13,9 +13,11 @@
 // is in place ("mpi": {"io": "per-rank pieces"}).
 //
 // A tangled input is untangled first, distributed the same way (optimizers/untangle_problem.hpp).
-// Not distributed (refused with one line under np > 1; with one process under mpirun they run
-// as without it): NLopt's serial algorithms, the node-by-node smoothers, worst-cg's
-// presmoothing, the untangling-only optimizers and the sliding boundary.
+// --boundary slide: every rank builds the whole input boundary's surface model from the gathered
+// boundary faces (distributed_surface.hpp); through rank 0 only (the deviation is measured on the
+// gathered mesh). Not distributed (refused with one line under np > 1; with one process under
+// mpirun they run as without it): NLopt's serial algorithms, the node-by-node smoothers, the
+// untangling-only optimizers, and slide in a distributed `hexshape run`.
 #include "cli/commands.hpp"
 #include "experiments/run_context.hpp"
 #include "experiments/spec.hpp"

@@ -25,5 +25,6 @@ add_library(hexshape_optimizers
   untangle_optimizer.cpp
   untangle_problem.cpp
   untangle_regularized.cpp
+  untangle_stage.cpp
   worst_cg.cpp)
 target_link_libraries(hexshape_optimizers PUBLIC hexshape_metrics hexshape_boundary ${HEXSHAPE_NLOPT} OpenMP::OpenMP_CXX)

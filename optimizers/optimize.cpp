@@ -3,6 +3,7 @@
 #include "mesh/element_geometry.hpp"
 #include "mesh/error.hpp"
 #include "optimizers/registry.hpp"
+#include "optimizers/untangle_stage.hpp"
 #include <ctime>
 
 #include <cstdio>
@@ -139,122 +140,6 @@ template NoHarmReport keep_no_worse(mesh::CellMesh<4>&, const Eigen::Matrix3Xd&,
 
 namespace {
 
-// The nodes of the cells of `mesh` with a corner determinant <= 0 (`rings` = 0), or those within
-// `rings` layers of cells around them.
-template <int K>
-std::vector<std::uint8_t> near_tangled_cells(const mesh::CellMesh<K>& mesh, int rings) {
-  std::vector<std::uint8_t> near(mesh.num_points(), 0);
-  for (int c = 0; c < mesh.num_cells(); ++c)
-    if (mesh::cell_tangled(mesh::cell_points(mesh, c)))
-      for (int v : mesh.cells[c]) near[v] = 1;
-  for (int r = 0; r < rings; ++r) {
-    std::vector<std::uint8_t> grown = near;
-    for (const auto& cell : mesh.cells) {
-      bool touches = false;
-      for (int v : cell) touches |= near[v] != 0;
-      if (touches)
-        for (int v : cell) grown[v] = 1;
-    }
-    near = std::move(grown);
-  }
-  return near;
-}
-
-// Nodes within this many layers of cells of a tangled cell move in a local try (below).
-constexpr int kLocalRings = 2;
-
-// The untangling stage of optimize(), on `mesh` in place. With a surface (boundary slide), in
-// order, each try from what the previous one left and only while cells stay tangled:
-//   1. Knupp's method (auto; a named method as asked), every free node sliding;
-//   2. local: the same with only the nodes within kLocalRings layers of the tangled cells free;
-//   3. local, the nodes of the cells still tangled released (free to leave the surface: a hex
-//      with three faces on a smooth part of the surface has a flat corner);
-//   4. every node free again, those of the cells still tangled released (`surface` becomes the
-//      input's surface with them released), Knupp's method, then (auto) regularized-then-Knupp's.
-// Why local tries: Knupp's beta and its trade between corners below beta are over the whole
-// mesh, so a few nearly untangled cells (determinants -1e-4 of the mean) stall it among the
-// thousands of corners below beta elsewhere; over the cells near them its beta is theirs. On
-// armadillo_in the whole-mesh tries stalled with 1 cell left, the local try untangled it in
-// 100 iterations (2026-12-20, bench/README.md).
-template <int K>
-UntangleResult untangle_stage(mesh::CellMesh<K>& mesh, const OptimizeRequest& request, const UntangleOptimizer* untangler,
-                              const mesh::CellMesh<K>* input, std::shared_ptr<const boundary::SurfaceModel>& surface) {
-  UntangleOptions u = request.untangling;
-  if (untangler && untangler->method()) u.method = *untangler->method();
-  u.time_limit = std::min(u.time_limit, request.options.time_limit);
-  u.interrupt = request.options.interrupt;
-  u.progress = request.options.progress;
-  u.threads = request.problem.threads;
-  u.surface = surface;
-  // Sliding, auto runs Knupp's method alone first, and the regularized method (then Knupp's) only
-  // from what Knupp's leaves: Knupp's moves only the nodes near tangled cells, so the rest of a
-  // real mesh's boundary stays where it was, and on dragon_in (whose first try is impossible: 2
-  // tangled hexes have a corner no free node touches) the released try took 62 s with Knupp's
-  // against 176 s with regularized-then-Knupp's (2026-12-19, bench/README.md).
-  const bool knupp_first = surface && !untangler && u.method == UntangleMethod::kAuto;
-  if (knupp_first) u.method = UntangleMethod::kKnupp;
-  UntangleResult result = untangle(mesh, u);
-  const double time_limit = u.time_limit;
-  const auto can_go_on = [&]() {
-    const Status status = result.summary.status;
-    return !result.success() && status != Status::kInterrupted && status != Status::kTimeLimit;
-  };
-  // One more try on `on` (the mesh `result` left, or a copy of it with more nodes fixed), its
-  // figures added to result's; the mesh ends at the try's result.
-  const auto again = [&](mesh::CellMesh<K>& on, UntangleOptions& options) {
-    if (!can_go_on()) return;
-    options.time_limit = time_limit - result.summary.wall_seconds;
-    UntangleResult next = untangle(on, options);
-    if (&on != &mesh) mesh.points = on.points;
-    next.before = result.before;
-    next.summary.iterations += result.summary.iterations;
-    next.summary.evaluations += result.summary.evaluations;
-    next.summary.wall_seconds += result.summary.wall_seconds;
-    next.summary.cpu_seconds += result.summary.cpu_seconds;
-    next.stages.insert(next.stages.begin(), result.stages.begin(), result.stages.end());
-    result = std::move(next);
-  };
-  if constexpr (K == 8) {
-    if (surface && !untangler && can_go_on()) {
-      // Released nodes stay released in every later try and in the shape stages (they may be off
-      // the surface by then): the set only grows.
-      std::vector<std::uint8_t> released(mesh.num_points(), 0);
-      const auto release_tangled = [&]() {
-        const std::vector<std::uint8_t> near = near_tangled_cells(mesh, 0);
-        boundary::SurfaceModelOptions o{request.feature_angle, {}};
-        for (int v = 0; v < mesh.num_points(); ++v) {
-          released[v] |= near[v];
-          if (released[v]) o.released.push_back(v);
-        }
-        surface = std::make_shared<const boundary::SurfaceModel>(*input, o);
-        u.surface = surface;
-      };
-      const auto local_try = [&]() {
-        mesh::CellMesh<K> local = mesh;
-        const std::vector<std::uint8_t> near = near_tangled_cells(mesh, kLocalRings);
-        local.fixed.assign(mesh.num_points(), 0);
-        for (int v = 0; v < mesh.num_points(); ++v) local.fixed[v] = !near[v] || (mesh.has_fixed() && mesh.fixed[v]);
-        again(local, u);
-      };
-      local_try();
-      if (can_go_on()) {
-        release_tangled();
-        local_try();
-      }
-      if (can_go_on()) {
-        release_tangled();
-        again(mesh, u);
-      }
-    }
-  }
-  if (knupp_first) {
-    u.method = UntangleMethod::kAuto;
-    again(mesh, u);
-  }
-  if constexpr (K == 4) (void)input;
-  return result;
-}
-
 double process_cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
@@ -284,7 +169,7 @@ UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeReque
   start.surface = input_surface(mesh, request);
   mesh::CellMesh<K> m = mesh;
   if (needs_untangling(count_tangled(m), request))
-    start.untangle = untangle_stage(m, request, nullptr, &mesh, start.surface);
+    start.untangle = untangle_stage(m, request, nullptr, start.surface);
   start.points = std::move(m.points);
   start.cpu_seconds = process_cpu_seconds() - cpu;
   return start;
@@ -355,7 +240,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     result.untangle = start.untangle;
     if (result.untangle && !result.untangle->success()) return untangling_failed();
   } else if (untangler || needs_untangling(count_tangled(mesh), request)) {
-    result.untangle = untangle_stage(mesh, request, untangler, input ? &*input : nullptr, surface);
+    result.untangle = untangle_stage(mesh, request, untangler, surface);
     if (untangler || !result.untangle->success()) return untangling_failed();
     options.time_limit -= result.untangle->summary.wall_seconds;
   }

@@ -134,7 +134,6 @@ class CellProblem final : public Problem, private CellMeasure {
     ActiveSet set = cull(mesh, topology_, initial_targets ? q_target : q, options);
     const Distribution* distribution = options.distribution.get();
     if (distribution) {
-      if (options.surface) throw InputError("boundary slide: not available in a distributed run (use --boundary fixed)");
       set = restrict_to_owned(mesh, set, *distribution, options.cull);
     }
     free_ = std::move(set.free);

@@ -386,31 +386,73 @@ class Polisher {
   int pull_back(double min_sj, double worst) {
     const Eigen::Matrix3Xd& anchor = *options_.anchor;
     const double radius = options_.max_displacement * options_.surface->diagonal();
-    std::vector<std::pair<double, int>> far;
+    const Distribution* d = options_.distribution.get();
+    const auto id = [&](int v) { return d && !d->global_node.empty() ? d->global_node[v] : v; };
+    std::vector<std::pair<double, int>> far;  // (-distance, global id)
     for (int v = 0; v < mesh_.num_points(); ++v) {
-      if (free_[v] < 0 || options_.surface->kind(v) == NodeKind::kInterior) continue;
-      const double d = (mesh_.points.col(v) - anchor.col(v)).norm();
-      if (d > radius) far.push_back({-d, v});
+      if (free_[v] < 0 || options_.surface->kind(v) == NodeKind::kInterior || (d && !d->owned[v])) continue;
+      const double dist = (mesh_.points.col(v) - anchor.col(v)).norm();
+      if (dist > radius) far.push_back({-dist, id(v)});
     }
+    if (d) far = all_far_nodes(*d, far);
     std::sort(far.begin(), far.end());
     int pulled = 0;
-    for (const auto& [minus_d, v] : far) {
-      const Eigen::Vector3d p = mesh_.points.col(v), a = anchor.col(v);
-      const Eigen::Vector3d target = a + (p - a) * (radius / -minus_d);
-      bool moved = false;
-      for (double t = 1.0; t >= 1.0 / 16 && !moved; t *= 0.5) {
-        mesh_.points.col(v) = p + t * (target - p);
-        const Local next = local(v);
-        moved = !next.tangled && next.sj >= min_sj && next.kappa <= worst;
+    for (const auto& [minus_d, global] : far) {
+      // Distributed, the owner decides and the processes holding the node take its new position
+      // before the next one (each decision reads the positions the earlier ones left).
+      const int v = d ? local_node(*d, global) : global;
+      const bool mine = v >= 0 && (!d || d->owned[v]);
+      double move[4] = {0.0, 0.0, 0.0, 0.0};  // moved, position
+      if (mine) {
+        const Eigen::Vector3d p = mesh_.points.col(v), a = anchor.col(v);
+        const Eigen::Vector3d target = a + (p - a) * (radius / -minus_d);
+        bool moved = false;
+        for (double t = 1.0; t >= 1.0 / 16 && !moved; t *= 0.5) {
+          mesh_.points.col(v) = p + t * (target - p);
+          const Local next = local(v);
+          moved = !next.tangled && next.sj >= min_sj && next.kappa <= worst;
+        }
+        if (!moved) mesh_.points.col(v) = p;
+        move[0] = moved ? 1.0 : 0.0;
+        for (int k = 0; k < 3; ++k) move[1 + k] = mesh_.points(k, v);
       }
-      if (!moved) {
-        mesh_.points.col(v) = p;
-        continue;
+      if (d) d->group->sum(move, 4);
+      if (move[0] == 0.0) continue;
+      if (v >= 0) {
+        mesh_.points.col(v) = Eigen::Vector3d(move[1], move[2], move[3]);
+        off_[v] = 1;
       }
-      off_[v] = 1;
       ++pulled;
     }
     return pulled;
+  }
+
+  // Every process's far nodes (its own), as (-distance, global id), on every process.
+  static std::vector<std::pair<double, int>> all_far_nodes(const Distribution& d, const std::vector<std::pair<double, int>>& mine) {
+    const int ranks = d.group->size(), rank = d.group->rank();
+    std::vector<double> counts(ranks, 0.0);
+    counts[rank] = static_cast<double>(mine.size());
+    d.group->sum(counts.data(), ranks);
+    long offset = 0, total = 0;
+    for (int r = 0; r < ranks; ++r) {
+      if (r < rank) offset += static_cast<long>(counts[r]);
+      total += static_cast<long>(counts[r]);
+    }
+    std::vector<double> all(2 * total, 0.0);
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      all[2 * (offset + i)] = mine[i].first;
+      all[2 * (offset + i) + 1] = mine[i].second;
+    }
+    if (total > 0) d.group->sum(all.data(), static_cast<int>(all.size()));
+    std::vector<std::pair<double, int>> out(total);
+    for (long i = 0; i < total; ++i) out[i] = {all[2 * i], static_cast<int>(all[2 * i + 1])};
+    return out;
+  }
+
+  // The piece's node of a global id (global_node increases), or -1.
+  static int local_node(const Distribution& d, int global) {
+    const auto at = std::lower_bound(d.global_node.begin(), d.global_node.end(), global);
+    return at != d.global_node.end() && *at == global ? static_cast<int>(at - d.global_node.begin()) : -1;
   }
 
   // A sliding node none of whose sliding steps raised the smallest SJ around it tries again off

@@ -71,8 +71,9 @@ struct SjPolishOptions {
   double max_displacement = 0.0;
   const Eigen::Matrix3Xd* anchor = nullptr;
   int threads = 0;  // 0: OpenMP's default
-  // Set: the mesh is one piece of a partitioned mesh (distribution.hpp; fixed boundary only):
-  // each process moves the nodes it owns, and the result is the single process's.
+  // Set: the mesh is one piece of a partitioned mesh (distribution.hpp; the surface, if any, in
+  // the piece's numbering): each process moves the nodes it owns, and the result is the single
+  // process's (the pull-back's nodes decided one after another in the single process's order).
   std::shared_ptr<const Distribution> distribution;
 };
 

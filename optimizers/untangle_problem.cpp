@@ -95,7 +95,6 @@ class CellUntangleProblem final : public UntangleProblem {
     // Distributed: `movable` from each node's owner; the variables are the owned movable nodes.
     std::vector<std::uint8_t> movable(mesh.num_points(), 0);
     if (distribution_) {
-      if (surface) throw InputError("boundary slide: the untangling stage cannot slide the boundary in a distributed run (use --boundary fixed)");
       if constexpr (K == 4)
         throw InputError("untangling a quad mesh is not available in a distributed run (its reference normals are the whole mesh's); untangle it with one process");
       movable = movable_anywhere(*distribution_, free.nodes, mesh.num_points());

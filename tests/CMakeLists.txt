@@ -102,6 +102,16 @@ if(TARGET hexshape_mpi)
     set_tests_properties(Mpi.optimize_untangles_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
                          ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
   endforeach()
+  foreach(np 1 2 3)
+    add_test(NAME Mpi.optimize_slide_matches_single_process_np${np} COMMAND ${distributed_check} slide ${np})
+    set_tests_properties(Mpi.optimize_slide_matches_single_process_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
+                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
+  endforeach()
+  # dragon_in (84 tangled hexes) untangled and polished with slide under np 2: ~25 s of CPU, 45–70 s
+  # wall on the loaded 2-core machine (the single process's run included).
+  add_test(NAME Mpi.optimize_slide_untangles_dragon_np2 COMMAND ${distributed_check} slide-untangle 2)
+  set_tests_properties(Mpi.optimize_slide_untangles_dragon_np2 PROPERTIES LABELS "mpi" TIMEOUT 900 PROCESSORS 2
+                       ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
   add_test(NAME Mpi.optimize_refuses_nlopt COMMAND ${distributed_check} nlopt)
   add_test(NAME Mpi.optimize_killed_rank_ends_cleanly COMMAND ${distributed_check} kill)
   set_tests_properties(Mpi.optimize_refuses_nlopt Mpi.optimize_killed_rank_ends_cleanly

@@ -4,11 +4,13 @@
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/mesh_file.hpp"
+#include "mesh/topology.hpp"
 #include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace hexshape::boundary {
 namespace {
@@ -134,6 +136,56 @@ TEST(SurfaceModel, BuildsOnEveryRealPolycubeMesh) {
       ASSERT_LT((model.project(v, m.points.col(v)) - m.points.col(v)).norm(), 1e-12 * model.diagonal()) << name << " node " << v;
     }
   }
+}
+
+// A distributed run builds the model from the gathered boundary in a numbering of its own and
+// views it from each piece (cli/distributed_surface.cpp): that must be the model of the mesh.
+TEST(SurfaceModel, FromTheBoundaryAloneInAnotherNumberingItIsTheMeshsModel) {
+  mesh::HexMesh m = mesh::structured_box(4, 3, 5);
+  for (int v = 0; v < m.num_points(); ++v) {  // curved patches: tangent planes differ per triangle
+    const Eigen::Vector3d p = m.points.col(v);
+    m.points.col(v) += Eigen::Vector3d(0.1 * std::sin(3 * p.y()), 0.08 * p.x() * p.z(), 0.05 * std::cos(2 * p.x()));
+  }
+  const SurfaceModel model(m, {35.0, {}});
+  // The boundary nodes numbered from the last to the first, the quads in the topology's order.
+  const mesh::HexTopology topology = mesh::build_topology(m);
+  std::vector<int> compact(m.num_points(), -1), boundary_nodes;
+  for (int v = m.num_points() - 1; v >= 0; --v)
+    if (topology.boundary_node[v]) {
+      compact[v] = static_cast<int>(boundary_nodes.size());
+      boundary_nodes.push_back(v);
+    }
+  BoundaryQuads b;
+  for (auto q : topology.boundary_faces) {
+    for (int& v : q) v = compact[v];
+    b.quads.push_back(q);
+  }
+  b.points.resize(3, static_cast<Eigen::Index>(boundary_nodes.size()));
+  for (std::size_t i = 0; i < boundary_nodes.size(); ++i) b.points.col(static_cast<Eigen::Index>(i)) = m.points.col(boundary_nodes[i]);
+  b.diagonal = model.diagonal();
+  const SurfaceModel whole(b, {35.0, {}});
+  const SurfaceModel view = whole.renumbered(compact);
+  ASSERT_EQ(view.kinds().size(), model.kinds().size());
+  EXPECT_EQ(view.num_patches(), model.num_patches());
+  EXPECT_EQ(view.num_curves(), model.num_curves());
+  EXPECT_EQ(view.num_feature_edges(), model.num_feature_edges());
+  EXPECT_GT(model.count(NodeKind::kFeature), 0);
+  for (int v = 0; v < m.num_points(); ++v) {
+    ASSERT_EQ(view.kind(v), model.kind(v)) << "node " << v;
+    ASSERT_EQ(view.patch_of(v), model.patch_of(v)) << "node " << v;
+    const Eigen::Vector3d p = m.points.col(v) + Eigen::Vector3d(0.013, -0.021, 0.017);
+    Eigen::Vector3d du, dv;
+    EXPECT_EQ(view.project_with_direction(v, p, dv), model.project_with_direction(v, p, du)) << "node " << v;
+    EXPECT_EQ(dv, du) << "node " << v;
+    EXPECT_EQ(view.distance_to_surface(p), model.distance_to_surface(p));
+  }
+  // Releasing nodes on the view is releasing them when the model is made.
+  const std::vector<int> released = {0, 7, 19};
+  const SurfaceModel rebuilt(m, {35.0, released});
+  const SurfaceModel marked = model.with_released(released);
+  EXPECT_EQ(marked.kinds(), rebuilt.kinds());
+  EXPECT_EQ(marked.count(NodeKind::kReleased), rebuilt.count(NodeKind::kReleased));
+  EXPECT_GT(marked.count(NodeKind::kReleased), 0);
 }
 
 }  // namespace

@@ -28,6 +28,21 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              `run` (the biased block, 300 iterations short of p: 1e-7), rank 0 alone writes (the same files); a spec with a run that cannot be
              distributed (smart-laplace) and an experiment of another type: exit 2,
              one line, nothing written
+  slide NP   --boundary slide over NP ranks (rank 0 reads) on the perturbed grid and on the real
+             polycube mesh screw2 (features, corners): the surface's figures (patches, curves,
+             corners, sliding and released nodes) are the single process's exactly, nothing
+             tangled; the grid's shape stage and three L-BFGS iterations on screw2: worst kappa/n,
+             min SJ, F and boundary deviation (max and mean, on the gathered mesh) within 1e-9 of
+             the single process's; the colour passes alone the single process's file bit for bit;
+             the default runs (worst-cg, then the polish) within bounds twice the drift measured
+             (discrete decisions flip on rounding; see the comment in the check);
+             slide on a quad mesh and in a distributed `hexshape run`: one line
+  slide-untangle NP  dragon_in (84 tangled hexes, two with every node on the boundary) untangled
+             with --boundary slide over NP ranks: untangled by the same tries as the single process
+             (stages), the same 377 nodes released, nothing tangled; min SJ, worst kappa/n and the
+             deviation beside the single process's (the sliding tangent planes turn rounding into
+             other iterates: np 2 and 3 measured 1.8 % and 1.5 %, 1.2 % and 8.8 %, 0.2 % and
+             0.2 %; compared to 5 %, 15 % and 5 %)
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
              (nor, reading and writing per-rank pieces, any of OUT's pieces)
@@ -287,6 +302,112 @@ with tempfile.TemporaryDirectory() as tmp:
         check(r.returncode == 4 and len(lines) == 1 and "could not untangle" in lines[0] and "nothing written" in lines[0],
               f"untangling out of time under np {NP}: exit {r.returncode}, stderr {r.stderr!r}")
         check(not os.path.exists(out), f"untangling out of time under np {NP} wrote OUT")
+
+    elif CHECK == "slide":
+        screw = os.path.join(os.environ["HEXSHAPE_SHARED_DIR"], "meshes", "real", "hexsmoothing_screw2_2699.mesh")
+        # grid: shape, the shape stage alone; default, then the polish (lifting corners and sliding
+        # nodes off the surface within --surface-tolerance, pulling far ones back). The shape stage
+        # agrees to ~1e-15 and the polish from the same start is the single process's bit for bit
+        # (passes, below), but its accept/lift decisions are discrete and flip on the shape stage's
+        # rounding (grid, np 2: 277 nodes lifted against 278). screw2's patches are curved: a
+        # sliding node's tangent plane is its closest triangle's, which jumps across a triangle
+        # edge, and nodes start on the triangles' vertices, so a 1e-15 difference can pick another
+        # triangle: three L-BFGS iterations agree to 1e-15 (short: 1e-9), by ten they differ by
+        # 2e-6, and the default run (worst-cg's stages, then the polish) ends elsewhere (np 2:
+        # 192 iterations against 207; with the boundary fixed it drifts too, 106 against 98).
+        # The default runs are compared with bounds twice what np 2 and 3 measured (grid: min SJ
+        # 3.5e-4, deviation max 1.7e-3, mean 2.6e-2; screw2: min SJ 3e-2, worst 2e-3, deviation
+        # max 0.11, mean 0.1): the same method, not the same iterates.
+        LBFGS = ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"]
+        for label, path, config, options, tolerance in (
+                ("grid", grid, "shape", ["--no-sj-polish"], {"": 1e-9}),
+                ("grid", grid, "default", [], {"": 1e-3, "deviation max": 4e-3, "deviation mean": 6e-2}),
+                ("screw2", screw, "short", [*LBFGS, "--max-iterations", "3"], {"": 1e-9}),
+                ("screw2", screw, "default", [], {"": 6e-2, "deviation max": 0.25, "deviation mean": 0.25})):
+            common = ["--json", "--threads", "1", "--boundary", "slide", *options]
+            serial = run(["optimize", path, os.path.join(tmp, "slide_serial.vtu"), *common])
+            distributed = run(["optimize", path, os.path.join(tmp, "slide_np.vtu"), *common], ranks=NP)
+            what_run = f"slide {label} {config}"
+            check(serial.returncode == 0, f"{what_run}: single process: {serial.stderr}")
+            check(distributed.returncode == 0, f"{what_run}: np {NP}: exit {distributed.returncode}: {distributed.stderr}")
+            if failures:
+                break
+            s, d = json.loads(serial.stdout), json.loads(distributed.stdout)
+            sb, db = s["boundary"], d["boundary"]
+            check(d["ranks"] == NP and db["mode"] == "slide", f"{what_run}: ranks {d['ranks']}, boundary {db}")
+            for key in ("patches", "curves", "corners", "sliding_nodes", "released_nodes"):
+                check(sb[key] == db[key], f"{what_run}: {key} {db[key]} against {sb[key]}")
+            check(sb["sliding_nodes"] > 0 and sb["curves"] > 0 and sb["corners"] > 0, f"{what_run}: nothing slides: {sb}")
+            check(d["after"]["tangled"] == 0, f"{what_run}: np {NP} result tangled")
+            check(d["free_nodes"] == s["free_nodes"] and d["active_cells"] == s["active_cells"],
+                  f"{what_run}: free nodes {d['free_nodes']}, active {d['active_cells']} against {s['free_nodes']}, {s['active_cells']}")
+            check(s["iterations"] == d["iterations"] or tolerance[""] > 1e-9,
+                  f"{what_run}: iterations {d['iterations']} against {s['iterations']}")
+            for what, a, b in (("F", d["summary"]["final_objective"], s["summary"]["final_objective"]),
+                               ("worst", d["after"]["condition"]["max"], s["after"]["condition"]["max"]),
+                               ("min SJ", d["after"]["scaled_jacobian"]["min"], s["after"]["scaled_jacobian"]["min"]),
+                               ("deviation max", db["deviation"]["max"], sb["deviation"]["max"]),
+                               ("deviation mean", db["deviation"]["mean"], sb["deviation"]["mean"])):
+                # The shape stage leaves the grid's boundary on its flat faces: a deviation of rounding (1e-17).
+                check(relative(a, b) <= tolerance.get(what, tolerance[""]) or abs(a - b) <= 1e-14,
+                      f"{what_run}: {what} {a!r} against {b!r} (single), relative {relative(a, b):.2g}")
+            check(s["after"]["condition"]["max"] < s["before"]["condition"]["max"], f"{what_run}: nothing improved")
+            check(sb["deviation"]["max"] > 1e-6 or (label, config) == ("grid", "shape"), f"{what_run}: the boundary did not move: {sb}")
+            print(f"{what_run}: np {NP}: {d['iterations']} iterations (single {s['iterations']}), worst {d['after']['condition']['max']:.12g} (single {s['after']['condition']['max']:.12g}), "
+                  f"min SJ {d['after']['scaled_jacobian']['min']:.12g} (single {s['after']['scaled_jacobian']['min']:.12g}), "
+                  f"deviation {db['deviation']['max']:.9g} (single {sb['deviation']['max']:.9g}), {db['sliding_nodes']} sliding, "
+                  f"{db['corners']} corners, {db['curves']} curves, elements per rank {d['elements_per_rank']}")
+        # The colour passes alone with slide (presmoothing, the polish with lifted and pulled nodes):
+        # the single process's moves at every colour step, so the same file.
+        common = ["--json", "--threads", "1", "--boundary", "slide", "--max-iterations", "0"]
+        serial = run(["optimize", grid, os.path.join(tmp, "passes_serial.vtu"), *common])
+        distributed = run(["optimize", grid, os.path.join(tmp, "passes_np.vtu"), *common], ranks=NP)
+        check(serial.returncode == 0 and distributed.returncode == 0, f"slide passes: {serial.stderr} {distributed.stderr}")
+        if not failures:
+            sp, dp = json.loads(serial.stdout)["sj_polish"], json.loads(distributed.stdout)["sj_polish"]
+            check(sp["lifted_nodes"] > 0 and sp["pulled_nodes"] > 0, f"slide passes: nothing lifted or pulled: {sp}")
+            for key in ("moves", "visits", "sweeps", "lifted_nodes", "pulled_nodes"):
+                check(sp[key] == dp[key], f"slide passes: polish {key} {dp[key]} against {sp[key]}")
+            with open(os.path.join(tmp, "passes_serial.vtu"), "rb") as a, open(os.path.join(tmp, "passes_np.vtu"), "rb") as b:
+                check(a.read() == b.read(), f"slide passes: np {NP} wrote another file than the single process")
+            print(f"slide passes: np {NP}: polish {dp['moves']} moves, {dp['lifted_nodes']} lifted, {dp['pulled_nodes']} pulled: "
+                  "the single process's bits")
+        # Boundary slide on a quad mesh: the single process's one line, under np.
+        quads = os.path.join(tmp, "quads.vtu")
+        run(["generate", quads, "--quad", "--cells", "6,5", "--perturb", "0.3", "--seed", "1", "--quiet"])
+        r = run(["optimize", quads, os.path.join(tmp, "q.vtu"), "--boundary", "slide", "--quiet"], ranks=NP, quiet_mpirun=True)
+        lines = [l for l in r.stderr.splitlines() if l.strip()]
+        check(r.returncode != 0 and len(lines) == 1 and "quad mesh is a surface" in lines[0], f"slide on quads under np {NP}: {r.stderr!r}")
+        # A distributed `hexshape run` keeps refusing slide, in one line.
+        spec = os.path.join(tmp, "slide_run.json")
+        with open(spec, "w") as f:
+            json.dump({"name": "slide-run", "metric": "condition", "optimizer": "paper-cg", "mesh": {"file": grid},
+                       "problem": {"boundary": "slide"}}, f)
+        r = run(["run", spec, "--out", os.path.join(tmp, "slide_run")], ranks=NP, quiet_mpirun=True)
+        lines = [l for l in r.stderr.splitlines() if l.strip()]
+        check(NP == 1 or (r.returncode == 2 and len(lines) == 1 and "boundary slide" in lines[0]), f"run with slide under np {NP}: {r.stderr!r}")
+
+    elif CHECK == "slide-untangle":
+        dragon = os.path.join(os.environ["HEXSHAPE_SHARED_DIR"], "meshes", "real", "livesu2015_dragon_in.mesh")
+        common = ["--json", "--threads", "1", "--boundary", "slide"]
+        serial = run(["optimize", dragon, os.path.join(tmp, "dragon_serial.vtu"), *common], timeout=900)
+        distributed = run(["optimize", dragon, os.path.join(tmp, "dragon_np.vtu"), *common], ranks=NP, timeout=900)
+        check(serial.returncode == 0 and distributed.returncode == 0, f"dragon_in: {serial.stderr} {distributed.stderr}")
+        if not failures:
+            s, d = json.loads(serial.stdout), json.loads(distributed.stdout)
+            check(s["before"]["tangled"] > 0 and d["untangle"]["status"] == "untangled" and d["after"]["tangled"] == 0,
+                  f"dragon_in: np {NP}: untangle {d['untangle']['status']}, tangled {d['after']['tangled']}")
+            check([st["method"] for st in d["untangle"]["stages"]] == [st["method"] for st in s["untangle"]["stages"]],
+                  f"dragon_in: stages {d['untangle']['stages']} against {s['untangle']['stages']}")
+            check(d["boundary"]["released_nodes"] == s["boundary"]["released_nodes"] > 0,
+                  f"dragon_in: released {d['boundary']['released_nodes']} against {s['boundary']['released_nodes']}")
+            for what, a, b, tolerance in (("min SJ", d["after"]["scaled_jacobian"]["min"], s["after"]["scaled_jacobian"]["min"], 0.05),
+                                          ("worst", d["after"]["condition"]["max"], s["after"]["condition"]["max"], 0.15),
+                                          ("deviation", d["boundary"]["deviation"]["max"], s["boundary"]["deviation"]["max"], 0.05)):
+                check(relative(a, b) <= tolerance, f"dragon_in: np {NP}: {what} {a} against {b} (single)")
+            print(f"dragon_in: np {NP}: min SJ {d['after']['scaled_jacobian']['min']:.4g} (single {s['after']['scaled_jacobian']['min']:.4g}), "
+                  f"worst {d['after']['condition']['max']:.4g} (single {s['after']['condition']['max']:.4g}), deviation "
+                  f"{d['boundary']['deviation']['max']:.4g} (single {s['boundary']['deviation']['max']:.4g})")
 
     elif CHECK == "run":
         shared = os.environ["HEXSHAPE_SHARED_DIR"]
