@@ -36,7 +36,8 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              the single process's; the colour passes alone the single process's file bit for bit;
              the default runs (worst-cg, then the polish) within bounds twice the drift measured
              (discrete decisions flip on rounding; see the comment in the check);
-             slide on a quad mesh and in a distributed `hexshape run`: one line
+             a .pvtu of per-rank pieces goes through rank 0; slide on a quad mesh and in a
+             distributed `hexshape run`: one line
   slide-untangle NP  dragon_in (84 tangled hexes, two with every node on the boundary) untangled
              with --boundary slide over NP ranks: untangled by the same tries as the single process
              (stages), the same 377 nodes released, nothing tangled; min SJ, worst kappa/n and the
@@ -372,6 +373,18 @@ with tempfile.TemporaryDirectory() as tmp:
                 check(a.read() == b.read(), f"slide passes: np {NP} wrote another file than the single process")
             print(f"slide passes: np {NP}: polish {dp['moves']} moves, {dp['lifted_nodes']} lifted, {dp['pulled_nodes']} pulled: "
                   "the single process's bits")
+        # Per-rank pieces with slide go through rank 0 (the deviation is measured on the gathered mesh).
+        parts = os.path.join(tmp, "slide_parts")
+        r = run(["partition", grid, parts, "--parts", str(NP), "--quiet"])
+        check(r.returncode == 0, "partition: " + r.stderr)
+        os.makedirs(os.path.join(tmp, "slide_out"), exist_ok=True)
+        r = run(["optimize", os.path.join(parts, "grid.pvtu"), os.path.join(tmp, "slide_out", "grid.pvtu"), "--json", "--threads", "1",
+                 "--boundary", "slide"], ranks=NP)
+        check(r.returncode == 0, f"slide from per-rank pieces: {r.stderr}")
+        if r.returncode == 0:
+            d = json.loads(r.stdout)
+            check(d["mpi"]["io"] != "per-rank pieces" and d["after"]["tangled"] == 0 and d["boundary"]["mode"] == "slide",
+                  f"slide from per-rank pieces: io {d['mpi']['io']}, tangled {d['after']['tangled']}")
         # Boundary slide on a quad mesh: the single process's one line, under np.
         quads = os.path.join(tmp, "quads.vtu")
         run(["generate", quads, "--quad", "--cells", "6,5", "--perturb", "0.3", "--seed", "1", "--quiet"])
