@@ -519,7 +519,11 @@ class Polisher {
       // armadillo_out: letting it rise to the mesh's worst everywhere gained 0.01-0.04 more min
       // SJ but raised the mean kappa/3 by 0.01-0.09; bench/README.md), except at the nodes that
       // hold the mesh's min SJ (trade_band), which may raise it up to the mesh's worst.
-      const double kappa_cap = now.sj <= sweep_lowest_ + options_.trade_band ? std::max(now.kappa, sweep_worst_) : now.kappa;
+      // With a sliding boundary only interior nodes trade: a boundary node trading kappa for SJ
+      // moved the dragon's boundary past the published Hausdorff distance (2.80 % against 2.79 %).
+      const bool may_trade = now.sj <= sweep_lowest_ + options_.trade_band &&
+                             (!options_.surface || options_.surface->kind(v) == NodeKind::kInterior);
+      const double kappa_cap = may_trade ? std::max(now.kappa, sweep_worst_) : now.kappa;
       gradients_.clear();
       for_each_cell_around(v, [&](const Eigen::Matrix<double, 3, 8>& x, int lv) {
         for (int k = 0; k < 8; ++k) {
