@@ -83,30 +83,19 @@ if(TARGET hexshape_mpi)
   # `mpirun -np N hexshape optimize` against the single process (tests/mpi/distributed_optimize.py).
   set(distributed_check /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/mpi/distributed_optimize.py"
       "$<TARGET_FILE:hexshape>" "${MPIEXEC_EXECUTABLE}")
-  foreach(np 1 2 3 4)
-    add_test(NAME Mpi.optimize_matches_single_process_np${np} COMMAND ${distributed_check} match ${np})
-    set_tests_properties(Mpi.optimize_matches_single_process_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np})
-  endforeach()
-  foreach(np 1 2 3)
-    add_test(NAME Mpi.optimize_per_rank_pieces_np${np} COMMAND ${distributed_check} pieces ${np})
-    set_tests_properties(Mpi.optimize_per_rank_pieces_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
-                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
-  endforeach()
-  foreach(np 2 3)
-    add_test(NAME Mpi.run_experiment_np${np} COMMAND ${distributed_check} run ${np})
-    set_tests_properties(Mpi.run_experiment_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
-                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
-  endforeach()
-  foreach(np 1 2 3)
-    add_test(NAME Mpi.optimize_untangles_np${np} COMMAND ${distributed_check} untangle ${np})
-    set_tests_properties(Mpi.optimize_untangles_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
-                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
-  endforeach()
-  foreach(np 1 2 3)
-    add_test(NAME Mpi.optimize_slide_matches_single_process_np${np} COMMAND ${distributed_check} slide ${np})
-    set_tests_properties(Mpi.optimize_slide_matches_single_process_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
-                         ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
-  endforeach()
+  # Mpi.<name>_np<N> for each N given: distributed_optimize.py's <check> under mpirun -np N.
+  function(add_distributed_check name check)
+    foreach(np ${ARGN})
+      add_test(NAME Mpi.${name}_np${np} COMMAND ${distributed_check} ${check} ${np})
+      set_tests_properties(Mpi.${name}_np${np} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${np}
+                           ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")
+    endforeach()
+  endfunction()
+  add_distributed_check(optimize_matches_single_process match 1 2 3 4)
+  add_distributed_check(optimize_per_rank_pieces pieces 1 2 3)
+  add_distributed_check(run_experiment run 2 3)
+  add_distributed_check(optimize_untangles untangle 1 2 3)
+  add_distributed_check(optimize_slide_matches_single_process slide 1 2 3)
   # dragon_in (84 tangled hexes) untangled and polished with slide under np 2: ~25 s of CPU, 45–70 s
   # wall on the loaded 2-core machine (the single process's run included).
   add_test(NAME Mpi.optimize_slide_untangles_dragon_np2 COMMAND ${distributed_check} slide-untangle 2)
