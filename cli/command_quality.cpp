@@ -1,8 +1,10 @@
+#include "boundary/surface_deviation.hpp"
 #include "cli/arguments.hpp"
 #include "cli/commands.hpp"
 #include "cli/help_lists.hpp"
 #include "cli/mesh_input.hpp"
 #include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
 #include "mesh/mesh_file.hpp"
 #include "metrics/quality.hpp"
 
@@ -10,6 +12,7 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <optional>
 
 namespace hexshape::cli {
 namespace {
@@ -20,6 +23,15 @@ std::string fixed3(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4f", v);
   return buffer;
+}
+
+void print_deviation(const std::string& reference, const boundary::SurfaceDeviation& d) {
+  std::printf("\nboundary deviation from %s (fractions of its bounding-box diagonal %s):\n", reference.c_str(),
+              fixed3(d.diagonal).c_str());
+  std::printf("  two-sided max (Hausdorff) %.4f %%   mean %.4f %%\n", 100 * d.max, 100 * d.mean);
+  std::printf("  this mesh's boundary nodes to that surface %.4f %%   its boundary nodes to this mesh's %.4f %%\n",
+              100 * d.max_forward, 100 * d.max_backward);
+  std::cout << std::flush;
 }
 
 void print_report(const std::string& source, const metrics::QualitySummary& s, bool hex) {
@@ -72,7 +84,7 @@ void write_cells_csv(const std::string& file, const std::vector<metrics::Element
 }  // namespace
 
 int command_quality(const Args& argv) {
-  std::string input, kind = "auto", vtu, cells, fixed_nodeset;
+  std::string input, kind = "auto", vtu, cells, fixed_nodeset, reference;
   bool json = false;
   Arguments args("quality", "MESH [options]",
                  "Reports the shape quality of the hexahedra (or quadrilaterals) of a mesh: cell, node and\n"
@@ -87,9 +99,21 @@ int command_quality(const Args& argv) {
   args.option("--vtu", "FILE", "also write the mesh with per-cell quality arrays (ParaView)", &vtu);
   args.option("--cells", "FILE", "also write one CSV row per cell (worst and RMS corner condition, shape, SJ)",
               &cells);
+  args.option("--reference", "FILE",
+              "also report the boundary deviation from FILE's boundary surface (two-sided vertex-to-surface\n"
+              "distances as fractions of FILE's bounding-box diagonal; hex meshes, e.g. the input of a\n"
+              "--boundary slide run or of a published optimized mesh)",
+              &reference);
   if (!args.parse(argv)) return kExitOk;
 
   const InputMesh mesh = load_mesh(input, kind, json, fixed_nodeset);
+  std::optional<boundary::SurfaceDeviation> deviation;
+  if (!reference.empty()) {
+    if (!mesh.hex) throw InputError(input + ": --reference compares hex meshes' boundary surfaces; this mesh has no hexahedra");
+    const InputMesh ref = load_mesh(reference, "hex", true);
+    if (!ref.hex) throw InputError(reference + ": --reference needs a hex mesh; it has no hexahedra");
+    deviation = boundary::surface_deviation(*ref.hex, *mesh.hex);
+  }
   std::vector<metrics::ElementQuality> q =
       mesh.hex ? metrics::cell_qualities(*mesh.hex) : metrics::cell_qualities(*mesh.quad);
   const int nodes = mesh.hex ? mesh::count_used_nodes(*mesh.hex) : mesh::count_used_nodes(*mesh.quad);
@@ -106,9 +130,17 @@ int command_quality(const Args& argv) {
     j["mesh"] = mesh.source;
     j["kind"] = mesh.hex ? "hex" : "quad";
     j["skipped_cells"] = mesh.skipped;
+    if (deviation)
+      j["deviation"] = {{"reference", reference},
+                        {"max", deviation->max},
+                        {"mean", deviation->mean},
+                        {"max_forward", deviation->max_forward},
+                        {"max_backward", deviation->max_backward},
+                        {"diagonal", deviation->diagonal}};
     std::cout << j.dump(2) << "\n";
   } else {
     print_report(mesh.source, summary, mesh.hex.has_value());
+    if (deviation) print_deviation(reference, *deviation);
   }
   return kExitOk;
 }

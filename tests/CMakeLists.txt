@@ -120,3 +120,10 @@ add_test(NAME Independent.real_polish
          COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_real_polish.py"
                  "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
 set_tests_properties(Independent.real_polish PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The boundary deviation (Hausdorff, mean) of `quality --reference` and of a slide run against an
+# independent numpy computation that bounds every choice of quad diagonal (check_deviation.py).
+add_test(NAME Independent.deviation
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/independent/check_deviation.py"
+                 "$<TARGET_FILE:hexshape>" "${PROJECT_SOURCE_DIR}" "${HEXSHAPE_SHARED_DIR}")
+set_tests_properties(Independent.deviation PROPERTIES LABELS "unit;independent" SKIP_RETURN_CODE 77 TIMEOUT 300)
