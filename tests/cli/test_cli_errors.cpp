@@ -127,6 +127,21 @@ TEST(CliErrors, SurfaceOfAQuadMeshFails) {
   EXPECT_FALSE(std::filesystem::exists(dir / "s.obj"));
 }
 
+TEST(CliErrors, QualityReferenceNeedsHexMeshes) {
+  ScratchDir dir;
+  write_text(dir / "ok.vtk", kTwoHexes);
+  mesh::write_mesh(dir / "quads.vtk", mesh::structured_rectangle(2, 2));
+  const std::string hexes = (dir / "ok.vtk").string(), quads = (dir / "quads.vtk").string();
+  expect_one_line_error(run_hexshape({"quality", quads, "--reference", hexes}), 1, "no hexahedra");
+  expect_one_line_error(run_hexshape({"quality", hexes, "--reference", quads}), 1, quads);
+  expect_one_line_error(run_hexshape({"quality", hexes, "--reference", (dir / "missing.vtk").string()}), 1, "missing.vtk");
+  expect_one_line_error(run_hexshape({"quality", hexes, "--reference"}), 2, "--reference");
+  const RunResult same = run_hexshape({"quality", hexes, "--reference", hexes, "--json"});
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_NE(same.out.find("\"deviation\""), std::string::npos) << same.out;
+  EXPECT_NE(same.out.find("\"max\": 0.0"), std::string::npos) << same.out;
+}
+
 TEST(CliErrors, HelpEverywhere) {
   const RunResult top = run_hexshape({"--help"});
   EXPECT_EQ(top.exit_code, 0);
