@@ -6,6 +6,7 @@
 // Arrays: a Mesh owns a CellMesh; `points`, `cells` and `fixed` are numpy views of its storage
 // (Eigen's 3 x n column-major points are a C-contiguous (n, 3) array; cells are std::array<int, K>
 // rows), so reading them copies nothing. Building a Mesh from arrays copies them once.
+#include "boundary/surface_deviation.hpp"
 #include "experiments/experiment_file.hpp"
 #include "mesh/error.hpp"
 #include "mesh/mesh_file.hpp"
@@ -143,6 +144,15 @@ std::string quality(const Mesh& m) {
   j["kind"] = m.hex ? "hex" : "quad";
   j["skipped_cells"] = m.skipped;
   return j.dump();
+}
+
+// `hexshape quality MESH --reference REFERENCE --json`'s "deviation", as a JSON text.
+std::string deviation(const Mesh& reference, const Mesh& m) {
+  if (!m.hex || !reference.hex) throw InputError("deviation: compares hex meshes' boundary surfaces; a quad mesh was given");
+  const boundary::SurfaceDeviation d = boundary::surface_deviation(*reference.hex, *m.hex);
+  return nlohmann::json{{"max", d.max}, {"mean", d.mean}, {"max_forward", d.max_forward},
+                        {"max_backward", d.max_backward}, {"diagonal", d.diagonal}}
+      .dump();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -556,6 +566,7 @@ PYBIND11_MODULE(_hexshape, m) {
   m.def("read", &read_file, py::arg("path"), py::arg("kind") = "auto", py::arg("fixed_nodeset") = "");
   m.def("write", &write_file, py::arg("mesh"), py::arg("path"), py::arg("binary") = true, py::arg("with_quality") = false);
   m.def("quality_json", &quality);
+  m.def("deviation_json", &deviation);
   m.def("optimize", &optimize);
   m.def("run_file", &run_file);
   m.def("register_metric", &register_python_metric);

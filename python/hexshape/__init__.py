@@ -72,6 +72,13 @@ def quality(mesh):
     return _json.loads(_hexshape.quality_json(mesh))
 
 
+def deviation(reference, mesh):
+    """How far the boundary of `mesh` lies from the boundary surface of `reference` (hex meshes):
+    the keys and numbers of `hexshape quality MESH --reference REFERENCE --json`'s "deviation"
+    (two-sided max = Hausdorff, mean, each direction; fractions of reference's diagonal)."""
+    return _json.loads(_hexshape.deviation_json(reference, mesh))
+
+
 _OPTIONS = {"preset", "paper", "floor", "measure", "cull", "converge", "gradient", "max_iterations", "untangle",
             "untangle_method", "untangle_settings", "progress", "feature_angle", "allow_worse", "sj_polish",
             "surface_tolerance", "max_boundary_displacement"}

@@ -122,6 +122,19 @@ class AgreesWithTheCli(Base):
             expected = json.loads(cli("quality", path, "--json").stdout)
             self.assertEqual(hexshape.quality(hexshape.read(path)), expected, path)
 
+    def test_deviation_is_the_clis_to_the_last_bit(self):
+        box = self.perturbed_box(4)
+        moved = hexshape.read(box)
+        moved.points[:] *= 1.01
+        hexshape.write(moved, self.path("moved.vtk"))
+        expected = json.loads(cli("quality", self.path("moved.vtk"), "--reference", box, "--json").stdout)["deviation"]
+        del expected["reference"]
+        got = hexshape.deviation(hexshape.read(box), hexshape.read(self.path("moved.vtk")))
+        self.assertEqual(got, expected)
+        self.assertGreater(got["max"], 0)
+        with self.assertRaises(ValueError):
+            hexshape.deviation(hexshape.read(box), hexshape.Mesh(np.zeros((4, 3)), np.array([[0, 1, 2, 3]])))
+
     def test_optimize_is_the_clis_to_the_last_bit(self):
         path = self.perturbed_box(6)
         cases = [({}, []), ({"paper": True, "max_iterations": 20}, ["--paper", "--max-iterations", "20"]),
