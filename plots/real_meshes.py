@@ -18,7 +18,9 @@ mesh-<run>.vtu). Writes into --out:
   real-meshes-independent.md/.json    the headline figures (tangled, min SJ, worst and mean κ/3 of the
                                       input, the published mesh and the best runs) recomputed by
                                       scripts/independent_quality.py (numpy, no shared code) from
-                                      the mesh files, beside hexshape's, with agreement
+                                      the mesh files, beside hexshape's, with agreement; and the
+                                      Hausdorff distance of the published and best slide meshes by
+                                      scripts/independent_deviation.py (bounds over either diagonal)
 Exits 1 when an independent figure disagrees (after writing everything).
 
 usage: /usr/bin/python3 plots/real_meshes.py RESULTS.json --out DIR [--shared DIR] [--no-independent]
@@ -199,20 +201,24 @@ def resolve(path_text, shared, base):
 def independent(results, folder, meshes, runs, shared, out):
     sys.path.insert(0, os.path.join(HERE, "..", "scripts"))
     import independent_quality as iq  # numpy and meshio; no code shared with hexshape
+    import independent_deviation as idev
 
     base = os.path.dirname(results.get("spec_file") or "") or os.path.join(HERE, "..", "experiments")
     rows, disagreements = [], 0
     for m in meshes:
-        items = [("input", resolve(m["file"], shared, base), m["input"])]
+        input_file = resolve(m["file"], shared, base)
+        items = [("input", input_file, m["input"], None)]
         if isinstance(m.get("published"), dict):
-            items.append(("published", resolve(m["published"]["file"], shared, base), m["published"]["figures"]))
+            items.append(("published", resolve(m["published"]["file"], shared, base), m["published"]["figures"],
+                          m["published"].get("deviation")))
         mine = [r for r in runs if r["mesh"] == m["label"]]
         for boundary in ("fixed", "slide"):
             b = best(mine, boundary)
             files = [f for f in (b or {}).get("files", []) if f.startswith("mesh-")]
             if b is not None and files:
-                items.append((f"best {boundary}: {b['optimizer']} / {b['metric']}", os.path.join(folder, files[0]), b["after"]))
-        for what, path, ours in items:
+                items.append((f"best {boundary}: {b['optimizer']} / {b['metric']}", os.path.join(folder, files[0]), b["after"],
+                              b.get("deviation") if boundary == "slide" else None))
+        for what, path, ours, deviation in items:
             if not os.path.isfile(path):
                 rows.append({"mesh": m["label"], "what": what, "file": path, "missing": True})
                 continue
@@ -228,10 +234,20 @@ def independent(results, folder, meshes, runs, shared, out):
                     agree = agree and a is None and t is None
                 else:
                     agree = agree and abs(a - t) <= rel * max(1.0, abs(t))
+            # The Hausdorff distance: hexshape's must lie within the independent bounds (either diagonal of
+            # every boundary quad; scripts/independent_deviation.py).
+            hausdorff = None
+            if deviation is not None and os.path.isfile(input_file):
+                bounds = idev.deviation(input_file, path)
+                lo, hi = bounds["max"]
+                slack = 1e-6 if theirs.get("float32_points") else 1e-9
+                inside = lo - slack <= deviation["max"] <= hi + slack
+                hausdorff = {"ours": deviation["max"], "independent": [lo, hi], "agree": inside}
+                agree = agree and inside
             disagreements += not agree
             rows.append({"mesh": m["label"], "what": what, "file": os.path.basename(path), "agree": agree,
                          "ours": {k: a for k, a, _ in pairs}, "independent": {k: t for k, _, t in pairs},
-                         "verdict_min_scaled_jacobian": theirs["min_scaled_jacobian"]})
+                         "verdict_min_scaled_jacobian": theirs["min_scaled_jacobian"], "hausdorff": hausdorff})
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "real-meshes-independent.json"), "w") as f:
         json.dump({"rows": rows, "disagreements": disagreements}, f, indent=1)
@@ -240,18 +256,23 @@ def independent(results, folder, meshes, runs, shared, out):
         return "–" if x is None else (str(x) if isinstance(x, int) else f"{x:.{d}g}")
 
     lines = ["| mesh | what | file | tangled ours / indep. | min SJ ours / indep. | worst κ/3 ours / indep. | "
-             "mean κ/3 ours / indep. | Verdict SJ (with centre) | agree |", "|---|---|---|---|---|---|---|---|---|"]
+             "mean κ/3 ours / indep. | Verdict SJ (with centre) | Hausdorff % ours / indep. [lo, hi] | agree |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r.get("missing"):
-            lines.append(f"| {r['mesh']} | {r['what']} | {r['file']} | missing | | | | | |")
+            lines.append(f"| {r['mesh']} | {r['what']} | {r['file']} | missing | | | | | | |")
             continue
-        o, t = r["ours"], r["independent"]
+        o, t, h = r["ours"], r["independent"], r["hausdorff"]
+        haus = "–" if h is None else (f"{100 * h['ours']:.4f} / [{100 * h['independent'][0]:.4f}, "
+                                      f"{100 * h['independent'][1]:.4f}]")
         lines.append(f"| {r['mesh']} | {r['what']} | {r['file']} | {g(o['tangled'])} / {g(t['tangled'])} | "
                      f"{g(o['min_scaled_jacobian'], 6)} / {g(t['min_scaled_jacobian'], 6)} | "
                      f"{g(o['worst_condition'], 6)} / {g(t['worst_condition'], 6)} | {g(o['mean_condition'], 6)} / "
-                     f"{g(t['mean_condition'], 6)} | {g(r['verdict_min_scaled_jacobian'])} | {'yes' if r['agree'] else '**no**'} |")
+                     f"{g(t['mean_condition'], 6)} | {g(r['verdict_min_scaled_jacobian'])} | {haus} | {'yes' if r['agree'] else '**no**'} |")
     text = ("Headline figures of the real-mesh study recomputed by scripts/independent_quality.py (numpy, from the "
-            "mesh files; min SJ over the 8 corners as hexshape's; Verdict's, which adds the centre, beside it). "
+            "mesh files; min SJ over the 8 corners as hexshape's; Verdict's, which adds the centre, beside it) and, for "
+            "the published and best slide meshes, the Hausdorff distance to the input's surface by "
+            "scripts/independent_deviation.py, which bounds it over either diagonal of every boundary quad. "
             f"{len([r for r in rows if not r.get('missing')])} meshes checked, {disagreements} disagree.\n\n"
             + "\n".join(lines) + "\n")
     with open(os.path.join(out, "real-meshes-independent.md"), "w") as f:

@@ -11,7 +11,7 @@ triangles along one diagonal; which diagonal depends on where the quad's node cy
 script computes each figure with the quad as the nearer and as the farther of its two
 triangulations, which bounds the figure of any choice of diagonals: lo <= hexshape's <= hi.
 
-Usage: independent_deviation.py REFERENCE.mesh OTHER.mesh  (prints JSON)"""
+Usage: independent_deviation.py REFERENCE OTHER  (MEDIT .mesh, or any hex mesh meshio reads; prints JSON)"""
 import json
 import sys
 from pathlib import Path
@@ -114,11 +114,25 @@ def quad_distances(p, corners, splits):
     return np.minimum(*per_split), np.maximum(*per_split)
 
 
-def boundary(path):
-    points, cells = read_medit(path)
-    if "hexahedron" not in cells:
+def read_hexes(path):
+    """Points (double) and hexahedra of a MEDIT file (read here) or of any file meshio reads."""
+    if str(path).endswith(".mesh"):
+        points, cells = read_medit(path)
+        if "hexahedron" not in cells:
+            raise ValueError(f"{path}: no hexahedra")
+        return points, cells["hexahedron"]
+    import meshio
+
+    mesh = meshio.read(path)
+    hexes = [np.asarray(c.data, dtype=np.int64) for c in mesh.cells if c.type == "hexahedron"]
+    if not hexes:
         raise ValueError(f"{path}: no hexahedra")
-    quads = boundary_quads(cells["hexahedron"])
+    return np.asarray(mesh.points, dtype=float), np.vstack(hexes)
+
+
+def boundary(path):
+    points, hexes = read_hexes(path)
+    quads = boundary_quads(hexes)
     if len(quads) == 0:
         raise ValueError(f"{path}: no boundary faces")
     return points, quads, np.unique(quads)

@@ -122,7 +122,7 @@ def real_meshes(d):
         cols = ["input"]
         if published:
             m["published"] = {"file": os.path.join(d, f"{label}.vtu"), "by": "someone", "figures": perfect,
-                              "deviation": {"max": 0.01, "mean": 0.001}}
+                              "deviation": {"max": 0.0, "mean": 0.0}}  # the same mesh as the input
             cols.append("published")
         for k, (opt, boundary, metric) in enumerate((("worst-cg", "fixed", "condition"), ("worst-cg", "slide", "condition"),
                                                      ("lbfgs", "slide", "scaled-jacobian"))):
@@ -167,14 +167,18 @@ def check_independent_disagreement(plots, script, args, d):
         print(f"FAIL: {script}: the independent check disagrees on exact figures: {checked}")
         return False
     with open(args[0]) as f:
-        results = json.load(f)
-    results["result"]["meshes"][0]["input"]["mean_condition"] = 1.5  # the file says 1
-    write(args[0], results)
-    done = run(os.path.join(plots, script), args + ["--out", os.path.join(d, "out2")], d)
-    lines = done.stderr.strip().splitlines()
-    if done.returncode != 1 or len(lines) != 1 or "independent" not in lines[0]:
-        print(f"FAIL: {script} with a wrong figure: exit {done.returncode}, stderr:\n{done.stderr}")
-        return False
+        original = json.load(f)
+    wrong_mean = json.loads(json.dumps(original))
+    wrong_mean["result"]["meshes"][0]["input"]["mean_condition"] = 1.5  # the file says 1
+    wrong_hausdorff = json.loads(json.dumps(original))
+    wrong_hausdorff["result"]["meshes"][0]["published"]["deviation"]["max"] = 0.01  # the same surface: 0
+    for what, results in (("mean κ/3", wrong_mean), ("Hausdorff distance", wrong_hausdorff)):
+        write(args[0], results)
+        done = run(os.path.join(plots, script), args + ["--out", os.path.join(d, "out2")], d)
+        lines = done.stderr.strip().splitlines()
+        if done.returncode != 1 or len(lines) != 1 or "independent" not in lines[0]:
+            print(f"FAIL: {script} with a wrong {what}: exit {done.returncode}, stderr:\n{done.stderr}")
+            return False
     return True
 
 
