@@ -23,5 +23,6 @@ if(TARGET hexshape_mpi)
 endif()
 
 add_executable(hexshape main.cpp)
+hexshape_needs_format_plugins(hexshape)
 target_link_libraries(hexshape PRIVATE hexshape_cli)
 target_compile_definitions(hexshape PRIVATE HEXSHAPE_VERSION="${PROJECT_VERSION}")

@@ -2,6 +2,7 @@
 
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
+#include "mesh/format_plugins.hpp"
 #include "mesh/mesh_groups.hpp"
 #include "mesh/reader_checks.hpp"
 
@@ -83,6 +84,8 @@ std::string block_label(int64_t id, const std::string& name) {
 }
 
 }  // namespace
+
+namespace in_plugin {
 
 MeshFile read_exodus(const std::filesystem::path& path) {
   const std::string source = path.string();
@@ -360,7 +363,18 @@ void write_exodus(const std::filesystem::path& path, const CellMesh<K>& mesh) {
   cleanup.done = true;
 }
 
-template void write_exodus(const std::filesystem::path&, const CellMesh<8>&);
-template void write_exodus(const std::filesystem::path&, const CellMesh<4>&);
-
+}  // namespace in_plugin
 }  // namespace hexshape::mesh
+
+// The plugin's entry points (format_plugins.hpp): C names, so that dlsym finds them.
+extern "C" {
+HEXSHAPE_PLUGIN_EXPORT void hexshape_read_exodus(const std::filesystem::path& path, hexshape::mesh::MeshFile& out) {
+  out = hexshape::mesh::in_plugin::read_exodus(path);
+}
+HEXSHAPE_PLUGIN_EXPORT void hexshape_write_exodus_hex(const std::filesystem::path& path, const hexshape::mesh::HexMesh& mesh) {
+  hexshape::mesh::in_plugin::write_exodus(path, mesh);
+}
+HEXSHAPE_PLUGIN_EXPORT void hexshape_write_exodus_quad(const std::filesystem::path& path, const hexshape::mesh::QuadMesh& mesh) {
+  hexshape::mesh::in_plugin::write_exodus(path, mesh);
+}
+}

@@ -2,6 +2,7 @@
 
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
+#include "mesh/format_plugins.hpp"
 #include "mesh/mesh_groups.hpp"
 #include "mesh/reader_checks.hpp"
 
@@ -95,24 +96,7 @@ std::string element_name(int type) {
 
 }  // namespace
 
-double parse_msh_version(const std::string& source, std::string_view head) {
-  std::size_t i = 0;
-  while (i < head.size() && std::isspace(static_cast<unsigned char>(head[i]))) ++i;
-  constexpr std::string_view tag = "$MeshFormat";
-  if (head.substr(i, tag.size()) != tag) throw InputError(source + ": not a gmsh .msh file (no $MeshFormat at the start)");
-  i += tag.size();
-  while (i < head.size() && std::isspace(static_cast<unsigned char>(head[i]))) ++i;
-  std::size_t j = i;
-  while (j < head.size() && (std::isdigit(static_cast<unsigned char>(head[j])) || head[j] == '.')) ++j;
-  const std::string text(head.substr(i, j - i));
-  char* end = nullptr;
-  const double version = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size())
-    throw InputError(source + ": $MeshFormat: expected a version number");
-  if (!((version >= 2.0 && version < 3.0) || (version >= 4.0 && version < 5.0)))
-    throw InputError(source + ": $MeshFormat: version " + text + " is not supported (expected 2.2 or 4.1)");
-  return version;
-}
+namespace in_plugin {
 
 MeshFile read_gmsh(const std::filesystem::path& path) {
   const std::string source = path.string();
@@ -358,7 +342,20 @@ void write_gmsh(const std::filesystem::path& path, const CellMesh<K>& mesh, cons
   cleanup.done = true;
 }
 
-template void write_gmsh(const std::filesystem::path&, const CellMesh<8>&, const WriteOptions&);
-template void write_gmsh(const std::filesystem::path&, const CellMesh<4>&, const WriteOptions&);
-
+}  // namespace in_plugin
 }  // namespace hexshape::mesh
+
+// The plugin's entry points (format_plugins.hpp): C names, so that dlsym finds them.
+extern "C" {
+HEXSHAPE_PLUGIN_EXPORT void hexshape_read_gmsh(const std::filesystem::path& path, hexshape::mesh::MeshFile& out) {
+  out = hexshape::mesh::in_plugin::read_gmsh(path);
+}
+HEXSHAPE_PLUGIN_EXPORT void hexshape_write_gmsh_hex(const std::filesystem::path& path, const hexshape::mesh::HexMesh& mesh,
+                                                   const hexshape::mesh::WriteOptions& options) {
+  hexshape::mesh::in_plugin::write_gmsh(path, mesh, options);
+}
+HEXSHAPE_PLUGIN_EXPORT void hexshape_write_gmsh_quad(const std::filesystem::path& path, const hexshape::mesh::QuadMesh& mesh,
+                                                    const hexshape::mesh::WriteOptions& options) {
+  hexshape::mesh::in_plugin::write_gmsh(path, mesh, options);
+}
+}

@@ -25,6 +25,7 @@ set(HEXSHAPE_PYTHON_MODULE ON PARENT_SCOPE)
 set_target_properties(hexshape_mesh hexshape_boundary hexshape_metrics hexshape_optimizers hexshape_experiments PROPERTIES
                       POSITION_INDEPENDENT_CODE ON)
 pybind11_add_module(_hexshape module.cpp)
+hexshape_needs_format_plugins(_hexshape)
 target_link_libraries(_hexshape PRIVATE hexshape_experiments hexshape_optimizers hexshape_metrics hexshape_mesh)
 set(package_dir ${CMAKE_BINARY_DIR}/python/hexshape)
 set_target_properties(_hexshape PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
