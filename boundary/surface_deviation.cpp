@@ -8,6 +8,8 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -76,6 +78,46 @@ SurfaceDeviation surface_deviation(const mesh::HexMesh& reference, const mesh::H
   s.max = std::max(s.max_forward, s.max_backward);
   s.mean = sum / static_cast<double>(forward.size() + backward.size()) / s.diagonal;
   return s;
+}
+
+double quad_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, const Eigen::Vector3d& q2,
+                     const Eigen::Vector3d& q3) {
+  const auto at = [](const Eigen::Vector3d& x) { return Kernel::Point_3(x.x(), x.y(), x.z()); };
+  const Kernel::Point_3 a = at(p), b0 = at(q0), b1 = at(q1), b2 = at(q2), b3 = at(q3);
+  // As the AABB tree measures (its closest point, then the squared distance to it), so that the
+  // bits are the tree's.
+  const auto project = Kernel().construct_projected_point_3_object();
+  const auto squared = Kernel().compute_squared_distance_3_object();
+  return std::sqrt(std::min(squared(a, project(Kernel::Triangle_3(b0, b1, b2), a)), squared(a, project(Kernel::Triangle_3(b0, b2, b3), a))));
+}
+
+std::vector<int> nearest_quads(const Eigen::Matrix3Xd& points, const std::vector<std::array<int, 4>>& quads,
+                               const Eigen::Matrix3Xd& queries, int threads, const std::vector<int>* hints) {
+  std::vector<int> nearest(queries.cols(), -1);
+  if (quads.empty()) return nearest;
+  auto at = [&](int v) { return Kernel::Point_3(points(0, v), points(1, v), points(2, v)); };
+  Triangles triangles;
+  triangles.reserve(2 * quads.size());
+  for (const auto& q : quads) {
+    triangles.emplace_back(at(q[0]), at(q[1]), at(q[2]));
+    triangles.emplace_back(at(q[0]), at(q[2]), at(q[3]));
+  }
+  Tree tree(triangles.cbegin(), triangles.cend());
+  tree.build();
+  if (!hints) tree.accelerate_distance_queries();
+#pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(queries.cols()); ++i) {
+    const Kernel::Point_3 p(queries(0, i), queries(1, i), queries(2, i));
+    std::pair<Kernel::Point_3, Triangles::const_iterator> hit;
+    if (hints) {
+      const auto start = triangles.cbegin() + 2 * (*hints)[i];
+      hit = tree.closest_point_and_primitive(p, {start->vertex(0), start});
+    } else {
+      hit = tree.closest_point_and_primitive(p);
+    }
+    nearest[i] = static_cast<int>((hit.second - triangles.cbegin()) / 2);
+  }
+  return nearest;
 }
 
 }  // namespace hexshape::boundary

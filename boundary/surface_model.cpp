@@ -74,6 +74,8 @@ struct SurfaceModel::Trees {
   std::vector<std::unique_ptr<Curve>> curves;
   Triangles all;
   TriangleTree whole;
+  Triangles split_at_first;  // each quad as surface_deviation splits it
+  TriangleTree as_measured;
 };
 
 SurfaceModel::SurfaceModel(SurfaceModel&&) noexcept = default;
@@ -256,6 +258,8 @@ void SurfaceModel::build(const BoundaryQuads& boundary, const Eigen::Matrix3Xd& 
       t.emplace_back(at(q[1]), at(q[3]), at(q[0]));
     }
     trees->all.insert(trees->all.end(), t.end() - 2, t.end());
+    trees->split_at_first.emplace_back(at(q[0]), at(q[1]), at(q[2]));
+    trees->split_at_first.emplace_back(at(q[0]), at(q[2]), at(q[3]));
   }
   for (int e : feature_ids) {
     const auto h = surface.halfedge_handle(surface.edge_handle(e), 0);
@@ -276,6 +280,9 @@ void SurfaceModel::build(const BoundaryQuads& boundary, const Eigen::Matrix3Xd& 
   trees->whole.insert(trees->all.cbegin(), trees->all.cend());
   trees->whole.build();
   trees->whole.accelerate_distance_queries();
+  trees->as_measured.insert(trees->split_at_first.cbegin(), trees->split_at_first.cend());
+  trees->as_measured.build();
+  trees->as_measured.accelerate_distance_queries();
   trees_ = trees;
   input_ = points;
 }
@@ -370,6 +377,10 @@ Eigen::Vector3d SurfaceModel::project_with_direction(int node, const Eigen::Vect
 
 double SurfaceModel::distance_to_surface(const Eigen::Vector3d& p) const {
   return std::sqrt(trees_->whole.squared_distance(to_point(p)));
+}
+
+double SurfaceModel::distance_to_quads(const Eigen::Vector3d& p) const {
+  return std::sqrt(trees_->as_measured.squared_distance(to_point(p)));
 }
 
 }  // namespace hexshape::boundary

@@ -92,6 +92,10 @@ class SurfaceModel {
   Eigen::Vector3d project_with_direction(int node, const Eigen::Vector3d& p, Eigen::Vector3d& direction) const;
   // Distance from p to the whole input surface (any patch). Thread-safe.
   double distance_to_surface(const Eigen::Vector3d& p) const;
+  // The same with every boundary quad split along its diagonal from its first node (q0, q1, q2
+  // and q0, q2, q3), as surface_deviation() measures: the distance that figure reports for a
+  // node at p. Differs from distance_to_surface by at most a quad's non-planarity. Thread-safe.
+  double distance_to_quads(const Eigen::Vector3d& p) const;
 
   // The model for another numbering of the nodes, sharing this one's patches, curves and trees:
   // node i of the copy is node nodes[i] of this one, or an interior node when nodes[i] < 0 (a

@@ -176,6 +176,11 @@ int command_optimize(const Args& argv) {
               "(a fraction of the diagonal) are pulled back as far as min SJ and worst condition allow (default\n"
               "0.025; 0: no pull)",
               &request.max_boundary_displacement);
+  args.option("--max-surface-deviation", "FRACTION",
+              "with --boundary slide: the polish keeps the two-sided distance between the result's boundary and\n"
+              "the input's surface (the reported Hausdorff distance, a fraction of the diagonal) within this, or\n"
+              "within what the shape stage left where that is more (default: the --surface-tolerance)",
+              &request.max_surface_deviation);
   args.option("--trace", "FILE.csv", "write the per-iteration trace (the paper's Table III columns)", &trace);
   args.option("--kind", "auto|hex|quad", "which cells to read (auto: hexes when there are any)", &kind);
   args.option("--fixed-nodeset", "NAME", "also fix the nodes of this node set (Exodus node set, gmsh physical group)",
@@ -231,6 +236,8 @@ int command_optimize(const Args& argv) {
     throw UsageError("--surface-tolerance: expected a fraction of the diagonal in [0, 0.1]");
   if (!(request.max_boundary_displacement >= 0.0 && request.max_boundary_displacement <= 1.0))
     throw UsageError("--max-boundary-displacement: expected a fraction of the diagonal in [0, 1]");
+  if (args.given("--max-surface-deviation") && !(request.max_surface_deviation >= 0.0 && request.max_surface_deviation <= 1.0))
+    throw UsageError("--max-surface-deviation: expected a fraction of the diagonal in [0, 1]");
   try {
     request.problem.target_matrix = metrics::parse_target_kind(target);
   } catch (const InputError& e) {

@@ -512,6 +512,7 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
         polish.surface = run.surface;
         polish.off_surface = job.request.surface_tolerance;
         polish.max_displacement = job.request.max_boundary_displacement;
+        polish.max_deviation = optimizers::surface_deviation_bound(job.request);
         polish.anchor = &run.input_points;
       }
       polish.time_limit = job.request.options.time_limit - result.summary.wall_seconds;

@@ -41,6 +41,7 @@ void read_problem(ObjectReader& r, optimizers::OptimizeRequest& request) {
   request.feature_angle = r.number("feature_angle", 35.0, 1.0, 179.0);
   request.surface_tolerance = r.number("surface_tolerance", request.surface_tolerance, 0.0, 0.1);
   request.max_boundary_displacement = r.number("max_boundary_displacement", request.max_boundary_displacement, 0.0, 1.0);
+  if (const auto bound = r.optional_number("max_surface_deviation", 0.0, 1.0)) request.max_surface_deviation = *bound;
   request.do_no_harm = r.boolean("do_no_harm", request.do_no_harm);
 }
 

@@ -175,6 +175,10 @@ UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeReque
   return start;
 }
 
+double surface_deviation_bound(const OptimizeRequest& request) {
+  return request.max_surface_deviation >= 0.0 ? request.max_surface_deviation : request.surface_tolerance;
+}
+
 template UntangledStart untangle_start(const mesh::CellMesh<8>&, const OptimizeRequest&);
 template UntangledStart untangle_start(const mesh::CellMesh<4>&, const OptimizeRequest&);
 
@@ -280,6 +284,7 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     polish.surface = surface;
     polish.off_surface = request.surface_tolerance;
     polish.max_displacement = request.max_boundary_displacement;
+    polish.max_deviation = surface_deviation_bound(request);
     if (input) polish.anchor = &input->points;
     polish.time_limit = options.time_limit - result.summary.wall_seconds;
     polish.interrupt = options.interrupt;
@@ -323,6 +328,7 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
                                                      {"visits", r.sj_polish->visits},
                                                      {"lifted_nodes", r.sj_polish->lifted},
                                                      {"pulled_nodes", r.sj_polish->pulled},
+                                                     {"deviation_refusals", r.sj_polish->deviation_refusals},
                                                      {"seconds", r.sj_polish->seconds}}
                                     : nlohmann::json(nullptr)},
           {"before", metrics::to_json(r.before)},

@@ -66,6 +66,12 @@ struct OptimizeRequest {
   // of the diagonal) from their input position are pulled back towards it as far as the mesh's
   // min SJ and worst kappa/n allow (SjPolishOptions::max_displacement); 0: no pull.
   double max_boundary_displacement = 0.025;
+  // With boundary slide and the polish: the polish keeps the two-sided distance between the
+  // result's boundary and the input's (BoundaryReport::deviation's max) within this fraction of
+  // the diagonal, or within what the shape stage left where that is more, point by point
+  // (SjPolishOptions::max_deviation). Negative: the surface tolerance (a node lifted by it then
+  // moves no input point farther from the boundary than it is itself allowed to go).
+  double max_surface_deviation = -1.0;
   // Set: the shape stage starts from this (untangle_start() of the same mesh with the same
   // boundary mode and feature angle) instead of untangling the mesh again, so several
   // optimizers can be compared from one untangled start (the real-mesh study).
@@ -88,6 +94,10 @@ struct UntangledStart {
 // untangle_stage). `mesh` is not changed.
 template <int K>
 UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeRequest& request);
+
+// The polish's bound on the two-sided surface distance (SjPolishOptions::max_deviation) for a
+// request: max_surface_deviation, or the surface tolerance when that is negative.
+double surface_deviation_bound(const OptimizeRequest& request);
 
 // What do-no-harm did (OptimizeRequest::do_no_harm).
 struct NoHarmReport {

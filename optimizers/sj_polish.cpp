@@ -1,5 +1,6 @@
 #include "optimizers/sj_polish.hpp"
 
+#include "boundary/surface_deviation.hpp"
 #include "mesh/element_geometry.hpp"
 #include "mesh/topology.hpp"
 #include "optimizers/node_colouring.hpp"
@@ -9,6 +10,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cstdint>
@@ -32,6 +34,7 @@ constexpr double kDeficitProgress = 0.01;
 constexpr double kMinGain = 1e-10;
 using boundary::NodeKind;
 using mesh::kHexCornerNeighbors;
+
 
 // Corner k of a hex as T = [x_a - x_k, x_b - x_k, x_c - x_k]: its scaled Jacobian
 // det T / (L_a L_b L_c) and kappa/3 = |T|_F |cof T|_F / (3 det T) (+infinity when det T <= 0).
@@ -244,6 +247,8 @@ class Polisher {
       report.seconds = elapsed();
       return report;  // tangled: not this stage's job
     }
+    const bool bounded = options_.surface && options_.anchor && options_.max_deviation < kInf;
+    if (bounded) setup_bound();
     double lowest = report.min_sj_before;
     // Progress: the min SJ, or the total shortfall of the cells below the first sweep's band
     // (a min SJ pinned by fixed nodes does not stop the rest of the low tail from rising).
@@ -259,6 +264,7 @@ class Polisher {
       sweep_lowest_ = lowest;
       sweep_worst_ = report.worst_condition_after;
       const std::vector<int> nodes = worst_nodes(sj, lowest + options_.band, cap, reduce);
+      if (bounded && sweep > 0) assign_witnesses(false);
       // The visits of each colour over all processes.
       std::vector<double> per_colour(colours.count, 0.0);
       for (int v : nodes) per_colour[colours.colour[v]] += 1.0;
@@ -289,10 +295,11 @@ class Polisher {
       report.pulled = pull_back(report.min_sj_after, report.worst_condition_after);
       if (report.pulled > 0) std::tie(report.min_sj_after, report.worst_condition_after) = measure();
     }
-    double counts[2] = {static_cast<double>(moves), static_cast<double>(lifted_)};
-    reduce.sum(counts, 2);
+    double counts[3] = {static_cast<double>(moves), static_cast<double>(lifted_), static_cast<double>(refusals_)};
+    reduce.sum(counts, 3);
     report.moves = static_cast<long>(counts[0]);
     report.lifted = static_cast<int>(counts[1]);
+    report.deviation_refusals = static_cast<long>(counts[2]);
     report.seconds = elapsed();
     return report;
   }
@@ -431,7 +438,7 @@ class Polisher {
         for (double t = 1.0; t >= 1.0 / 16 && !moved; t *= 0.5) {
           mesh_.points.col(v) = p + t * (target - p);
           const Local next = local(v);
-          moved = !next.tangled && next.sj >= min_sj && next.kappa <= worst;
+          moved = !next.tangled && next.sj >= min_sj && next.kappa <= worst && within_bound(v);
         }
         if (!moved) mesh_.points.col(v) = p;
         move[0] = moved ? 1.0 : 0.0;
@@ -474,6 +481,161 @@ class Polisher {
   static int local_node(const Distribution& d, int global) {
     const auto at = std::lower_bound(d.global_node.begin(), d.global_node.end(), global);
     return at != d.global_node.end() && *at == global ? static_cast<int>(at - d.global_node.begin()) : -1;
+  }
+
+  // ---- The two-sided bound (SjPolishOptions::max_deviation). ----
+
+  // Every process's values, concatenated in rank order (the single process: its own).
+  std::vector<double> gathered(const std::vector<double>& mine) const {
+    const Distribution* d = options_.distribution.get();
+    if (!d) return mine;
+    const int ranks = d->group->size(), rank = d->group->rank();
+    std::vector<double> counts(ranks, 0.0);
+    counts[rank] = static_cast<double>(mine.size());
+    d->group->sum(counts.data(), ranks);
+    long offset = 0, total = 0;
+    for (int r = 0; r < ranks; ++r) {
+      if (r < rank) offset += static_cast<long>(counts[r]);
+      total += static_cast<long>(counts[r]);
+    }
+    std::vector<double> all(total, 0.0);
+    std::copy(mine.begin(), mine.end(), all.begin() + offset);
+    if (total > 0) d->group->sum(all.data(), static_cast<int>(total));
+    return all;
+  }
+
+  // The positions of the boundary nodes (boundary_global_ order) in `points`, from their owners.
+  Eigen::Matrix3Xd boundary_points(const Eigen::Matrix3Xd& points) const {
+    const Distribution* d = options_.distribution.get();
+    const int n = static_cast<int>(boundary_global_.size());
+    Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, n);
+    for (int i = 0; i < n; ++i)
+      if (const int v = boundary_local_[i]; v >= 0 && (!d || d->owned[v])) out.col(i) = points.col(v);
+    if (d && n > 0) d->group->sum(out.data(), 3 * n);
+    return out;
+  }
+
+  // Distance from a to quad f (its boundary nodes' positions from `at`), as surface_deviation measures.
+  template <class At>
+  static double quad_distance(const Eigen::Vector3d& a, const std::array<int, 4>& f, At&& at) {
+    return boundary::quad_distance(a, at(f[0]), at(f[1]), at(f[2]), at(f[3]));
+  }
+
+  void setup_bound() {
+    const Distribution* d = options_.distribution.get();
+    const int np = mesh_.num_points(), own = d ? d->own_cells : mesh_.num_cells();
+    const auto gid = [&](int v) { return d && !d->global_node.empty() ? d->global_node[v] : v; };
+    // The own cells' boundary faces: a face of an own cell is a boundary face of the piece only
+    // when it is one of the whole mesh (every cell sharing a node with an own cell is in the piece).
+    std::vector<std::array<int, 4>> keys;
+    for (auto q : topology_.boundary_faces) {
+      std::sort(q.begin(), q.end());
+      keys.push_back(q);
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<double> mine;
+    for (int c = 0; c < own; ++c)
+      for (const auto& lf : mesh::kHexFaces) {
+        std::array<int, 4> q;
+        for (int i = 0; i < 4; ++i) q[i] = mesh_.cells[c][lf[i]];
+        std::array<int, 4> key = q;
+        std::sort(key.begin(), key.end());
+        if (!std::binary_search(keys.begin(), keys.end(), key)) continue;
+        for (int v : q) mine.push_back(static_cast<double>(gid(v)));
+      }
+    const std::vector<double> all = gathered(mine);
+    std::vector<std::pair<std::array<int, 4>, std::array<int, 4>>> faces;  // (sorted ids, ids in face order)
+    for (std::size_t f = 0; f + 3 < all.size(); f += 4) {
+      std::array<int, 4> q;
+      for (int i = 0; i < 4; ++i) q[i] = static_cast<int>(all[f + i]);
+      std::array<int, 4> key = q;
+      std::sort(key.begin(), key.end());
+      faces.push_back({key, q});
+    }
+    std::sort(faces.begin(), faces.end());
+    boundary_global_.clear();
+    for (const auto& f : faces) boundary_global_.insert(boundary_global_.end(), f.first.begin(), f.first.end());
+    std::sort(boundary_global_.begin(), boundary_global_.end());
+    boundary_global_.erase(std::unique(boundary_global_.begin(), boundary_global_.end()), boundary_global_.end());
+    const auto index = [&](int g) {
+      return static_cast<int>(std::lower_bound(boundary_global_.begin(), boundary_global_.end(), g) - boundary_global_.begin());
+    };
+    faces_.clear();
+    for (const auto& f : faces) faces_.push_back({index(f.second[0]), index(f.second[1]), index(f.second[2]), index(f.second[3])});
+    const int nb = static_cast<int>(boundary_global_.size()), nf = static_cast<int>(faces_.size());
+    boundary_local_.assign(nb, -1);
+    for (int i = 0; i < nb; ++i) boundary_local_[i] = d ? local_node(*d, boundary_global_[i]) : boundary_global_[i];
+    boundary_input_ = boundary_points(*options_.anchor);
+    // The quads around each node this process moves (owned).
+    node_face_offsets_.assign(np + 1, 0);
+    const auto owned_local = [&](int i) {
+      const int v = boundary_local_[i];
+      return v >= 0 && (!d || d->owned[v]) ? v : -1;
+    };
+    for (const auto& f : faces_)
+      for (int i : f)
+        if (const int v = owned_local(i); v >= 0) ++node_face_offsets_[v + 1];
+    for (int v = 0; v < np; ++v) node_face_offsets_[v + 1] += node_face_offsets_[v];
+    node_faces_.assign(node_face_offsets_[np], 0);
+    std::vector<int> fill(node_face_offsets_.begin(), node_face_offsets_.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int i : faces_[f])
+        if (const int v = owned_local(i); v >= 0) node_faces_[fill[v]++] = f;
+    const double cap = options_.max_deviation * options_.surface->diagonal();
+    node_bound_.assign(np, kInf);
+    for (int v = 0; v < np; ++v)
+      if (node_face_offsets_[v + 1] > node_face_offsets_[v])
+        node_bound_[v] = std::max(cap, options_.surface->distance_to_quads(mesh_.points.col(v)));
+    assign_witnesses(true);
+  }
+
+  // Each input boundary node watched through its nearest boundary quad (the first time: its
+  // bound, max of the cap and that distance; later: the nearer of that quad and the previous
+  // one, so the watched distance never exceeds the bound).
+  void assign_witnesses(bool first) {
+    if (faces_.empty()) return;
+    const Eigen::Matrix3Xd x = boundary_points(mesh_.points);
+    const int nb = static_cast<int>(boundary_global_.size()), nf = static_cast<int>(faces_.size());
+    const auto at = [&](int i) { return Eigen::Vector3d(x.col(i)); };
+    const std::vector<int> nearest = boundary::nearest_quads(x, faces_, boundary_input_, threads_, first ? nullptr : &witness_);
+    const double cap = options_.max_deviation * options_.surface->diagonal();
+    if (first) {
+      witness_.assign(nb, 0);
+      input_bound_.assign(nb, 0.0);
+    }
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int i = 0; i < nb; ++i) {
+      const Eigen::Vector3d a = boundary_input_.col(i);
+      const int f = nearest[i];
+      const double near = quad_distance(a, faces_[f], at);
+      if (first) {
+        witness_[i] = f;
+        input_bound_[i] = std::max(cap, near);
+      } else if (near <= quad_distance(a, faces_[witness_[i]], at)) {
+        witness_[i] = f;
+      }
+    }
+    watched_offsets_.assign(nf + 1, 0);
+    for (int i = 0; i < nb; ++i) ++watched_offsets_[witness_[i] + 1];
+    for (int f = 0; f < nf; ++f) watched_offsets_[f + 1] += watched_offsets_[f];
+    watched_.assign(nb, 0);
+    std::vector<int> fill(watched_offsets_.begin(), watched_offsets_.end() - 1);
+    for (int i = 0; i < nb; ++i) watched_[fill[witness_[i]]++] = i;
+  }
+
+  // Node v at its trial position: its own distance to the input's quads within its bound, and
+  // the input nodes watched through the quads around it within theirs.
+  bool within_bound(int v) const {
+    if (node_face_offsets_.empty() || node_face_offsets_[v + 1] == node_face_offsets_[v]) return true;
+    const auto at = [&](int i) { return Eigen::Vector3d(mesh_.points.col(boundary_local_[i])); };
+    bool ok = options_.surface->distance_to_quads(mesh_.points.col(v)) <= node_bound_[v];
+    for (int e = node_face_offsets_[v]; ok && e < node_face_offsets_[v + 1]; ++e) {
+      const int f = node_faces_[e];
+      for (int w = watched_offsets_[f]; ok && w < watched_offsets_[f + 1]; ++w)
+        ok = quad_distance(boundary_input_.col(watched_[w]), faces_[f], at) <= input_bound_[watched_[w]];
+    }
+    if (!ok) refusals_.fetch_add(1, std::memory_order_relaxed);
+    return ok;
   }
 
   // A sliding node none of whose sliding steps raised the smallest SJ around it tries again off
@@ -544,7 +706,7 @@ class Polisher {
         if (!near_enough(v, q, distance)) continue;
         mesh_.points.col(v) = q;
         const Local next = local(v);
-        if (!next.tangled && next.sj > now.sj + kMinGain && next.kappa <= kappa_cap) {
+        if (!next.tangled && next.sj > now.sj + kMinGain && next.kappa <= kappa_cap && within_bound(v)) {
           moved = true;
           after_step = next;
         }
@@ -569,7 +731,20 @@ class Polisher {
   std::vector<std::uint8_t> off_;  // per node: moves in space, not on the surface (off_surface > 0)
   double off_limit_ = 0.0;         // off_surface in the mesh's units
   std::atomic<int> lifted_{0};
+  mutable std::atomic<long> refusals_{0};
   int threads_ = 1;
+  // The two-sided bound (max_deviation): the boundary quads of the whole mesh (those of the own
+  // cells of every process, gathered) in the order of their sorted global node ids, each as 4
+  // indices into the boundary nodes (global ids increasing); per boundary node its node here (-1:
+  // not in this piece) and its input position; per input boundary node its bound and the quad it
+  // is watched through; per node of this process, the quads around it and its own bound.
+  std::vector<int> boundary_global_, boundary_local_;
+  std::vector<std::array<int, 4>> faces_;
+  Eigen::Matrix3Xd boundary_input_;
+  std::vector<double> input_bound_;
+  std::vector<int> witness_, watched_offsets_, watched_;
+  std::vector<int> node_face_offsets_, node_faces_;
+  std::vector<double> node_bound_;
   // The mesh's min SJ and worst kappa/3 at the start of the current sweep.
   double sweep_lowest_ = 0.0, sweep_worst_ = 0.0;
 };

@@ -17,7 +17,9 @@
 // not rise (near the mesh's min SJ: stays within the mesh's worst, `trade_band`; corners near
 // the cap constrain the direction too). Sliding nodes are projected onto
 // their own patch or curve after each step (SurfaceModel::project); with `off_surface`, a node
-// whose sliding steps all fail may leave the surface by a bounded distance instead.
+// whose sliding steps all fail may leave the surface by a bounded distance instead; with
+// `max_deviation`, no step takes the two-sided distance between the boundary and the input's
+// surface (the reported Hausdorff distance) past a bound, in either direction.
 //
 // So the mesh's min SJ never decreases, its worst kappa/3 never increases, and no iterate is
 // tangled: the stage only ever improves on what it was given. Hex meshes only (quads: no-op).
@@ -80,6 +82,16 @@ struct SjPolishOptions {
   // surface is then set there. 0: no pull.
   double max_displacement = 0.0;
   const Eigen::Matrix3Xd* anchor = nullptr;
+  // With a surface and `anchor`: a bound on the two-sided distance between the boundary and the
+  // input's (surface_deviation(): every boundary node to the input's quads, every input boundary
+  // node to the boundary's quads), a fraction of the diagonal. No move of the polish (sweeps and
+  // pull-back) takes a point of either side farther from the other surface than this, or than
+  // it was at the start of the polish where it was farther: so the polish never raises the
+  // two-sided distance above max(max_deviation, the distance it was given). Each input node is
+  // watched through one quad of the boundary (its nearest, re-chosen before every sweep), which
+  // only the nodes of that quad move; a step is kept only if the input nodes watched through the
+  // quads around the node stay within their bound. Infinity: no bound (only off_surface's).
+  double max_deviation = std::numeric_limits<double>::infinity();
   int threads = 0;  // 0: OpenMP's default
   // Set: the mesh is one piece of a partitioned mesh (distribution.hpp; the surface, if any, in
   // the piece's numbering): each process moves the nodes it owns, and the result is the single
@@ -98,6 +110,9 @@ struct SjPolishReport {
   long visits = 0;  // node visits over all sweeps
   int lifted = 0;   // sliding nodes that left the surface (off_surface)
   int pulled = 0;   // boundary nodes pulled back towards their input position (max_displacement)
+  // With max_deviation: steps refused because they broke the two-sided bound (over all sweeps
+  // and the pull-back; candidate steps that passed every other rule).
+  long deviation_refusals = 0;
   double seconds = 0;
 };
 

@@ -1,5 +1,8 @@
 #include "boundary/surface_deviation.hpp"
 
+#include "boundary/surface_model.hpp"
+#include "mesh/topology.hpp"
+
 #include "mesh/generators.hpp"
 #include "mesh/mesh_file.hpp"
 #include "tests/support/test_support.hpp"
@@ -8,6 +11,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <regex>
 #include <sstream>
 
@@ -63,6 +67,46 @@ TEST(SurfaceDeviation, MatchesThePublishedOutputsDeviationInTheSharedReadme) {
     EXPECT_NEAR(100.0 * d.max, c.hausdorff, 0.05) << c.name;
     EXPECT_NEAR(100.0 * d.mean, c.mean, 0.005) << c.name;
   }
+}
+
+
+// The pieces a bound on the deviation is built from give its figures to the bit: each node's
+// forward distance is SurfaceModel::distance_to_quads and the distance to its nearest quad
+// (nearest_quads, quad_distance); the backward maximum is the largest of the input nodes'.
+TEST(SurfaceDeviation, ItsPiecesGiveItsFiguresToTheBit) {
+  const mesh::HexMesh reference = mesh::structured_box(4, 3, 3);
+  mesh::HexMesh other = reference;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.04, 0.04);
+  for (int v = 0; v < other.num_points(); ++v)
+    for (int d = 0; d < 3; ++d) other.points(d, v) += u(rng);
+  const SurfaceDeviation s = surface_deviation(reference, other);
+  const SurfaceModel model(reference);
+  const mesh::HexTopology topology = mesh::build_topology(reference);
+  const auto& quads = topology.boundary_faces;
+  std::vector<int> nodes;
+  for (int v = 0; v < reference.num_points(); ++v)
+    if (topology.boundary_node[v]) nodes.push_back(v);
+  Eigen::Matrix3Xd at(3, nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) at.col(i) = other.points.col(nodes[i]);
+  const std::vector<int> near = nearest_quads(reference.points, quads, at, 2);
+  const auto distance = [&](const Eigen::Vector3d& p, const Eigen::Matrix3Xd& points, const std::array<int, 4>& q) {
+    return quad_distance(p, points.col(q[0]), points.col(q[1]), points.col(q[2]), points.col(q[3]));
+  };
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    EXPECT_EQ(model.distance_to_quads(at.col(i)), s.node_distance[nodes[i]]) << "node " << nodes[i];
+    EXPECT_EQ(distance(at.col(i), reference.points, quads[near[i]]), s.node_distance[nodes[i]]) << "node " << nodes[i];
+    // The hint (any quad) changes where the search starts, not the distance found.
+    const std::vector<int> hints(nodes.size(), static_cast<int>(i % quads.size()));
+    EXPECT_EQ(distance(at.col(i), reference.points, quads[nearest_quads(reference.points, quads, at, 1, &hints)[i]]),
+              s.node_distance[nodes[i]]);
+  }
+  Eigen::Matrix3Xd input(3, nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) input.col(i) = reference.points.col(nodes[i]);
+  const std::vector<int> back = nearest_quads(other.points, quads, input, 2);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) worst = std::max(worst, distance(input.col(i), other.points, quads[back[i]]));
+  EXPECT_EQ(worst / s.diagonal, s.max_backward);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The scaled-Jacobian polish (sj_polish.hpp): its corner gradients against central differences,
 // and the stage's promise: min SJ never lower, worst kappa/3 never higher, nothing tangled, the
 // boundary where it belongs, and a real rise of the min SJ on a distorted mesh.
+#include "boundary/surface_deviation.hpp"
 #include "boundary/surface_model.hpp"
 #include "mesh/element_geometry.hpp"
 #include "mesh/mesh_file.hpp"
@@ -11,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace hexshape::testing {
@@ -223,6 +225,85 @@ TEST(SjPolish, ACornerWhoseEdgesAreFeaturesLeavesItsPlaceOnlyWithinTheTolerance)
     EXPECT_LE(surface->distance_to_surface(lifted.points.col(v)), o.off_surface * surface->diagonal() + 1e-12) << "corner " << v;
   }
   EXPECT_GT(moved, 0);
+}
+
+
+// A box whose top face bulges (z scaled by 1 + b sin(pi x) sin(pi y)): a curved patch, on which
+// sliding and lifted nodes move the boundary's quads across the input's surface, so the input's
+// nodes (backward) can end farther from the result's boundary than any result node is from the
+// input's surface (forward).
+mesh::HexMesh bulged_box(int n, double perturb, double distort, double bulge, unsigned seed) {
+  mesh::HexMesh m = perturbed_box(n, perturb, seed);
+  distort_faces(m, distort, seed + 1);
+  for (int v = 0; v < m.num_points(); ++v) {
+    const double x = m.points(0, v), y = m.points(1, v);
+    m.points(2, v) *= 1.0 + bulge * std::sin(M_PI * x) * std::sin(M_PI * y);
+  }
+  return m;
+}
+
+// Without a bound the polish's lifted and sliding nodes take the two-sided distance past a cap;
+// with max_deviation it stays within it, both ways (surface_deviation's figures, the measure the
+// bound is written in), the polish's promises hold, and the thread count changes nothing.
+TEST(SjPolish, TheTwoSidedSurfaceDistanceStaysWithinTheBound) {
+  const mesh::HexMesh input = bulged_box(5, 0.25, 0.06, 0.25, 7);
+  ASSERT_EQ(metrics::summarize(input).tangled, 0);
+  auto surface = std::make_shared<const boundary::SurfaceModel>(input);
+  optimizers::SjPolishOptions o;
+  o.surface = surface;
+  o.off_surface = 0.01;
+  o.max_visits = 3000;
+  o.anchor = &input.points;
+  mesh::HexMesh free = input;
+  const optimizers::SjPolishReport rf = optimizers::polish_scaled_jacobian(free, o);
+  expect_polished(input, free, rf);
+  const boundary::SurfaceDeviation unbounded = boundary::surface_deviation(input, free);
+  // Measured: forward 0.0101 (the lifted nodes' tolerance), backward 0.0217. A cap between the
+  // two binds through the backward direction, which a bound on each node's own distance misses.
+  const double cap = 0.012;
+  ASSERT_GT(unbounded.max_backward, 1.5 * cap) << "the unbounded polish stays within the cap: the case tests nothing";
+  ASSERT_LT(unbounded.max_forward, cap);
+  o.max_deviation = cap;
+  o.threads = 2;
+  mesh::HexMesh bounded = input;
+  const optimizers::SjPolishReport rb = optimizers::polish_scaled_jacobian(bounded, o);
+  expect_polished(input, bounded, rb);
+  const boundary::SurfaceDeviation within = boundary::surface_deviation(input, bounded);
+  EXPECT_LE(within.max_backward, cap * (1 + 1e-12));
+  EXPECT_LE(within.max_forward, cap * (1 + 1e-12));
+  EXPECT_GT(rb.deviation_refusals, 0);
+  o.threads = 1;
+  mesh::HexMesh again = input;
+  optimizers::polish_scaled_jacobian(again, o);
+  EXPECT_EQ(again.points, bounded.points) << "1 thread against 2";
+}
+
+// Where the start is already farther than the cap (a shape stage's result, here boundary nodes
+// lifted off the input's bulge), no point of it goes farther than it was: the two-sided distance
+// does not grow, and each node's own distance stays within the cap or where it was.
+TEST(SjPolish, AStartFartherThanTheBoundGetsNoFarther) {
+  const mesh::HexMesh input = bulged_box(5, 0.25, 0.06, 0.25, 7);
+  auto surface = std::make_shared<const boundary::SurfaceModel>(input);
+  mesh::HexMesh start = input;
+  for (int v = 0; v < start.num_points(); ++v)
+    if (surface->kind(v) == boundary::NodeKind::kSurface && start.points(2, v) > 1.0 && (v % 3) == 0) start.points(2, v) += 0.02;
+  ASSERT_EQ(metrics::summarize(start).tangled, 0);
+  const boundary::SurfaceDeviation before = boundary::surface_deviation(input, start);
+  ASSERT_GT(before.max, 0.005);
+  optimizers::SjPolishOptions o;
+  o.surface = surface;
+  o.off_surface = 0.03;
+  o.max_visits = 3000;
+  o.anchor = &input.points;
+  o.max_deviation = 0.002;
+  mesh::HexMesh out = start;
+  const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(out, o);
+  expect_polished(start, out, r);
+  const boundary::SurfaceDeviation after = boundary::surface_deviation(input, out);
+  EXPECT_LE(after.max, before.max * (1 + 1e-12));
+  const double cap = o.max_deviation * surface->diagonal();
+  for (int v = 0; v < input.num_points(); ++v)
+    EXPECT_LE(after.node_distance[v], std::max(cap, before.node_distance[v]) * (1 + 1e-12)) << "node " << v;
 }
 
 }  // namespace
