@@ -207,6 +207,7 @@ struct OptimizeArgs {
   double feature_angle = 35.0;
   double surface_tolerance = optimizers::OptimizeRequest{}.surface_tolerance;
   double max_boundary_displacement = optimizers::OptimizeRequest{}.max_boundary_displacement;
+  std::optional<double> max_surface_deviation;  // unset: the surface tolerance, as the CLI
   bool allow_worse = false;
 };
 
@@ -252,6 +253,11 @@ optimizers::OptimizeRequest make_request(const OptimizeArgs& a) {
     throw InputError("max_boundary_displacement: expected a fraction of the diagonal in [0, 1]");
   request.surface_tolerance = a.surface_tolerance;
   request.max_boundary_displacement = a.max_boundary_displacement;
+  if (a.max_surface_deviation) {
+    if (!(*a.max_surface_deviation >= 0.0 && *a.max_surface_deviation <= 1.0))
+      throw InputError("max_surface_deviation: expected a fraction of the diagonal in [0, 1]");
+    request.max_surface_deviation = *a.max_surface_deviation;
+  }
   if (a.allow_worse) request.do_no_harm = false;
   if (a.sj_polish) request.polish_scaled_jacobian = *a.sj_polish;
   request.untangling.method = optimizers::parse_untangle_method(a.untangle_method);
@@ -561,6 +567,7 @@ PYBIND11_MODULE(_hexshape, m) {
       .def_readwrite("feature_angle", &OptimizeArgs::feature_angle)
       .def_readwrite("surface_tolerance", &OptimizeArgs::surface_tolerance)
       .def_readwrite("max_boundary_displacement", &OptimizeArgs::max_boundary_displacement)
+      .def_readwrite("max_surface_deviation", &OptimizeArgs::max_surface_deviation)
       .def_readwrite("allow_worse", &OptimizeArgs::allow_worse);
 
   m.def("read", &read_file, py::arg("path"), py::arg("kind") = "auto", py::arg("fixed_nodeset") = "");

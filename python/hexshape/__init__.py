@@ -81,7 +81,7 @@ def deviation(reference, mesh):
 
 _OPTIONS = {"preset", "paper", "floor", "measure", "cull", "converge", "gradient", "max_iterations", "untangle",
             "untangle_method", "untangle_settings", "progress", "feature_angle", "allow_worse", "sj_polish",
-            "surface_tolerance", "max_boundary_displacement"}
+            "surface_tolerance", "max_boundary_displacement", "max_surface_deviation"}
 
 
 def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", time_limit=None, threads=None,
@@ -96,8 +96,9 @@ def optimize(mesh, p=2.0, metric="condition", optimizer=None, boundary="fixed", 
     the worst element is below p), untangle "auto", threads all.
     boundary="fixed": boundary nodes and `fixed` nodes stay; "slide": boundary nodes move on the
     input's boundary surface (feature_angle=35 degrees decides the feature curves), as --boundary slide;
-    surface_tolerance=0.01 and max_boundary_displacement=0.025 (fractions of the bounding-box
-    diagonal) are --surface-tolerance and --max-boundary-displacement.
+    surface_tolerance=0.01, max_boundary_displacement=0.025 and max_surface_deviation (default: the
+    surface tolerance; fractions of the bounding-box diagonal) are --surface-tolerance,
+    --max-boundary-displacement and --max-surface-deviation.
     target="ideal": every corner is measured against a cube corner; "initial": against its cell's own
     shape at the start (stretched boundary layers are kept, their distortion removed), as --target.
     Ctrl-C stops at the next iteration and returns the best mesh reached, status "interrupted".

@@ -146,6 +146,8 @@ class AgreesWithTheCli(Base):
                    "max_iterations": 20},
                   ["--boundary", "slide", "--surface-tolerance", "0.02", "--max-boundary-displacement", "0.05",
                    "--max-iterations", "20"]),
+                 ({"boundary": "slide", "max_surface_deviation": 0.005, "max_iterations": 20},
+                  ["--boundary", "slide", "--max-surface-deviation", "0.005", "--max-iterations", "20"]),
                  ({"preset": "paper", "cull": False, "max_iterations": 20},
                   ["--preset", "paper", "--no-cull", "--max-iterations", "20"]),
                  ({"sj_polish": False, "allow_worse": True, "floor": 1.5, "max_iterations": 20},
