@@ -3,6 +3,7 @@
 #include "cli/commands.hpp"
 #include "cli/distributed.hpp"
 #include "cli/help_lists.hpp"
+#include "cli/startup_environment.hpp"
 #include "mesh/error.hpp"
 
 #include <cstdlib>
@@ -46,26 +47,22 @@ void print_help() {
             << "\n`hexshape COMMAND --help` describes each command's options.\n";
 }
 
-// libgomp reads its wait policy once, when it is loaded; by default a thread that has done its
-// share of a parallel loop spins before it sleeps. Between the loops of an evaluation the main
-// thread works alone (line search, direction, monitor), so on a small mesh the other thread
-// spins most of the run, and on a shared machine a spinning thread takes a core from threads
-// with work, its own process's included: screw2 (2 699 hexes, 2 threads, load ~10) took 15.3 s
-// wall and 6.0 s CPU spinning against 1.45 s and 0.43 s with waiting threads asleep
-// (bench/README.md). So unless the user chose (OMP_WAIT_POLICY or GOMP_SPINCOUNT set), hexshape
-// starts itself again, same process and arguments, with OMP_WAIT_POLICY=passive; if that
-// fails it goes on as it is.
-void wait_passively(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
-  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
-  execv("/proc/self/exe", argv);
+// Variables that libgomp and glibc read only when the process starts (startup_environment.hpp:
+// OMP_WAIT_POLICY=passive, GLIBC_TUNABLES=glibc.malloc.hugetlb=1, each unless the user chose):
+// hexshape starts itself again, same process and arguments, with them set; if that fails it
+// goes on as it is.
+void restart_with_defaults(char** argv) {
+  const auto defaults = hexshape::cli::startup_environment([](const char* name) { return std::getenv(name); });
+  bool changed = false;
+  for (const auto& [name, value] : defaults) changed = setenv(name.c_str(), value.c_str(), 1) == 0 || changed;
+  if (changed) execv("/proc/self/exe", argv);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace hexshape::cli;
-  wait_passively(argv);
+  restart_with_defaults(argv);
   // Arrays of a megabyte or more come from mmap and go back to the system when freed. glibc's
   // default threshold rises after each such free (up to 32 MB), after which a large mesh's arrays
   // stay in the heap: 100^3 peaked at 612 MB RSS against 524 MB with the threshold held here

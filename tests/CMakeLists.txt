@@ -37,6 +37,8 @@ hexshape_tests(parallel "unit" hexshape_parallel)
 hexshape_tests(metrics "unit" hexshape_metrics)
 hexshape_tests(optimizers "unit" hexshape_optimizers hexshape_parallel)
 hexshape_tests(cli "unit;cli" hexshape_experiments)
+# The startup environment is a header of the CLI (cli/startup_environment.hpp), tested on its own.
+target_include_directories(cli_test_startup_environment PRIVATE "${HEXSHAPE_ROOT_cli}")
 hexshape_tests(experiments "unit" hexshape_experiments)
 hexshape_tests(reproductions "reproduction" hexshape_reproductions)
 
