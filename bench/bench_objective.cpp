@@ -1,6 +1,8 @@
 // The objective F and F + gradient over a whole mesh (the benchmark grids, no culling, no floor),
-// 1 and 2 threads. Items processed are hexes.
+// 1 and 2 threads. Items processed are hexes. And the setup a run pays once per mesh: the node
+// colouring of the colour passes, the problem (topology, culling, gather lists).
 #include "bench/benchmark_grid.hpp"
+#include "optimizers/node_colouring.hpp"
 #include "optimizers/problem.hpp"
 
 #include <benchmark/benchmark.h>
@@ -33,6 +35,22 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
+void node_colours(benchmark::State& state) {
+  const mesh::HexMesh m = bench::benchmark_grid(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(optimizers::mesh_node_colours<8>(m.cells, m.num_points(), nullptr).count);
+  state.SetItemsProcessed(state.iterations() * m.num_points());
+}
+
+void problem_setup(benchmark::State& state) {
+  const mesh::HexMesh m = bench::benchmark_grid(static_cast<int>(state.range(0)));
+  optimizers::ProblemOptions options;
+  options.threads = static_cast<int>(state.range(1));
+  for (auto _ : state) benchmark::DoNotOptimize(optimizers::make_problem(m, "condition", options)->num_variables());
+  state.SetItemsProcessed(state.iterations() * m.num_cells());
+}
+
+BENCHMARK(node_colours)->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(problem_setup)->Args({40, 1})->Args({100, 1})->Args({100, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(objective, value, false)->Apply(sizes);
 BENCHMARK_CAPTURE(objective, value_and_gradient, true)->Apply(sizes);
 

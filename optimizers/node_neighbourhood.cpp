@@ -62,18 +62,30 @@ class CellNeighbourhood final : public NodeNeighbourhood {
     return sum;
   }
 
-  std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const override {
+  std::vector<double> cell_conditions(const double* x) const override {
     const int n = static_cast<int>(active_.size());
-    std::vector<std::uint8_t> bad(n, 0);
+    std::vector<double> conditions(n);
 #pragma omp parallel for schedule(static) num_threads(threads_) if (n >= kParallelCells)
-    for (int s = 0; s < n; ++s) {
-      alignas(64) double xc[3 * K];
-      gather_at(active_[s], x, xc);
-      bad[s] = !(measure_.condition(s, xc) < threshold);
-    }
+    for (int s = 0; s < n; ++s) conditions[s] = cell_condition(s, x);
+    return conditions;
+  }
+
+  double cell_condition(int slot, const double* x) const override {
+    alignas(64) double xc[3 * K];
+    gather_at(active_[slot], x, xc);
+    return measure_.condition(slot, xc);
+  }
+
+  void slots_around(int i, std::vector<int>& slots) const override {
+    slots.clear();
+    for (int a = around_offsets_[i]; a < around_offsets_[i + 1]; ++a) slots.push_back(around_[a] / K);
+  }
+
+  std::vector<int> free_nodes_of_cells_above(const std::vector<double>& conditions, double threshold) const override {
+    const int n = static_cast<int>(active_.size());
     std::vector<std::uint8_t> marked(free_.size(), 0);
     for (int s = 0; s < n; ++s)
-      if (bad[s])
+      if (!(conditions[s] < threshold))
         for (int v : cells_[active_[s]])
           if (free_.index[v] >= 0) marked[free_.index[v]] = 1;
     std::vector<int> nodes;

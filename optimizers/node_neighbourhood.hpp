@@ -52,7 +52,22 @@ class NodeNeighbourhood {
   virtual double local_value(int free_node, const double* x, metrics::Power power = {}) const = 0;
   // The free nodes (increasing) of the cells of E whose condition (CellMeasure::condition) is
   // at or above `threshold` at x, tangled cells included.
-  virtual std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const = 0;
+  std::vector<int> free_nodes_of_cells_above(const double* x, double threshold) const {
+    return free_nodes_of_cells_above(cell_conditions(x), threshold);
+  }
+
+  // For a pass that keeps the conditions of the cells of E (by slot, their position in E) and
+  // measures again only the cells around a node it moves (worst-cg's presmoothing); the values
+  // are the bits the queries above compute, so such a pass decides as they would.
+  // The condition of every cell of E at x, by slot (+infinity when tangled).
+  virtual std::vector<double> cell_conditions(const double* x) const = 0;
+  // The condition of the cell of E in `slot` at x (+infinity when tangled).
+  virtual double cell_condition(int slot, const double* x) const = 0;
+  // The slots of the cells around free node i, increasing, into `slots`.
+  virtual void slots_around(int free_node, std::vector<int>& slots) const = 0;
+  // The free nodes (increasing) of the cells whose entry of `conditions` (by slot) is not below
+  // `threshold`.
+  virtual std::vector<int> free_nodes_of_cells_above(const std::vector<double>& conditions, double threshold) const = 0;
 };
 
 // `points` holds the positions of the nodes that are not free (the problem's point set; its

@@ -34,6 +34,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace hexshape::optimizers {
 namespace {
@@ -55,8 +57,13 @@ class WorstCg final : public Optimizer {
     IterationMonitor monitor(problem, options, name());
     if (presmooth_sweeps > 0) {
       const NodeColours& colours = problem.node_colours();
+      // One process: the cells' conditions are measured once and kept up to date by the moves
+      // (the positions change only there). Distributed, the exchanges move the ghost nodes too,
+      // so each sweep and each node measures again.
+      std::vector<double> conditions;
+      if (!problem.options().distribution) conditions = problem.neighbourhood().cell_conditions(x.data());
       for (int sweep = 0; sweep < presmooth_sweeps; ++sweep)
-        if (presmooth(problem, colours, x, presmooth_above) == 0) break;
+        if (presmooth(problem, colours, x, presmooth_above, conditions) == 0) break;
     }
     Eigen::VectorXd best = x;
     double best_worst = problem.quality(x.data()).max_condition;
@@ -133,27 +140,64 @@ class WorstCg final : public Optimizer {
   // One smart-Laplace sweep over the nodes of the cells at or above `threshold`, colour by
   // colour (node_colouring.hpp): the nodes of one colour share no cell, so they move in
   // parallel with a result independent of the thread count; distributed, each process moves its
-  // own, then one halo exchange per colour. Returns the number of nodes moved (all processes).
-  static long presmooth(Problem& problem, const NodeColours& colours, Eigen::VectorXd& x, double threshold) {
+  // own, then one halo exchange per colour. `conditions`: the condition of each cell of E at x
+  // (by slot), kept up to date here, or empty (each node's cells are measured before and after
+  // its trial move). Returns the number of nodes moved (all processes).
+  static long presmooth(Problem& problem, const NodeColours& colours, Eigen::VectorXd& x, double threshold,
+                        std::vector<double>& conditions) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
     const NodeNeighbourhood& nodes = problem.neighbourhood();
     const mesh::FreeNodes& free = problem.free_nodes();
-    std::vector<int> bad = nodes.free_nodes_of_cells_above(x.data(), threshold);
+    const bool kept = !conditions.empty();
+    std::vector<int> bad = kept ? nodes.free_nodes_of_cells_above(conditions, threshold)
+                                : nodes.free_nodes_of_cells_above(x.data(), threshold);
     for (int& i : bad) i = free.nodes[i];
     const int threads = problem.options().threads > 0 ? problem.options().threads : omp_get_max_threads();
     long moved = 0;
     for (const std::vector<int>& group : group_by_colour(bad, colours)) {
       const int n = static_cast<int>(group.size());
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(+ : moved) if (n >= 256)
-      for (int t = 0; t < n; ++t) {
-        const int i = free.index[group[t]];
-        const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, x.data());
-        const double before = nodes.worst_condition_around(i, x.data());
-        const Eigen::Vector3d saved = x.segment<3>(3 * i);
-        x.segment<3>(3 * i) = centroid;
-        if (nodes.worst_condition_around(i, x.data()) <= before) {
-          ++moved;
-        } else {
-          x.segment<3>(3 * i) = saved;
+#pragma omp parallel num_threads(threads) if (n >= 256)
+      {
+        std::vector<int> slots;
+        std::vector<double> after;
+#pragma omp for schedule(dynamic, 64) reduction(+ : moved)
+        for (int t = 0; t < n; ++t) {
+          const int i = free.index[group[t]];
+          const Eigen::Vector3d centroid = nodes.neighbour_centroid(i, x.data());
+          const Eigen::Vector3d saved = x.segment<3>(3 * i);
+          if (!kept) {
+            const double before = nodes.worst_condition_around(i, x.data());
+            x.segment<3>(3 * i) = centroid;
+            if (nodes.worst_condition_around(i, x.data()) <= before) {
+              ++moved;
+            } else {
+              x.segment<3>(3 * i) = saved;
+            }
+            continue;
+          }
+          // worst_condition_around's figures from the kept conditions: the worst, +infinity
+          // when one is not finite; after the move every cell is measured, to be kept.
+          nodes.slots_around(i, slots);
+          const auto worst_of = [&](auto&& condition) {
+            double worst = 0.0;
+            bool finite = true;
+            for (std::size_t j = 0; j < slots.size(); ++j) {
+              const double c = condition(j);
+              finite = finite && c < kInf;
+              worst = std::max(worst, c);
+            }
+            return finite ? worst : kInf;
+          };
+          const double before = worst_of([&](std::size_t j) { return conditions[slots[j]]; });
+          x.segment<3>(3 * i) = centroid;
+          after.resize(slots.size());
+          const double worst_after = worst_of([&](std::size_t j) { return after[j] = nodes.cell_condition(slots[j], x.data()); });
+          if (worst_after <= before) {
+            ++moved;
+            for (std::size_t j = 0; j < slots.size(); ++j) conditions[slots[j]] = after[j];
+          } else {
+            x.segment<3>(3 * i) = saved;
+          }
         }
       }
       problem.exchange_positions(x.data());
