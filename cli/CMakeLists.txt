@@ -22,6 +22,13 @@ if(TARGET hexshape_mpi)
   target_compile_definitions(hexshape_cli PRIVATE HEXSHAPE_WITH_MPI)
 endif()
 
-add_executable(hexshape main.cpp)
-target_link_libraries(hexshape PRIVATE hexshape_cli)
-target_compile_definitions(hexshape PRIVATE HEXSHAPE_VERSION="${PROJECT_VERSION}")
+# The program is hexshape-core; `hexshape` is a launcher beside it that sets the startup
+# environment (startup_environment.hpp) and runs it, so that the program's many shared libraries
+# are loaded once, not twice (launcher.cpp).
+add_executable(hexshape_core main.cpp)
+set_target_properties(hexshape_core PROPERTIES OUTPUT_NAME hexshape-core)
+target_link_libraries(hexshape_core PRIVATE hexshape_cli)
+target_compile_definitions(hexshape_core PRIVATE HEXSHAPE_VERSION="${PROJECT_VERSION}")
+add_executable(hexshape launcher.cpp)
+target_include_directories(hexshape PRIVATE "${HEXSHAPE_ROOT_cli}")
+add_dependencies(hexshape hexshape_core)
