@@ -66,14 +66,16 @@ NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int 
 
   NodeColours out;
   out.colour.assign(n, -1);
-  // pending[v]: the (cell, node) incidences around v of nodes earlier than v still uncoloured.
-  std::vector<int> pending(n, 0), ready;
-  long uncoloured = 0;
+  // pending[v]: the (cell, node) incidences around v of nodes earlier than v still uncoloured
+  // (read only while v is uncoloured). waiting: the own nodes (in cells) still uncoloured,
+  // increasing.
+  std::vector<int> pending(n, 0), waiting;
+  int most_incidences = 0;
   for (int v = 0; v < n; ++v) {
     if (!mine(v) || offsets[v] == offsets[v + 1]) continue;
-    ++uncoloured;
+    waiting.push_back(v);
+    most_incidences = std::max(most_incidences, offsets[v + 1] - offsets[v]);
     for_each_neighbour(v, [&](int u) { pending[v] += earlier(u, v); });
-    if (pending[v] == 0) ready.push_back(v);
   }
   // u has its colour: each later node it shares cells with waits for one incidence fewer (all
   // the cells of an owned node are in the piece, so its counts are complete). The nodes still
@@ -81,38 +83,61 @@ NodeColours mesh_node_colours(const std::vector<std::array<int, K>>& cells, int 
   // all its earlier ones), so no key is compared here.
   const auto release = [&](int u) {
     for_each_neighbour(u, [&](int w) {
-      if (out.colour[w] < 0 && mine(w) && --pending[w] == 0) ready.push_back(w);
+      if (out.colour[w] < 0 && mine(w)) --pending[w];
     });
   };
-  std::vector<int> seen_at;  // seen_at[c] == v: colour c is taken by a neighbour of v
+  // seen_at[c + 1] == v: colour c is taken by a neighbour of v (seen_at[0]: the uncoloured
+  // ones'). A node has at most K - 1 earlier neighbours per cell, so colours stay below that.
+  std::vector<int> seen_at(static_cast<std::size_t>(most_incidences) * (K - 1) + 2, -1);
   int colours = 0;
-  // One pass over v's neighbours: the colours of the earlier ones (all coloured) are taken, the
-  // later ones (uncoloured) are released.
+  // Sweeps in increasing node order over the waiting nodes, until one colours none: a node
+  // whose earlier neighbours all have their colours takes the smallest colour none of them has,
+  // in one pass over its cells' nodes without a branch: each marks its colour seen (the
+  // uncoloured ones, the later neighbours and the node itself, mark slot 0) and the uncoloured
+  // ones wait for one incidence fewer (the node's own count is not read again). A later node
+  // may then go in the same sweep, an earlier one in the next. A node's colour depends only on
+  // its earlier neighbours', so the order changes no colour.
   const auto colour_ready = [&] {
-    while (!ready.empty()) {
-      const int v = ready.back();
-      ready.pop_back();
-      for_each_neighbour(v, [&](int u) {
-        const int c = out.colour[u];
-        if (c < 0) {
-          if (mine(u) && --pending[u] == 0) ready.push_back(u);
-          return;
+    int* const seen = seen_at.data();
+    int* const colour = out.colour.data();
+    int* const waits = pending.data();
+    for (bool progress = true; progress;) {
+      progress = false;
+      std::size_t kept = 0;
+      const std::size_t count = waiting.size();
+      for (std::size_t k = 0; k < count; ++k) {
+        const int v = waiting[k];
+        if (waits[v] != 0) {
+          waiting[kept++] = v;
+          continue;
         }
-        if (c >= static_cast<int>(seen_at.size())) seen_at.resize(c + 1, -1);
-        seen_at[c] = v;
-      });
-      int c = 0;
-      while (c < static_cast<int>(seen_at.size()) && seen_at[c] == v) ++c;
-      out.colour[v] = c;
-      colours = std::max(colours, c + 1);
-      --uncoloured;
+        // A sweep is sparse (a few per cent of the waiting nodes are ready), so the cells of
+        // the next ready nodes are fetched ahead.
+        for (std::size_t a = k + 1, found = 0; a < count && a < k + 64 && found < 2; ++a)
+          if (const int w = waiting[a]; waits[w] == 0) {
+            for (int e = offsets[w]; e < offsets[w + 1]; ++e) __builtin_prefetch(cells[around[e]].data());
+            ++found;
+          }
+        for (int e = offsets[v]; e < offsets[v + 1]; ++e)
+          for (const int u : cells[around[e]]) {
+            const int c = colour[u];
+            seen[c + 1] = v;
+            waits[u] -= c < 0;
+          }
+        int c = 0;
+        while (seen[c + 1] == v) ++c;
+        colour[v] = c;
+        colours = std::max(colours, c + 1);
+        progress = true;
+      }
+      waiting.resize(kept);
     }
   };
   colour_ready();
   if (distribution) {
     Eigen::Matrix3Xd shared(3, n);
     for (;;) {
-      double left = static_cast<double>(uncoloured);
+      double left = static_cast<double>(waiting.size());
       distribution->group->sum(&left, 1);
       for (int v = 0; v < n; ++v) shared(0, v) = out.colour[v];
       distribution->group->exchange(shared);
