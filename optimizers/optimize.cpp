@@ -6,6 +6,10 @@
 #include "optimizers/untangle_stage.hpp"
 #include <ctime>
 
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
 #include <cstdio>
 #include <utility>
 #include <functional>
@@ -162,6 +166,26 @@ bool needs_untangling(int tangled, const OptimizeRequest& request) {
 
 }  // namespace
 
+namespace {
+
+// `after`, the assessment of `mesh` with its points at `before`, made that of `mesh` as it is:
+// the cells with a node whose position changed (bit for bit) are measured again, then the
+// summary. The same as metrics::assess(mesh), in a pass over the moved cells only.
+template <int K>
+void reassess_moved(const mesh::CellMesh<K>& mesh, const Eigen::Matrix3Xd& before, int threads,
+                    metrics::QualityAssessment& after) {
+  const int n = mesh.num_points();
+  std::vector<std::uint8_t> moved(n);
+  for (int v = 0; v < n; ++v) moved[v] = std::memcmp(mesh.points.col(v).data(), before.col(v).data(), 3 * sizeof(double)) != 0;
+  std::vector<int> cells;
+  for (int c = 0; c < mesh.num_cells(); ++c)
+    if (std::any_of(mesh.cells[c].begin(), mesh.cells[c].end(), [&](int v) { return moved[v] != 0; })) cells.push_back(c);
+  metrics::update_cell_qualities<K>(mesh.points, mesh.cells, cells, after.cells, threads);
+  after.summary = metrics::summarize(after.cells, after.summary.nodes);
+}
+
+}  // namespace
+
 template <int K>
 UntangledStart untangle_start(const mesh::CellMesh<K>& mesh, const OptimizeRequest& request) {
   const double cpu = process_cpu_seconds();
@@ -285,8 +309,11 @@ OptimizeResult optimize(mesh::CellMesh<K>& mesh, const OptimizeRequest& request)
     polish.interrupt = options.interrupt;
     polish.threads = request.problem.threads;
     polish.colours = problem_options.colours;
+    const Eigen::Matrix3Xd unpolished = mesh.points;
     const SjPolishReport& p = *(result.sj_polish = polish_scaled_jacobian(mesh, polish));
-    if (p.moves > 0) after = metrics::assess(mesh);  // unmoved, the mesh is the one assessed
+    // `after` is the unpolished mesh's assessment: the cells with a node the polish moved are
+    // measured again (the same kernel as a whole assessment, so the same bits), the others kept.
+    if (p.moves > 0) reassess_moved(mesh, unpolished, request.problem.threads, after);
     result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + describe(p);
   }
   finish(std::move(after));

@@ -3,6 +3,7 @@
 // before/after summaries and the per-cell output arrays all read those assessments. Counted with
 // metrics::assessment_passes(), so a second pass over the same state fails the test.
 #include "optimizers/optimize.hpp"
+#include "optimizers/presets.hpp"
 #include "optimizers/registry.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
 #include "tests/optimizers/test_untangle_meshes.hpp"
@@ -82,6 +83,27 @@ TEST(Assessment, EveryOptimizersReportsAreTheReturnedMeshs) {
       EXPECT_EQ(r.summary.final.max_worst_corner, r.after.condition.max) << optimizer;
     }
   }
+}
+
+// After the scaled-Jacobian polish only the cells with a moved node are measured again: the
+// result's cells and summary are still those of the polished mesh measured in full.
+TEST(Assessment, ThePolishedMeshsReportsAreItsOwn) {
+  mesh::HexMesh m = perturbed_box(8, 0.35, 6);
+  optimizers::OptimizeRequest request;
+  optimizers::apply(optimizers::preset("fast"), request);
+  request.problem.threads = 2;
+  const optimizers::OptimizeResult r = optimizers::optimize(m, request);
+  ASSERT_TRUE(r.sj_polish);
+  ASSERT_GT(r.sj_polish->moves, 0);
+  const metrics::QualityAssessment full = metrics::assess(m);
+  ASSERT_EQ(r.after_cells.size(), full.cells.size());
+  for (std::size_t c = 0; c < full.cells.size(); ++c) {
+    const metrics::ElementQuality &a = r.after_cells[c], &b = full.cells[c];
+    ASSERT_TRUE(a.worst_condition == b.worst_condition && a.rms_condition == b.rms_condition &&
+                a.scaled_jacobian == b.scaled_jacobian && a.shape == b.shape && a.tangled == b.tangled)
+        << "cell " << c;
+  }
+  EXPECT_EQ(metrics::to_json(r.after).dump(), metrics::to_json(full.summary).dump());
 }
 
 // A tangled input: three states (input, untangled, result), three passes.
