@@ -3,7 +3,7 @@
 // (same process, same arguments). The program could set them and start itself again (it does
 // when started directly), but loading it costs ~0.15 s of CPU (its 137 shared libraries, most of
 // them gmsh's: bench/README.md, "Issue 15, fifth round"), paid twice that way; this launcher
-// loads only the C library.
+// loads only the C and C++ runtime.
 #include "cli/startup_environment.hpp"
 
 #include <cerrno>
