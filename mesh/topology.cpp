@@ -4,6 +4,7 @@
 #include "mesh/node_incidence.hpp"
 
 #include <algorithm>
+#include <array>
 
 namespace hexshape::mesh {
 namespace {
@@ -51,29 +52,31 @@ Topology<K> build_topology(const CellMesh<K>& mesh) {
   t.node_cells = std::move(incidence.cells);
   t.node_corners = std::move(incidence.corners);
 
-  // Edge neighbours: both directions of every cell edge, then sort and deduplicate per node.
-  build_csr<int>(
-      n, m,
-      [&](int c, auto&& out) {
-        for (const auto& e : L::edges) {
-          out(mesh.cells[c][e[0]], mesh.cells[c][e[1]]);
-          out(mesh.cells[c][e[1]], mesh.cells[c][e[0]]);
-        }
-      },
-      t.edge_offsets, t.edge_neighbors);
+  // Edge neighbours: the nodes at the corners joined by a cell edge to a corner of v, over v's
+  // (cell, corner) incidences, sorted and deduplicated per node (from the incidence lists, so no
+  // list of both directions of every cell edge, 24 ints per hex, is made).
+  constexpr int D = K == 8 ? 3 : 2;  // edges at a corner
+  std::array<std::array<int, D>, K> adjacent{};
   {
-    int write = 0;
-    for (int v = 0; v < n; ++v) {
-      const int begin = t.edge_offsets[v], end = t.edge_offsets[v + 1];
-      std::sort(t.edge_neighbors.begin() + begin, t.edge_neighbors.begin() + end);
-      t.edge_offsets[v] = write;
-      for (int i = begin; i < end; ++i)
-        if (i == begin || t.edge_neighbors[i] != t.edge_neighbors[i - 1])
-          t.edge_neighbors[write++] = t.edge_neighbors[i];
+    std::array<int, K> count{};
+    for (const auto& e : L::edges) {
+      adjacent[e[0]][count[e[0]]++] = e[1];
+      adjacent[e[1]][count[e[1]]++] = e[0];
     }
-    t.edge_offsets[n] = write;
-    t.edge_neighbors.resize(write);
-    t.edge_neighbors.shrink_to_fit();  // both directions of every cell edge were 24 ints per hex; about a quarter remain
+  }
+  t.edge_offsets.assign(n + 1, 0);
+  {
+    std::vector<int> around;
+    for (int v = 0; v < n; ++v) {
+      around.clear();
+      for (int e = t.node_offsets[v]; e < t.node_offsets[v + 1]; ++e)
+        for (const int k : adjacent[t.node_corners[e]]) around.push_back(mesh.cells[t.node_cells[e]][k]);
+      std::sort(around.begin(), around.end());
+      for (std::size_t i = 0; i < around.size(); ++i)
+        if (i == 0 || around[i] != around[i - 1]) t.edge_neighbors.push_back(around[i]);
+      t.edge_offsets[v + 1] = static_cast<int>(t.edge_neighbors.size());
+    }
+    t.edge_neighbors.shrink_to_fit();
   }
 
   // Boundary faces: bucket every face by its smallest node, then a face is on the boundary when

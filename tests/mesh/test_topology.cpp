@@ -120,6 +120,43 @@ TEST(Topology, StructuredBoxEdgeNeighbours) {
   EXPECT_EQ(t.edge_offsets[1] - t.edge_offsets[0], 3);
 }
 
+// The edge lists are, per node, the other ends of the cell edges at it, increasing and without
+// repeats, on any numbering: compared with that list made the plain way (both directions of
+// every cell edge) on renumbered meshes, one of them with a collapsed edge (a node twice in a
+// cell, its own neighbour then).
+template <int K, std::size_t E>
+void expect_edge_lists_of_the_cell_edges(const mesh::CellMesh<K>& m, const int (&edges)[E][2]) {
+  const mesh::Topology<K> t = mesh::build_topology(m);
+  std::vector<std::vector<int>> expected(m.num_points());
+  for (const auto& cell : m.cells)
+    for (const auto& e : edges) {
+      expected[cell[e[0]]].push_back(cell[e[1]]);
+      expected[cell[e[1]]].push_back(cell[e[0]]);
+    }
+  for (int v = 0; v < m.num_points(); ++v) {
+    std::sort(expected[v].begin(), expected[v].end());
+    expected[v].erase(std::unique(expected[v].begin(), expected[v].end()), expected[v].end());
+    const std::vector<int> actual(t.edge_neighbors.begin() + t.edge_offsets[v], t.edge_neighbors.begin() + t.edge_offsets[v + 1]);
+    ASSERT_EQ(actual, expected[v]) << "node " << v;
+  }
+}
+
+template <int K>
+mesh::CellMesh<K> renumbered(mesh::CellMesh<K> m) {
+  std::vector<int> id(m.num_points());
+  for (int v = 0; v < m.num_points(); ++v) id[v] = static_cast<int>((7919L * v + 13) % m.num_points());
+  for (auto& cell : m.cells)
+    for (int& v : cell) v = id[v];
+  return m;
+}
+
+TEST(Topology, EdgeListsAreTheCellEdgesOnAnyNumbering) {
+  expect_edge_lists_of_the_cell_edges(renumbered(mesh::structured_box(4, 3, 5)), mesh::kHexEdges);
+  mesh::QuadMesh quads = renumbered(mesh::structured_rectangle(5, 4));
+  quads.cells[3][1] = quads.cells[3][0];  // a collapsed edge
+  expect_edge_lists_of_the_cell_edges(quads, mesh::kQuadEdges);
+}
+
 // Boundary faces keep their cell's orientation, which is outward for an untangled hex: the
 // normal of each face points away from the centre of the cell it belongs to.
 TEST(Topology, BoundaryFacesPointOutward) {
