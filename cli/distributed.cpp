@@ -74,6 +74,7 @@ class MpiProcessGroup final : public optimizers::ProcessGroup {
   int size() const override { return comm_.size(); }
   void sum(double* values, int count) const override { comm_.sum(values, count); }
   void max(double* values, int count) const override { comm_.max(values, count); }
+  void sum_words(std::int64_t* words, int count) const override { comm_.sum(words, count); }
   void exchange(Eigen::Matrix3Xd& points) const override {
     if (++exchanges_ == kill_at_) std::raise(SIGKILL);
     halo_.update(points);
@@ -315,7 +316,8 @@ bool untangle_failed(const PieceRun& run) { return run.untangle && !run.untangle
 // runs. `qualities` are those of the input, used only when it was not untangled.
 template <int K>
 PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::OptimizeRequest request, parallel::Piece<K>& piece,
-                        const std::vector<metrics::ElementQuality>* qualities, int tangled) {
+                        const std::vector<metrics::ElementQuality>* qualities, int tangled,
+                        std::optional<double> surface_diagonal = std::nullopt) {
   PieceRun run;
   run.group = std::make_shared<MpiProcessGroup>(comm, piece);
   run.distribution = std::make_shared<optimizers::Distribution>();
@@ -345,7 +347,7 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
       if constexpr (K == 4) {
         throw InputError("boundary slide: a quad mesh is a surface itself; its boundary stays fixed (use a hex mesh)");
       } else {
-        run.surface = piece_surface(comm, piece, request.feature_angle);
+        run.surface = piece_surface(comm, piece, request.feature_angle, surface_diagonal);
         run.input_points = piece.mesh.points;
       }
     } catch (const InputError&) {
@@ -702,11 +704,21 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   }
   int cut_faces = partition.cut_faces;
   MPI_Bcast(&cut_faces, 1, MPI_INT, 0, comm.comm());
-  // Boundary slide: the deviation is measured against the input, as one process does.
+  // Boundary slide: the deviation is measured against the input, as one process does, and the
+  // surface's diagonal is the whole file's (its unused points too), as one process takes it.
   std::optional<mesh::CellMesh<K>> input;
-  if (root && job.request.boundary == optimizers::BoundaryMode::kSlide) input = *whole;
+  std::optional<double> diagonal;
+  if (job.request.boundary == optimizers::BoundaryMode::kSlide) {
+    double d = 0.0;
+    if (root) {
+      input = *whole;
+      if constexpr (K == 8) d = whole_mesh_diagonal(*whole);
+    }
+    MPI_Bcast(&d, 1, MPI_DOUBLE, 0, comm.comm());
+    diagonal = d;
+  }
 
-  PieceRun run = optimize_piece(comm, job.request, piece, nullptr, tangled);
+  PieceRun run = optimize_piece(comm, job.request, piece, nullptr, tangled, diagonal);
   if (run.code >= 0) return run.code;
   optimizers::OptimizeResult result;
   result.before = before;

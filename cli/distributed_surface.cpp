@@ -124,10 +124,17 @@ boundary::BoundaryQuads gather_boundary(const parallel::Communicator& comm, cons
   return b;
 }
 
+double whole_mesh_diagonal(const mesh::HexMesh& mesh) {
+  const Eigen::Vector3d lo = mesh.points.rowwise().minCoeff(), hi = mesh.points.rowwise().maxCoeff();
+  return std::max((hi - lo).norm(), 1e-300);
+}
+
 std::shared_ptr<const boundary::SurfaceModel> piece_surface(const parallel::Communicator& comm, const parallel::Piece<8>& piece,
-                                                            double feature_angle) {
+                                                            double feature_angle, std::optional<double> diagonal) {
   std::vector<int> global_ids;
-  const boundary::SurfaceModel whole(gather_boundary(comm, piece, true, global_ids), boundary::SurfaceModelOptions{feature_angle, {}});
+  boundary::BoundaryQuads quads = gather_boundary(comm, piece, true, global_ids);
+  if (diagonal) quads.diagonal = *diagonal;
+  const boundary::SurfaceModel whole(std::move(quads), boundary::SurfaceModelOptions{feature_angle, {}});
   std::vector<int> nodes(piece.global_node.size(), -1);
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const auto at = std::lower_bound(global_ids.begin(), global_ids.end(), piece.global_node[i]);

@@ -14,6 +14,7 @@
 #include "parallel/partition.hpp"
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace hexshape::cli {
@@ -26,9 +27,17 @@ boundary::BoundaryQuads gather_boundary(const parallel::Communicator& comm, cons
 
 // The input surface of the whole mesh seen from `piece` (its nodes, local numbering). Throws the
 // single process's InputError (the same on every rank) for a boundary that is not a closed
-// manifold or a feature angle out of range.
+// manifold or a feature angle out of range. `diagonal`, when given: the model's bounding-box
+// diagonal, as one process measures it on the whole file (unused points too, which no piece
+// holds; whole_mesh_diagonal); otherwise that of the pieces' nodes.
 std::shared_ptr<const boundary::SurfaceModel> piece_surface(const parallel::Communicator& comm, const parallel::Piece<8>& piece,
-                                                            double feature_angle);
+                                                            double feature_angle, std::optional<double> diagonal = std::nullopt);
+
+// The diagonal boundary::SurfaceModel takes from a whole mesh: the bounding box of all its points,
+// used by a cell or not (a MEDIT file may list points no hex uses: 13 of dragon_in's 18 147,
+// which make its diagonal 78.2948 against 78.2347 over the used ones; the polish's off-surface
+// limit and pull-back radius are fractions of it).
+double whole_mesh_diagonal(const mesh::HexMesh& mesh);
 
 }  // namespace hexshape::cli
 #endif

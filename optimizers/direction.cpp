@@ -37,8 +37,11 @@ class PolakRibiere final : public Direction {
     if (fresh_) {
       d = -g;
     } else {
-      double terms[2] = {g.dot(g - g_prev), g_prev.dot(g_prev)};
-      reduce_.sum(terms, 2);
+      change_ = g - g_prev;
+      const Eigen::VectorXd* a[2] = {&g, &g_prev};
+      const Eigen::VectorXd* b[2] = {&change_, &g_prev};
+      double terms[2];
+      reduce_.dots(2, a, b, terms);
       const double beta = terms[0] / terms[1];
       d = -g + (std::isfinite(beta) ? beta : 0.0) * d;
       if (!(reduce_.dot(g, d) < 0.0)) d = -g;
@@ -56,6 +59,7 @@ class PolakRibiere final : public Direction {
 
  private:
   const Reduction& reduce_;
+  Eigen::VectorXd change_;  // g - g_prev
   bool fresh_ = true;
 };
 
@@ -103,8 +107,10 @@ class Lbfgs final : public Direction {
     s_new_ = x - x_prev;
     y_new_ = g - g_prev;
     // s.y, |s|^2, |y|^2 in one reduction.
-    double products[3] = {s_new_.dot(y_new_), s_new_.squaredNorm(), y_new_.squaredNorm()};
-    reduce_.sum(products, 3);
+    const Eigen::VectorXd* a[3] = {&s_new_, &s_new_, &y_new_};
+    const Eigen::VectorXd* b[3] = {&y_new_, &s_new_, &y_new_};
+    double products[3];
+    reduce_.dots(3, a, b, products);
     const double sy = products[0];
     if (!(sy > 1e-300) || (ratio_ > 0.0 && !(sy > ratio_ * std::sqrt(products[1]) * std::sqrt(products[2])))) return;
     newest_ = (newest_ + 1) % memory_;

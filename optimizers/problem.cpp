@@ -206,9 +206,13 @@ class CellProblem final : public Problem, private CellMeasure {
       for (int e = topology_.edge_offsets[v]; e < topology_.edge_offsets[v + 1]; ++e)
         shortest_edge_[i] = std::min(shortest_edge_[i], (points_.col(topology_.edge_neighbors[e]) - points_.col(v)).norm());
     }
-    double edges[2] = {0.0, static_cast<double>(free_.size())};
-    for (double h : shortest_edge_) edges[0] += h;
-    reduction().sum(edges, 2);
+    double edges[2];
+    {
+      ExactSum exact[2];
+      for (double h : shortest_edge_) exact[0].add(h);
+      exact[1].add(static_cast<double>(free_.size()));
+      reduction().sum_exact(exact, 2, edges);
+    }
     if (edges[1] > 0) typical_edge_ = edges[0] / edges[1];
     total_variables_ = 3 * static_cast<long>(edges[1]);
     // Only the numerical gradient's steps need them past this point.
@@ -242,6 +246,7 @@ class CellProblem final : public Problem, private CellMeasure {
       }
     }
     cursor_.resize(free_.size());
+    if (distribution) order_gradients_globally(*distribution);
     block_sums_.resize((active_.size() + kBlock - 1) / kBlock);
     block_quality_.resize(block_sums_.size());
     if constexpr (K == 4) flipped_.assign(active_.size(), 0);  // each quad against its own start
@@ -294,6 +299,7 @@ class CellProblem final : public Problem, private CellMeasure {
         tangled += cell_blocks(b0, b1, n, true, power);
         if (tangled == 0) gather_chunk(ch, g);
       }
+      if (tangled == 0) add_deferred(g);
     } else {
       tangled = cell_blocks(0, blocks, n, false, power);
     }
@@ -307,8 +313,7 @@ class CellProblem final : public Problem, private CellMeasure {
       fused_at_held_ = true;
     }
     if (n == 0) return 0.0;
-    double total = 0.0;
-    for (double s : block_sums_) total += s;
+    const double total = cell_sum().value();
     if (g) {
       const double scale = 1.0 / n;
       const int nv = num_variables();
@@ -328,7 +333,8 @@ class CellProblem final : public Problem, private CellMeasure {
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : tangled) if (b1 - b0 >= kParallelBlocks)
     for (int b = b0; b < b1; ++b) {
       alignas(64) double xc[3 * K];
-      double sum = 0.0;
+      ExactSum& sum = block_sums_[b];
+      sum = ExactSum();
       QualityAccumulator acc;
       const int end = std::min(n, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
@@ -343,9 +349,9 @@ class CellProblem final : public Problem, private CellMeasure {
         }
         if (s >= own_active_) continue;  // a ghost cell: its owner counts it
         if (gradient) acc.add(stats, options_.p, options_.measure);
-        sum += c;
+        sum.add(c);
       }
-      block_sums_[b] = sum;
+      sum.normalize();
       block_quality_[b] = acc;
     }
     return tangled;
@@ -363,8 +369,20 @@ class CellProblem final : public Problem, private CellMeasure {
 #pragma omp parallel for schedule(static) num_threads(threads_) if (last - first >= kParallelBlocks * kBlock)
     for (int t = first; t < last; ++t) {
       const int i = nodes[t];
-      double gx = g[3 * i], gy = g[3 * i + 1], gz = g[3 * i + 2];
       int e = cursor[i];
+      if (!deferred_start_.empty() && deferred_start_[i] >= 0) {
+        // Kept until every chunk is done, then added in the whole mesh's cell order (add_deferred).
+        for (; e < end[i] && at[e] < s1 * K; ++e) {
+          const double* ge = buffer + 3 * static_cast<std::ptrdiff_t>(at[e]);
+          double* to = deferred_values_.data() + 3 * static_cast<std::ptrdiff_t>(deferred_slot_[e]);
+          to[0] = ge[0];
+          to[1] = ge[1];
+          to[2] = ge[2];
+        }
+        cursor[i] = e;
+        continue;
+      }
+      double gx = g[3 * i], gy = g[3 * i + 1], gz = g[3 * i + 2];
       for (; e < end[i] && at[e] < s1 * K; ++e) {
         const double* ge = buffer + 3 * static_cast<std::ptrdiff_t>(at[e]);
         gx += ge[0];
@@ -378,18 +396,64 @@ class CellProblem final : public Problem, private CellMeasure {
     }
   }
 
+  // Distributed: a node's gradient must add its cells' terms in the order one process adds them
+  // (increasing global cell id) to give its bits; a piece lists its own cells, then its ghosts, so
+  // for the nodes whose cells are not in increasing global order there (some near the ghost
+  // layer) the terms are kept per incidence and added at the end of the evaluation.
+  void order_gradients_globally(const Distribution& d) {
+    deferred_start_.assign(free_.size(), -1);
+    deferred_slot_.assign(gather_.size(), -1);
+    int kept = 0;
+    std::vector<std::pair<int, int>> order;
+    for (int i = 0; i < free_.size(); ++i) {
+      const int b = gather_offsets_[i], e = gather_offsets_[i + 1];
+      order.clear();
+      for (int a = b; a < e; ++a) order.emplace_back(d.global_cell[active_[gather_[a] / K]], a);
+      if (std::is_sorted(order.begin(), order.end())) continue;
+      std::sort(order.begin(), order.end());
+      deferred_start_[i] = kept;
+      for (int r = 0; r < e - b; ++r) deferred_slot_[order[r].second] = kept + r;
+      kept += e - b;
+    }
+    if (kept == 0) {
+      std::vector<int>().swap(deferred_start_);
+      std::vector<int>().swap(deferred_slot_);
+      return;
+    }
+    deferred_nodes_.clear();
+    for (int i = 0; i < free_.size(); ++i)
+      if (deferred_start_[i] >= 0) deferred_nodes_.push_back(i);
+    deferred_values_.assign(3 * static_cast<std::size_t>(kept), 0.0);
+  }
+
+  void add_deferred(double* g) const {
+    for (int i : deferred_nodes_) {
+      const int count = gather_offsets_[i + 1] - gather_offsets_[i];
+      const double* v = deferred_values_.data() + 3 * static_cast<std::ptrdiff_t>(deferred_start_[i]);
+      double gx = 0.0, gy = 0.0, gz = 0.0;
+      for (int r = 0; r < count; ++r) {
+        gx += v[3 * r];
+        gy += v[3 * r + 1];
+        gz += v[3 * r + 2];
+      }
+      g[3 * i] = gx;
+      g[3 * i + 1] = gy;
+      g[3 * i + 2] = gz;
+    }
+  }
+
   // The global F (one reduction; two more for the statistics with a gradient), reached by every
   // process in the same evaluation: +infinity on one process is +infinity on all.
   double finish_distributed(const double* x, double* g, bool tangled) {
     double sums[6] = {0.0};
-    for (double s : block_sums_) sums[0] += s;
-    if (tangled) sums[0] = kInf;
+    ExactSum f = cell_sum();
+    if (tangled) f.add(kInf);
     QualityAccumulator all = fixed_quality_;
     if (g) {
       for (const auto& q : block_quality_) all.add(q);
-      reduce(all, sums);
+      reduce(all, sums, &f);
     } else {
-      reduction().sum(sums, 1);
+      reduction().sum_exact(&f, 1, sums);
     }
     if (!(sums[0] < kInf)) return kInf;
     if (g) {
@@ -405,14 +469,22 @@ class CellProblem final : public Problem, private CellMeasure {
     return normalizer_ > 0 ? sums[0] / normalizer_ - 1.0 : 0.0;
   }
 
-  // The statistics over all processes: sums[0] carries another value to add (F) in the same reduction.
-  void reduce(QualityAccumulator& a, double* sums) const {
-    sums[1] = a.sum_worst;
-    sums[2] = a.sum_rms;
-    sums[3] = a.untangled;
-    sums[4] = a.tangled;
-    sums[5] = a.above;
-    reduction().sum(sums, 6);
+  // The sum of the own cells' terms of the last cell_blocks (the blocks are normalized).
+  ExactSum cell_sum() const {
+    ExactSum total;
+    for (const ExactSum& b : block_sums_) total.add_normalized(b);
+    return total;
+  }
+
+  // The statistics over all processes, in one reduction of exact sums: with `f`, F's sum too
+  // (into sums[0]).
+  void reduce(QualityAccumulator& a, double* sums, ExactSum* f = nullptr) const {
+    ExactSum exact[6];
+    if (f) exact[0] = *f;
+    const double values[5] = {a.sum_worst, a.sum_rms, static_cast<double>(a.untangled), static_cast<double>(a.tangled),
+                              static_cast<double>(a.above)};
+    for (int k = 0; k < 5; ++k) exact[k + 1].add(values[k]);
+    reduction().sum_exact(exact, 6, sums);
     double maxima[3] = {a.max_worst, a.max_rms, -a.min_sj};
     reduction().max(maxima, 3);
     a.sum_worst = sums[1];
@@ -669,7 +741,11 @@ class CellProblem final : public Problem, private CellMeasure {
   std::vector<Eigen::Vector3d> reference_normals_;  // quads: each active cell's starting normal
   std::vector<double> cell_grad_;  // the gradients of one chunk of cells
   std::vector<int> chunk_node_offsets_, chunk_nodes_, cursor_;
-  std::vector<double> block_sums_;
+  // Distributed: per free node the first of its kept terms (-1: added as they come), per
+  // incidence its place among them (the node's cells in global order), the nodes, the terms.
+  std::vector<int> deferred_start_, deferred_slot_, deferred_nodes_;
+  std::vector<double> deferred_values_;
+  std::vector<ExactSum> block_sums_;  // F's terms per block of kBlock slots (own cells only)
   std::vector<QualityAccumulator> block_quality_;
   QualityAccumulator fixed_quality_;
   // The quality at the last feasible gradient evaluation (at held_x_ while fused_at_held_), so

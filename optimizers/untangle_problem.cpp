@@ -118,7 +118,8 @@ class CellUntangleProblem final : public UntangleProblem {
 
     // Cells that can move, their scale, and the corners nothing can fix (the own cells of a
     // piece; its ghost cells around a node it owns are in E too, for that node's gradient).
-    double sums[5] = {0.0};  // sum |det|, corners, stuck corners, stuck cells, cells that move
+    double sums[5] = {0.0};  // sum |det| (exact: below), corners, stuck corners, stuck cells, cells that move
+    ExactSum absolute_determinants;
     std::vector<int> slot_of(m, -1);
     for (int c = 0; c < m; ++c) {
       const bool own = c < own_cells_;
@@ -137,12 +138,17 @@ class CellUntangleProblem final : public UntangleProblem {
       count_stuck(c, movable, sums);
       double det[K];
       determinants(c, det);
-      for (double d : det) sums[0] += std::abs(d);
+      for (double d : det) absolute_determinants.add(std::abs(d));
       sums[1] += K;
       sums[4] += 1;
     }
     own_active_ = static_cast<int>(std::lower_bound(active_.begin(), active_.end(), own_cells_) - active_.begin());
-    reduction().sum(sums, 5);
+    {
+      ExactSum exact[5];
+      exact[0] = absolute_determinants;
+      for (int k = 1; k < 5; ++k) exact[k].add(sums[k]);
+      reduction().sum_exact(exact, 5, sums);
+    }
     scale_ = sums[1] > 0 && sums[0] > 0.0 ? sums[0] / sums[1] : 1.0;
     stuck_corners_ = static_cast<int>(sums[2]);
     stuck_cells_ = static_cast<int>(sums[3]);
@@ -151,22 +157,31 @@ class CellUntangleProblem final : public UntangleProblem {
     x0_.resize(3 * free_nodes_.size());
     for (std::size_t i = 0; i < free_nodes_.size(); ++i) x0_.segment<3>(3 * i) = points_.col(free_nodes_[i]);
 
+    // A node's terms are added in the whole mesh's cell order (a piece lists its own cells first,
+    // then its ghosts), so that a piece's gradient has one process's bits.
     gather_offsets_.assign(free_nodes_.size() + 1, 0);
+    std::vector<std::pair<int, int>> around;
     for (std::size_t i = 0; i < free_nodes_.size(); ++i) {
       const int v = free_nodes_[i];
+      around.clear();
       for (int e = topology.node_offsets[v]; e < topology.node_offsets[v + 1]; ++e)
-        if (slot_of[topology.node_cells[e]] >= 0) gather_.push_back(slot_of[topology.node_cells[e]] * K + topology.node_corners[e]);
+        if (const int c = topology.node_cells[e]; slot_of[c] >= 0)
+          around.emplace_back(distribution_ ? distribution_->global_cell[c] : c, slot_of[c] * K + topology.node_corners[e]);
+      std::sort(around.begin(), around.end());
+      for (const auto& a : around) gather_.push_back(a.second);
       gather_offsets_[i + 1] = static_cast<int>(gather_.size());
     }
 
-    double edges[2] = {0.0, static_cast<double>(free_nodes_.size())};
+    double edges[2];
+    ExactSum exact_edges[2];
+    exact_edges[1].add(static_cast<double>(free_nodes_.size()));
     for (int v : free_nodes_) {
       double shortest = kInf;
       for (int e = topology.edge_offsets[v]; e < topology.edge_offsets[v + 1]; ++e)
         shortest = std::min(shortest, (points_.col(topology.edge_neighbors[e]) - points_.col(v)).norm());
-      edges[0] += std::isfinite(shortest) ? shortest : 0.0;
+      exact_edges[0].add(std::isfinite(shortest) ? shortest : 0.0);
     }
-    reduction().sum(edges, 2);
+    reduction().sum_exact(exact_edges, 2, edges);
     total_free_nodes_ = static_cast<long>(edges[1]);
     if (edges[1] > 0 && edges[0] > 0.0) typical_edge_ = edges[0] / edges[1];
 
@@ -239,17 +254,19 @@ class CellUntangleProblem final : public UntangleProblem {
     const int own = own_active_;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (blocks >= kParallelBlocks)
     for (int b = 0; b < blocks; ++b) {
-      double sum = 0.0;
+      ExactSum& sum = block_sums_[b];
+      sum = ExactSum();
       const int end = std::min(n, (b + 1) * kBlock);
       for (int s = b * kBlock; s < end; ++s) {
         const double t = cell_term(active_[s], g ? cell_grad_.data() + 3 * K * s : nullptr);
-        if (s < own) sum += t;  // a ghost cell's term is its owner's
+        if (s < own) sum.add(t);  // a ghost cell's term is its owner's
       }
-      block_sums_[b] = sum;
+      sum.normalize();
     }
-    double total = 0.0;
-    for (double s : block_sums_) total += s;
-    reduction().sum(&total, 1);
+    ExactSum exact;
+    for (const ExactSum& s : block_sums_) exact.add_normalized(s);
+    double total;
+    reduction().sum_exact(&exact, 1, &total);
     const double inv = 1.0 / (static_cast<double>(K) * total_active_);
     if (g && total < kInf) {
       gather_node_gradients(gather_offsets_, gather_, cell_grad_.data(), inv, threads_,
@@ -402,7 +419,8 @@ class CellUntangleProblem final : public UntangleProblem {
   std::vector<Frame> frames_;  // quads only, one per cell
   std::vector<int> active_;
   std::vector<int> gather_offsets_, gather_;
-  std::vector<double> cell_grad_, block_sums_;
+  std::vector<double> cell_grad_;
+  std::vector<ExactSum> block_sums_;  // the own cells' terms per block of kBlock slots
   std::vector<CornerCheck> check_blocks_;
   std::shared_ptr<const Distribution> distribution_;
   int own_cells_ = 0, own_active_ = 0;  // one process: every cell

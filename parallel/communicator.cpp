@@ -31,6 +31,11 @@ void Communicator::sum(double* values, int count) const {
   MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_SUM, comm_);
 }
 
+void Communicator::sum(std::int64_t* values, int count) const {
+  ++reductions_;
+  MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_INT64_T, MPI_SUM, comm_);
+}
+
 void Communicator::max(double* values, int count) const {
   ++reductions_;
   MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_MAX, comm_);

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <mpi.h>
 
+#include <cstdint>
 #include <vector>
 
 namespace hexshape::parallel {
@@ -27,6 +28,8 @@ class Communicator {
   // Element-wise sum / max in place.
   void sum(double* values, int count) const;
   void max(double* values, int count) const;
+  // Element-wise integer sum in place (exact: optimizers/exact_sum.hpp's words).
+  void sum(std::int64_t* values, int count) const;
   // Reductions performed so far (a measure of the synchronisation cost of an iteration).
   long reductions() const { return reductions_; }
 

@@ -96,8 +96,9 @@ if(TARGET hexshape_mpi)
   add_distributed_check(run_experiment run 2 3)
   add_distributed_check(optimize_untangles untangle 1 2 3)
   add_distributed_check(optimize_slide_matches_single_process slide 1 2 3)
-  # dragon_in (84 tangled hexes) untangled and polished with slide under np 2: ~25 s of CPU, 45–70 s
-  # wall on the loaded 2-core machine (the single process's run included).
+  # dragon_in (84 tangled hexes) untangled, optimized and polished with slide under np 2, against
+  # the single process's run (the same file): ~20 s of CPU, 45–70 s wall on the loaded 2-core
+  # machine (the single process's run included).
   add_test(NAME Mpi.optimize_slide_untangles_dragon_np2 COMMAND ${distributed_check} slide-untangle 2)
   set_tests_properties(Mpi.optimize_slide_untangles_dragon_np2 PROPERTIES LABELS "mpi" TIMEOUT 900 PROCESSORS 2
                        ENVIRONMENT "HEXSHAPE_SHARED_DIR=${HEXSHAPE_SHARED_DIR}")

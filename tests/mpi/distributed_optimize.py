@@ -31,19 +31,18 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
   slide NP   --boundary slide over NP ranks (rank 0 reads) on the perturbed grid and on the real
              polycube mesh screw2 (features, corners): the surface's figures (patches, curves,
              corners, sliding and released nodes) are the single process's exactly, nothing
-             tangled; the grid's shape stage and three L-BFGS iterations on screw2: worst kappa/n,
-             min SJ, F and boundary deviation (max and mean, on the gathered mesh) within 1e-9 of
-             the single process's; the colour passes alone the single process's file bit for bit;
-             the default runs (worst-cg, then the polish) within bounds twice the drift measured
-             (discrete decisions flip on rounding; see the comment in the check);
-             a .pvtu of per-rank pieces goes through rank 0; slide on a quad mesh and in a
+             tangled; the grid's shape stage, three L-BFGS iterations on screw2 and the default
+             runs (worst-cg, then the polish) on both: the same iterations, worst kappa/n, min
+             SJ, F and boundary deviation (max and mean, on the gathered mesh) within 1e-9 of the
+             single process's, and the same file (the sums are exact, so the iterates are the
+             single process's bits); the colour passes alone the single process's file bit for
+             bit; a .pvtu of per-rank pieces goes through rank 0; slide on a quad mesh and in a
              distributed `hexshape run`: one line
   slide-untangle NP  dragon_in (84 tangled hexes, two with every node on the boundary) untangled
-             with --boundary slide over NP ranks: untangled by the same tries as the single process
-             (stages), the same 377 nodes released, nothing tangled; min SJ, worst kappa/n and the
-             deviation beside the single process's (the sliding tangent planes turn rounding into
-             other iterates: np 2 and 3 measured 1.8 % and 1.5 %, 1.2 % and 8.8 %, 0.2 % and
-             0.2 %; compared to 5 %, 15 % and 5 %)
+             with --boundary slide over NP ranks, then the default run: untangled by the same
+             tries as the single process (stages), the same 377 nodes released, nothing tangled,
+             and the single process's run: the same untangling and shape iterations, polish
+             moves and lifted nodes, worst kappa/n, F and min SJ within 1e-9, the same file
   kill       rank 1 dies (SIGKILL) in the middle of the run under np 2: mpirun ends within the
              time bound with a non-zero exit, rank 0 says so in one line, and OUT does not exist
              (nor, reading and writing per-rank pieces, any of OUT's pieces)
@@ -307,25 +306,17 @@ with tempfile.TemporaryDirectory() as tmp:
     elif CHECK == "slide":
         screw = os.path.join(os.environ["HEXSHAPE_SHARED_DIR"], "meshes", "real", "hexsmoothing_screw2_2699.mesh")
         # grid: shape, the shape stage alone; default, then the polish (lifting corners and sliding
-        # nodes off the surface within --surface-tolerance, pulling far ones back). The shape stage
-        # agrees to ~1e-15 and the polish from the same start is the single process's bit for bit
-        # (passes, below), but its accept/lift decisions are discrete and flip on the shape stage's
-        # rounding (grid, np 2: 277 nodes lifted against 278). screw2's patches are curved: a
-        # sliding node's tangent plane is its closest triangle's, which jumps across a triangle
-        # edge, and nodes start on the triangles' vertices, so a 1e-15 difference can pick another
-        # triangle: three L-BFGS iterations agree to 1e-15 (short: 1e-9), by ten they differ by
-        # 2e-6, and the default run (worst-cg's stages, then the polish) ends elsewhere (np 2:
-        # 192 iterations against 207; with the boundary fixed it drifts too, 106 against 98).
-        # The default runs are compared with bounds about twice what np 2 and 3 measured (grid,
-        # with the polish's kappa trade near the min SJ: worst 2.7e-3, deviation max 1.5e-2, mean
-        # 9.3e-2; screw2: min SJ 6e-2, worst 2e-3, deviation max 0.11, mean 0.1): the same
-        # method, not the same iterates.
+        # nodes off the surface within --surface-tolerance, pulling far ones back). screw2's
+        # patches are curved: a sliding node's tangent plane is its closest triangle's, which
+        # jumps across a triangle edge, so with sums rounded in each process's order the default
+        # run ended elsewhere (np 2: 192 iterations against 207). The sums are exact now
+        # (optimizers/exact_sum.hpp): every run gives the single process's bits.
         LBFGS = ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"]
         for label, path, config, options, tolerance in (
                 ("grid", grid, "shape", ["--no-sj-polish"], {"": 1e-9}),
-                ("grid", grid, "default", [], {"": 1e-2, "deviation max": 5e-2, "deviation mean": 0.25}),
+                ("grid", grid, "default", [], {"": 1e-9}),
                 ("screw2", screw, "short", [*LBFGS, "--max-iterations", "3"], {"": 1e-9}),
-                ("screw2", screw, "default", [], {"": 0.15, "deviation max": 0.25, "deviation mean": 0.25})):
+                ("screw2", screw, "default", [], {"": 1e-9})):
             common = ["--json", "--threads", "1", "--boundary", "slide", *options]
             serial = run(["optimize", path, os.path.join(tmp, "slide_serial.vtu"), *common])
             distributed = run(["optimize", path, os.path.join(tmp, "slide_np.vtu"), *common], ranks=NP)
@@ -353,6 +344,8 @@ with tempfile.TemporaryDirectory() as tmp:
                 # The shape stage leaves the grid's boundary on its flat faces: a deviation of rounding (1e-17).
                 check(relative(a, b) <= tolerance.get(what, tolerance[""]) or abs(a - b) <= 1e-14,
                       f"{what_run}: {what} {a!r} against {b!r} (single), relative {relative(a, b):.2g}")
+            with open(os.path.join(tmp, "slide_serial.vtu"), "rb") as a, open(os.path.join(tmp, "slide_np.vtu"), "rb") as b:
+                check(a.read() == b.read(), f"{what_run}: np {NP} wrote another file than the single process")
             check(s["after"]["condition"]["max"] < s["before"]["condition"]["max"], f"{what_run}: nothing improved")
             check(sb["deviation"]["max"] > 1e-6 or (label, config) == ("grid", "shape"), f"{what_run}: the boundary did not move: {sb}")
             print(f"{what_run}: np {NP}: {d['iterations']} iterations (single {s['iterations']}), worst {d['after']['condition']['max']:.12g} (single {s['after']['condition']['max']:.12g}), "
@@ -415,17 +408,26 @@ with tempfile.TemporaryDirectory() as tmp:
                   f"dragon_in: stages {d['untangle']['stages']} against {s['untangle']['stages']}")
             check(d["boundary"]["released_nodes"] == s["boundary"]["released_nodes"] > 0,
                   f"dragon_in: released {d['boundary']['released_nodes']} against {s['boundary']['released_nodes']}")
-            # The untangled starts agree, but the shape stage on the curved surface drifts (54
-            # iterations against 40 under np 2) and the polish then ends at another local max-min
-            # point (np 2: 0.2998 / 8.135 against 0.3381 / 5.021): what is checked is the issue's
-            # target, the published result (min SJ 0.102, Hausdorff 2.79 % of the diagonal) beaten
-            # by the distributed run as by the single process, and both better than the input.
-            for label, r in (("single", s), (f"np {NP}", d)):
-                check(r["after"]["scaled_jacobian"]["min"] >= 0.102 and r["boundary"]["deviation"]["max"] <= 0.0279,
-                      f"dragon_in: {label}: min SJ {r['after']['scaled_jacobian']['min']}, Hausdorff {r['boundary']['deviation']['max']} "
-                      "(published 0.102, 0.0279)")
-                check(r["after"]["condition"]["max"] < r["before"]["condition"]["max"],
-                      f"dragon_in: {label}: worst {r['after']['condition']['max']} not below the input's {r['before']['condition']['max']}")
+            # The single process's run: the same iterates (exact sums, and the polish's off-surface
+            # limit a fraction of the same diagonal: the whole file's, 13 unused points included).
+            check(d["untangle"]["iterations"] == s["untangle"]["iterations"] and d["iterations"] == s["iterations"],
+                  f"dragon_in: np {NP}: iterations {d['untangle']['iterations']} + {d['iterations']} against "
+                  f"{s['untangle']['iterations']} + {s['iterations']}")
+            for key in ("moves", "visits", "lifted_nodes", "pulled_nodes"):
+                check(d["sj_polish"][key] == s["sj_polish"][key], f"dragon_in: np {NP}: polish {key} {d['sj_polish'][key]} against {s['sj_polish'][key]}")
+            for what, a, b in (("F", d["summary"]["final_objective"], s["summary"]["final_objective"]),
+                               ("worst", d["after"]["condition"]["max"], s["after"]["condition"]["max"]),
+                               ("min SJ", d["after"]["scaled_jacobian"]["min"], s["after"]["scaled_jacobian"]["min"]),
+                               ("deviation max", d["boundary"]["deviation"]["max"], s["boundary"]["deviation"]["max"])):
+                check(relative(a, b) <= 1e-9, f"dragon_in: np {NP}: {what} {a!r} against {b!r} (single), relative {relative(a, b):.2g}")
+            with open(os.path.join(tmp, "dragon_serial.vtu"), "rb") as a, open(os.path.join(tmp, "dragon_np.vtu"), "rb") as b:
+                check(a.read() == b.read(), f"dragon_in: np {NP} wrote another file than the single process")
+            check(d["after"]["condition"]["max"] < d["before"]["condition"]["max"],
+                  f"dragon_in: worst {d['after']['condition']['max']} not below the input's {d['before']['condition']['max']}")
+            # And the issue's target: the published result (min SJ 0.102, Hausdorff 0.0279) beaten.
+            check(d["after"]["scaled_jacobian"]["min"] >= 0.102 and d["boundary"]["deviation"]["max"] <= 0.0279,
+                  f"dragon_in: min SJ {d['after']['scaled_jacobian']['min']}, Hausdorff {d['boundary']['deviation']['max']} "
+                  "(published 0.102, 0.0279)")
             print(f"dragon_in: np {NP}: min SJ {d['after']['scaled_jacobian']['min']:.4g} (single {s['after']['scaled_jacobian']['min']:.4g}), "
                   f"worst {d['after']['condition']['max']:.4g} (single {s['after']['condition']['max']:.4g}), deviation "
                   f"{d['boundary']['deviation']['max']:.4g} (single {s['boundary']['deviation']['max']:.4g})")

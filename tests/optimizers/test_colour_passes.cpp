@@ -8,7 +8,9 @@
 #include "optimizers/node_colouring.hpp"
 #include "optimizers/optimize.hpp"
 #include "optimizers/presets.hpp"
+#include "optimizers/registry.hpp"
 #include "optimizers/sj_polish.hpp"
+#include "optimizers/untangle.hpp"
 #include "parallel/partition.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
 
@@ -53,7 +55,7 @@ TEST(NodeColours, NoTwoNodesOfOneColourShareACell) {
 // a barrier; the exchange goes through the whole mesh's point array, by global node id.
 class Ranks {
  public:
-  explicit Ranks(int n, int nodes) : n_(n), slots_(n), points_(3, nodes), barrier_(n) {}
+  explicit Ranks(int n, int nodes) : n_(n), slots_(n), word_slots_(n), points_(3, nodes), barrier_(n) {}
 
   class Group final : public optimizers::ProcessGroup {
    public:
@@ -62,6 +64,7 @@ class Ranks {
     int size() const override { return ranks_.n_; }
     void sum(double* values, int count) const override { ranks_.combine(rank_, values, count, false); }
     void max(double* values, int count) const override { ranks_.combine(rank_, values, count, true); }
+    void sum_words(std::int64_t* words, int count) const override { ranks_.combine_words(rank_, words, count); }
     void exchange(Eigen::Matrix3Xd& points) const override {
       const int nodes = static_cast<int>(piece_.global_node.size());
       for (int v = 0; v < nodes; ++v)
@@ -90,8 +93,20 @@ class Ranks {
     barrier_.arrive_and_wait();
   }
 
+  void combine_words(int rank, std::int64_t* words, int count) {
+    word_slots_[rank].assign(words, words + count);
+    barrier_.arrive_and_wait();
+    for (int i = 0; i < count; ++i) {
+      std::int64_t r = 0;
+      for (int k = 0; k < n_; ++k) r += word_slots_[k][i];
+      words[i] = r;
+    }
+    barrier_.arrive_and_wait();
+  }
+
   int n_;
   std::vector<std::vector<double>> slots_;
+  std::vector<std::vector<std::int64_t>> word_slots_;
   Eigen::Matrix3Xd points_;
   std::barrier<> barrier_;
 };
@@ -257,6 +272,78 @@ TEST(ColourPasses, ThePolishsFiguresAreThoseOfThePolishedMesh) {
   EXPECT_NEAR(r.min_sj_after, after.scaled_jacobian.min, 1e-12);
   EXPECT_NEAR(r.worst_condition_after, after.condition.max, 1e-9);
   EXPECT_GT(r.min_sj_after, r.min_sj_before);
+}
+
+// The shape stage on the pieces (L-BFGS, then paper-cg: F, the gradients and every dot product
+// and decision of the minimizer reduced) ends at the single process's iterate bit for bit: the
+// sums are exact (exact_sum.hpp) and a node's gradient adds its cells in the whole mesh's order.
+// With rounded sums the iterates parted after a few iterations (bench/README.md).
+TEST(ExactReductions, TheShapeStageOfThePiecesIsTheSingleProcesssBitForBit) {
+  const mesh::HexMesh input = perturbed_box(9, 0.35, 8);
+  for (const std::string optimizer : {"lbfgs", "paper-cg"}) {
+    optimizers::ProblemOptions po;
+    po.threads = 2;
+    po.cull = false;
+    po.p = 1.2;
+    optimizers::OptimizerOptions oo;
+    oo.max_iterations = 25;
+    auto whole = optimizers::make_problem(input, "condition", po);
+    Eigen::VectorXd x = whole->initial_point();
+    const optimizers::Summary w = optimizers::make_optimizer(optimizer)->minimize(*whole, x, oo);
+    const Eigen::Matrix3Xd expected = whole->points_at(x.data());
+    EXPECT_EQ(w.iterations, 25) << optimizer;
+    for (int parts : {2, 3}) {
+      std::vector<parallel::Piece<8>> pieces;
+      std::vector<Eigen::Matrix3Xd> result(parts);
+      std::vector<optimizers::Summary> summaries(parts);
+      on_pieces(input, parts, pieces, [&](int p, parallel::Piece<8>& piece, std::shared_ptr<optimizers::Distribution> d) {
+        optimizers::ProblemOptions piece_options = po;
+        piece_options.threads = 1;
+        piece_options.distribution = d;
+        auto problem = optimizers::make_problem(piece.mesh, "condition", piece_options);
+        Eigen::VectorXd xp = problem->initial_point();
+        summaries[p] = optimizers::make_optimizer(optimizer)->minimize(*problem, xp, oo);
+        result[p] = problem->points_at(xp.data());
+      });
+      for (int p = 0; p < parts; ++p) {
+        EXPECT_EQ(summaries[p].iterations, w.iterations) << optimizer << ", " << parts << " parts";
+        EXPECT_EQ(summaries[p].final_objective, w.final_objective) << optimizer << ", " << parts << " parts";
+        for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
+          ASSERT_TRUE(result[p].col(v) == expected.col(pieces[p].global_node[v]))
+              << optimizer << ", " << parts << " parts, piece " << p << ", node " << pieces[p].global_node[v];
+      }
+    }
+  }
+}
+
+// Untangling on the pieces (Knupp's and the regularized method, L-BFGS with the strong Wolfe
+// search, beta from the mean |det|) ends where the single process does, bit for bit.
+TEST(ExactReductions, UntanglingThePiecesIsUntanglingTheWholeMesh) {
+  const mesh::HexMesh input = perturbed_box(7, 0.9, 42);
+  ASSERT_GT(optimizers::count_tangled(input), 0);
+  for (const auto method : {optimizers::UntangleMethod::kKnupp, optimizers::UntangleMethod::kRegularized}) {
+    optimizers::UntangleOptions u;
+    u.method = method;
+    u.threads = 2;
+    mesh::HexMesh whole = input;
+    const optimizers::UntangleResult w = optimizers::untangle(whole, u);
+    ASSERT_TRUE(w.success());
+    std::vector<parallel::Piece<8>> pieces;
+    std::vector<optimizers::UntangleResult> results(3);
+    on_pieces(input, 3, pieces, [&](int p, parallel::Piece<8>& piece, std::shared_ptr<optimizers::Distribution> d) {
+      optimizers::UntangleOptions pu = u;
+      pu.threads = 1;
+      pu.distribution = d;
+      results[p] = optimizers::untangle(piece.mesh, pu);
+    });
+    for (int p = 0; p < 3; ++p) {
+      EXPECT_EQ(results[p].summary.iterations, w.summary.iterations);
+      EXPECT_EQ(results[p].summary.evaluations, w.summary.evaluations);
+      for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
+        ASSERT_TRUE(pieces[p].mesh.points.col(v) == whole.points.col(pieces[p].global_node[v]))
+            << optimizers::to_string(method) << ", piece " << p << ", node " << pieces[p].global_node[v];
+    }
+  }
 }
 
 }  // namespace
