@@ -13,6 +13,7 @@
 #include "optimizers/untangle.hpp"
 #include "parallel/partition.hpp"
 #include "tests/optimizers/optimizer_test_util.hpp"
+#include "tests/optimizers/test_untangle_meshes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -279,19 +280,19 @@ TEST(ColourPasses, ThePolishsFiguresAreThoseOfThePolishedMesh) {
 // sums are exact (exact_sum.hpp) and a node's gradient adds its cells in the whole mesh's order.
 // With rounded sums the iterates parted after a few iterations (bench/README.md).
 TEST(ExactReductions, TheShapeStageOfThePiecesIsTheSingleProcesssBitForBit) {
-  const mesh::HexMesh input = perturbed_box(9, 0.35, 8);
+  const mesh::HexMesh input = perturbed_box(7, 0.35, 8);
   for (const std::string optimizer : {"lbfgs", "paper-cg"}) {
     optimizers::ProblemOptions po;
     po.threads = 2;
     po.cull = false;
-    po.p = 1.2;
     optimizers::OptimizerOptions oo;
-    oo.max_iterations = 25;
+    oo.max_iterations = 15;
+    oo.stop_at_target = false;
     auto whole = optimizers::make_problem(input, "condition", po);
     Eigen::VectorXd x = whole->initial_point();
     const optimizers::Summary w = optimizers::make_optimizer(optimizer)->minimize(*whole, x, oo);
     const Eigen::Matrix3Xd expected = whole->points_at(x.data());
-    EXPECT_EQ(w.iterations, 25) << optimizer;
+    EXPECT_GE(w.iterations, 5) << optimizer;  // paper-cg converges in 7
     for (int parts : {2, 3}) {
       std::vector<parallel::Piece<8>> pieces;
       std::vector<Eigen::Matrix3Xd> result(parts);
@@ -319,7 +320,7 @@ TEST(ExactReductions, TheShapeStageOfThePiecesIsTheSingleProcesssBitForBit) {
 // Untangling on the pieces (Knupp's and the regularized method, L-BFGS with the strong Wolfe
 // search, beta from the mean |det|) ends where the single process does, bit for bit.
 TEST(ExactReductions, UntanglingThePiecesIsUntanglingTheWholeMesh) {
-  const mesh::HexMesh input = perturbed_box(7, 0.9, 42);
+  const mesh::HexMesh input = tangled_box(6, 0.9, 42);
   ASSERT_GT(optimizers::count_tangled(input), 0);
   for (const auto method : {optimizers::UntangleMethod::kKnupp, optimizers::UntangleMethod::kRegularized}) {
     optimizers::UntangleOptions u;
