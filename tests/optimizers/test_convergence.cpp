@@ -35,7 +35,9 @@ TEST(Convergence, UniformGridIsAFixedPoint) {
       OptimizerRun r = run_optimizer(uniform, optimizer, metric, o, options);
       const std::string what = std::string(optimizer) + " " + metric + ": " + r.summary.reason;
       EXPECT_LE(r.summary.iterations, 1) << what;
-      EXPECT_LT(largest_offset(r.problem->points_at(r.x.data()), uniform.points), 1e-12 * kH) << what;
+      // At most one step of the rounding of the gradient (modified-winslow with paper-cg: 2e-12 h
+      // since F's sums are exact, under 1e-12 h before).
+      EXPECT_LT(largest_offset(r.problem->points_at(r.x.data()), uniform.points), 1e-11 * kH) << what;
       EXPECT_NE(r.summary.status, optimizers::Status::kFailed) << what;
     }
 }

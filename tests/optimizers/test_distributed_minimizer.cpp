@@ -29,10 +29,18 @@ class Exchange {
       values[i] = take_max ? std::max(slot_[0][i], slot_[1][i]) : slot_[0][i] + slot_[1][i];
     barrier_.arrive_and_wait();
   }
+  // The exact sums' words (Reduction::sum_words: at most kMaxExact accumulators).
+  void combine_words(int rank, std::int64_t* words, int count) {
+    for (int i = 0; i < count; ++i) words_[rank][i] = words[i];
+    barrier_.arrive_and_wait();
+    for (int i = 0; i < count; ++i) words[i] = words_[0][i] + words_[1][i];
+    barrier_.arrive_and_wait();
+  }
 
  private:
   std::barrier<> barrier_{2};
   double slot_[2][16] = {};
+  std::int64_t words_[2][Reduction::kMaxExact * ExactSum::kWords] = {};
 };
 
 class HalfReduction final : public Reduction {
@@ -40,6 +48,7 @@ class HalfReduction final : public Reduction {
   HalfReduction(Exchange& exchange, int rank) : exchange_(exchange), rank_(rank) {}
   void sum(double* values, int count) const override { exchange_.combine(rank_, values, count, false); }
   void max(double* values, int count) const override { exchange_.combine(rank_, values, count, true); }
+  void sum_words(std::int64_t* words, int count) const override { exchange_.combine_words(rank_, words, count); }
   bool distributed() const override { return true; }
 
  private:
