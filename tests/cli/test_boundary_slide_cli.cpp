@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 namespace hexshape::testing {
 namespace {
@@ -48,6 +50,32 @@ TEST(BoundarySlideCli, BadModesAnglesAndQuadMeshesAreOneLine) {
   expect_one_line_error(run_hexshape({"optimize", quad, out, "--boundary", "slide", "--quiet"}), 1,
                         "quad mesh is a surface itself");
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+
+// --max-surface-deviation bounds what the polish does to the reported two-sided distance: within
+// the bound, or the shape stage's (the run without the polish) where that is more; with a loose
+// bound the polish lifts the cube's surface past it. Out-of-range values are one line.
+TEST(BoundarySlideCli, TheSurfaceDeviationBoundHoldsForTheReportedDistance) {
+  ScratchDir scratch;
+  const auto mesh = shared_mesh("gmsh/cube_subdiv.vtk").string();
+  const auto deviation = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"optimize", mesh, (scratch / "o.vtu").string(), "--boundary", "slide", "--json", "--quiet",
+                                     "--max-iterations", "30", "--threads", "1"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = run_hexshape(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out).at("boundary").at("deviation").at("max").get<double>();
+  };
+  const double shape_stage = deviation({"--no-sj-polish"});
+  const double cap = 0.002, allowed = std::max(cap, shape_stage);
+  EXPECT_GT(deviation({"--max-surface-deviation", "1"}), allowed) << "the polish stays within the cap unbounded: nothing tested";
+  EXPECT_LE(deviation({"--max-surface-deviation", "0.002"}), allowed * (1 + 1e-12));
+  const auto out = (scratch / "bad.vtk").string();
+  expect_one_line_error(run_hexshape({"optimize", mesh, out, "--boundary", "slide", "--max-surface-deviation", "-0.1"}), 2,
+                        "--max-surface-deviation");
+  expect_one_line_error(run_hexshape({"optimize", mesh, out, "--boundary", "slide", "--max-surface-deviation", "2"}), 2,
+                        "--max-surface-deviation");
 }
 
 }  // namespace
