@@ -360,8 +360,11 @@ with tempfile.TemporaryDirectory() as tmp:
                   f"deviation {db['deviation']['max']:.9g} (single {sb['deviation']['max']:.9g}), {db['sliding_nodes']} sliding, "
                   f"{db['corners']} corners, {db['curves']} curves, elements per rank {d['elements_per_rank']}")
         # The colour passes alone with slide (presmoothing, the polish with lifted and pulled nodes):
-        # the single process's moves at every colour step, so the same file.
-        common = ["--json", "--threads", "1", "--boundary", "slide", "--max-iterations", "0"]
+        # the single process's moves at every colour step, so the same file. Since the polish keeps
+        # the two-sided surface distance within the surface tolerance no node ends past the default
+        # 2.5 % displacement here: a 0.5 % one makes the pull-back run (235 nodes pulled, with the
+        # bound refusing steps: its gathered boundary is checked too).
+        common = ["--json", "--threads", "1", "--boundary", "slide", "--max-iterations", "0", "--max-boundary-displacement", "0.005"]
         serial = run(["optimize", grid, os.path.join(tmp, "passes_serial.vtu"), *common])
         distributed = run(["optimize", grid, os.path.join(tmp, "passes_np.vtu"), *common], ranks=NP)
         check(serial.returncode == 0 and distributed.returncode == 0, f"slide passes: {serial.stderr} {distributed.stderr}")
