@@ -7,6 +7,7 @@
 #include "mesh/error.hpp"
 #include "mesh/mesh_file.hpp"
 #include "metrics/quality.hpp"
+#include "optimizers/optimize.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -130,13 +131,10 @@ int command_quality(const Args& argv) {
     j["mesh"] = mesh.source;
     j["kind"] = mesh.hex ? "hex" : "quad";
     j["skipped_cells"] = mesh.skipped;
-    if (deviation)
-      j["deviation"] = {{"reference", reference},
-                        {"max", deviation->max},
-                        {"mean", deviation->mean},
-                        {"max_forward", deviation->max_forward},
-                        {"max_backward", deviation->max_backward},
-                        {"diagonal", deviation->diagonal}};
+    if (deviation) {
+      j["deviation"] = optimizers::to_json(*deviation);
+      j["deviation"]["reference"] = reference;
+    }
     std::cout << j.dump(2) << "\n";
   } else {
     print_report(mesh.source, summary, mesh.hex.has_value());

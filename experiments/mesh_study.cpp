@@ -126,11 +126,6 @@ Json figures(const metrics::QualitySummary& q) {
           {"mean_condition", q.condition.count > 0 ? number_or_null(q.condition.mean) : Json(nullptr)}};
 }
 
-Json deviation_json(const boundary::SurfaceDeviation& d) {
-  return {{"max", d.max}, {"mean", d.mean}, {"max_forward", d.max_forward}, {"max_backward", d.max_backward},
-          {"diagonal", d.diagonal}};
-}
-
 std::vector<double> scaled_jacobians(const std::vector<metrics::ElementQuality>& q) {
   std::vector<double> sj(q.size());
   for (std::size_t i = 0; i < q.size(); ++i) sj[i] = q[i].scaled_jacobian;
@@ -268,7 +263,7 @@ Json run_one(const StudyRun& study_run, const std::shared_ptr<const optimizers::
     rec["after"] = figures(r.after);
     rec["no_harm_kept"] = r.no_harm ? Json(r.no_harm->t) : Json(nullptr);
     const boundary::SurfaceDeviation d = r.boundary ? r.boundary->deviation : boundary::surface_deviation(input, m);
-    rec["deviation"] = deviation_json(d);
+    rec["deviation"] = optimizers::to_json(d);
     node_distance = d.node_distance;
     if (r.boundary)
       rec["surface"] = {{"patches", r.boundary->patches}, {"curves", r.boundary->curves}, {"corners", r.boundary->corners},
@@ -393,7 +388,7 @@ Json run_mesh_study(const MeshStudySpec& spec, const RunContext& context) {
                            {"by", sm.published_by},
                            {"same_cells", same_cells},
                            {"figures", figures(metrics::summarize(published))},
-                           {"deviation", deviation_json(boundary::surface_deviation(input, published))}};
+                           {"deviation", optimizers::to_json(boundary::surface_deviation(input, published))}};
       if (same_cells) columns.emplace_back("published", scaled_jacobians(q_pub));
     }
     mrec["untangled"] = Json::array();

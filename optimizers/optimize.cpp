@@ -33,12 +33,7 @@ nlohmann::json boundary_json(const OptimizeResult& r) {
           {"corners", b.corners},
           {"sliding_nodes", b.sliding_nodes},
           {"released_nodes", b.released_nodes},
-          {"deviation",
-           {{"max", b.deviation.max},
-            {"mean", b.deviation.mean},
-            {"max_forward", b.deviation.max_forward},
-            {"max_backward", b.deviation.max_backward},
-            {"diagonal", b.deviation.diagonal}}}};
+          {"deviation", to_json(b.deviation)}};
 }
 
 }  // namespace
@@ -366,6 +361,11 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
     j["elements_per_rank"] = r.elements_per_rank;
   }
   return j;
+}
+
+nlohmann::json to_json(const boundary::SurfaceDeviation& d) {
+  return {{"max", d.max}, {"mean", d.mean}, {"max_forward", d.max_forward}, {"max_backward", d.max_backward},
+          {"diagonal", d.diagonal}};
 }
 
 }  // namespace hexshape::optimizers

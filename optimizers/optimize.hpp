@@ -175,4 +175,7 @@ NoHarmReport keep_no_worse(const std::function<metrics::QualityAssessment(double
 //  the rest are the shape stage's (the untangling stage's when it failed or ran alone).
 nlohmann::json to_json(const OptimizeResult& result, bool with_trace = false);
 
+// {max, mean, max_forward, max_backward, diagonal}: a boundary deviation as every report gives it.
+nlohmann::json to_json(const boundary::SurfaceDeviation& deviation);
+
 }  // namespace hexshape::optimizers

@@ -150,9 +150,7 @@ std::string quality(const Mesh& m) {
 std::string deviation(const Mesh& reference, const Mesh& m) {
   if (!m.hex || !reference.hex) throw InputError("deviation: compares hex meshes' boundary surfaces; a quad mesh was given");
   const boundary::SurfaceDeviation d = boundary::surface_deviation(*reference.hex, *m.hex);
-  return nlohmann::json{{"max", d.max}, {"mean", d.mean}, {"max_forward", d.max_forward},
-                        {"max_backward", d.max_backward}, {"diagonal", d.diagonal}}
-      .dump();
+  return optimizers::to_json(d).dump();
 }
 
 // ---------------------------------------------------------------------------------------------
