@@ -15,6 +15,7 @@ class FeasibleArmijo final : public LineSearch {
 
   void reserve(LineSearchWorkspace& work, int n) const override {
     work.trial.resize(n);
+    if (options_.model_step) return;  // trial_gradient: the minimizer lends its g_prev
     if (!options_.gradient_at_trials) return;
     work.trial_gradient.resize(n);
     if (options_.max_extrapolations == 0) return;
@@ -38,6 +39,7 @@ class FeasibleArmijo final : public LineSearch {
       reduce.max(largest, 2);
       resolution = 1e-15 * (largest[0] + 1e-300) / (largest[1] + 1e-300);
     }
+    if (options_.model_step) return search_model(objective, x, value, direction, initial_alpha, slope, resolution, work, abort);
     Eigen::VectorXd& trial = work.trial;
     double alpha = initial_alpha;
     for (int t = 0; t < options_.max_trials && alpha > resolution; ++t) {
@@ -78,6 +80,150 @@ class FeasibleArmijo final : public LineSearch {
   }
 
  private:
+  // An extrapolation multiplies the step by this (a value-only trial).
+  static constexpr double kModelGrowth = 4.0;
+  // The step evaluated with its gradient is kept when it lowers F by at least this share of the
+  // best value-only trial's decrease (a gradient evaluation saved against a little less decrease).
+  static constexpr double kCandidateShare = 0.5;
+
+  // The model step (LineSearchOptions::model_step). With phi(a) = F(x + a d), phi(0) = F and
+  // phi'(0) = g.d < 0, every finite value-only trial phi(a) gives the quadratic through phi(0),
+  // phi'(0), phi(a), whose minimizer is m = -phi'(0) a^2 / (2 (phi(a) - phi(0) - phi'(0) a))
+  // (+infinity when that curvature is not positive). `upper` is the shortest step known to be
+  // tangled or past the minimum (no better than the best Armijo point). The value-only trials:
+  //   - tangled (+infinity): upper = a; with an Armijo point b already, the step to take is
+  //     sqrt(b a); else a *= infeasible_factor and try again;
+  //   - a new best Armijo point b = a: while m > 4 a (the line is flatter than the model said)
+  //     and 4 a < upper, try 4 a (at most max_extrapolations times); else the step to take is m,
+  //     kept in [a/4, 4a] and below sqrt(a upper);
+  //   - not better than b (an extrapolation went past the minimum): the vertex of the parabola
+  //     through phi(0), phi(b), phi(a), kept in [0.1 a, 0.9 a];
+  //   - no Armijo point yet (the first finite trial is too long): m kept in [0.1 a, 0.5 a].
+  // That step is evaluated with its gradient and kept when it meets Armijo and lowers F by at
+  // least half as much as b (then one F and one F + g per iteration, no second evaluation of the
+  // accepted point); else b is accepted (the minimizer evaluates its gradient), or without b the
+  // search backtracks from the step with value-only trials as the paper's does. After a rejected
+  // step the model is not trusted: the next searches evaluate their step by value first (and the
+  // better of it and b is accepted), until one such step is kept. A tangled point is never
+  // accepted.
+  LineSearchResult search_model(Objective& objective, const Eigen::VectorXd& x, double value,
+                                const Eigen::VectorXd& direction, double initial_alpha, double slope, double resolution,
+                                LineSearchWorkspace& work, const std::function<bool()>& abort) {
+    LineSearchResult result;
+    result.value = value;
+    const auto armijo = [&](double a, double f) { return f < kInf && f <= value + options_.armijo * a * slope; };
+    const auto model_minimum = [&](double a, double f) {
+      const double curvature = f - value - slope * a;
+      if (!(result.model_decrease < kInf) && curvature > 0 && !armijo(a, f))
+        result.model_decrease = slope * slope * a * a / (4.0 * curvature);
+      return curvature > 0 ? -slope * a * a / (2.0 * curvature) : kInf;
+    };
+    const auto value_at = [&](double a) {
+      work.trial = x + a * direction;
+      ++result.trials;
+      return objective.value(work.trial.data());
+    };
+    double best_alpha = 0.0, best_value = value;  // the best Armijo point of the value-only trials
+    double upper = kInf;
+    double step = 0.0;  // the step the model proposes
+    int extrapolations = 0;
+    double alpha = initial_alpha;
+    while (result.trials < options_.max_trials && alpha > resolution) {
+      const double f = value_at(alpha);
+      if (!(f < kInf)) {
+        upper = alpha;
+        if (best_alpha > 0.0) {
+          step = std::sqrt(best_alpha * alpha);
+          break;
+        }
+        alpha *= options_.infeasible_factor;
+        if (abort && abort()) return aborted(result, value);
+        continue;
+      }
+      const double m = model_minimum(alpha, f);
+      if (armijo(alpha, f) && f < best_value) {
+        best_alpha = alpha;
+        best_value = f;
+        if (m > kModelGrowth * alpha && kModelGrowth * alpha < upper && extrapolations < options_.max_extrapolations) {
+          ++extrapolations;
+          alpha *= kModelGrowth;
+          continue;
+        }
+        step = std::clamp(m, alpha / kModelGrowth, kModelGrowth * alpha);
+        if (upper < kInf) step = std::min(step, std::sqrt(alpha * upper));
+        break;
+      }
+      upper = std::min(upper, alpha);
+      step = best_alpha > 0.0
+                 ? std::clamp(parabola_vertex(value, best_alpha, best_value, alpha, f), 0.1 * alpha, 0.9 * alpha)
+                 : std::clamp(m, 0.1 * alpha, 0.5 * alpha);
+      break;
+    }
+    if (step > 0.0 && result.trials < options_.max_trials) {
+      double f;
+      if (trust_model_) {
+        work.trial = x + step * direction;
+        work.trial_gradient.resize(x.size());
+        f = objective.value_and_gradient(work.trial.data(), work.trial_gradient.data());
+        ++result.trials;
+        if (armijo(step, f) && (best_alpha == 0.0 || f - value <= kCandidateShare * (best_value - value))) {
+          result.alpha = step;
+          result.value = f;
+          result.has_gradient = true;
+          return result;
+        }
+        trust_model_ = false;
+      } else {
+        f = value_at(step);
+        // Trusted again once its step would have been kept.
+        if (armijo(step, f) && (best_alpha == 0.0 || f - value <= kCandidateShare * (best_value - value)))
+          trust_model_ = true;
+        if (armijo(step, f) && f < best_value) {
+          best_alpha = step;
+          best_value = f;
+        }
+      }
+      if (best_alpha == 0.0) {
+        // Backtrack from the step, value only, as the paper's search does.
+        alpha = f < kInf ? std::clamp(model_minimum(step, f), 0.1 * step, 0.5 * step) : options_.infeasible_factor * step;
+        if (abort && abort()) return aborted(result, value);
+        while (result.trials < options_.max_trials && alpha > resolution) {
+          const double fa = value_at(alpha);
+          if (armijo(alpha, fa)) {
+            best_alpha = alpha;
+            best_value = fa;
+            break;
+          }
+          alpha = fa < kInf ? std::clamp(model_minimum(alpha, fa), 0.1 * alpha, 0.5 * alpha)
+                            : options_.infeasible_factor * alpha;
+          if (abort && abort()) return aborted(result, value);
+        }
+      }
+    }
+    if (best_alpha == 0.0) return result;  // alpha 0: no acceptable step
+    work.trial = x + best_alpha * direction;
+    result.alpha = best_alpha;
+    result.value = best_value;
+    result.has_gradient = false;
+    return result;
+  }
+
+  // The vertex of the parabola through (0, f0), (b, fb), (a, fa), 0 < b < a, fb < f0, fb <= fa.
+  static double parabola_vertex(double f0, double b, double fb, double a, double fa) {
+    const double p = b * (fb - fa), q = (b - a) * (fb - f0);
+    const double denominator = p - q;
+    if (!(denominator != 0.0)) return b;
+    return b - 0.5 * (b * p - (b - a) * q) / denominator;
+  }
+
+  static LineSearchResult aborted(LineSearchResult result, double value) {
+    result.aborted = true;
+    result.alpha = 0.0;
+    result.value = value;
+    result.has_gradient = false;
+    return result;
+  }
+
   double evaluate(Objective& objective, const Eigen::VectorXd& point, Eigen::VectorXd& g) const {
     return options_.gradient_at_trials ? objective.value_and_gradient(point.data(), g.data())
                                        : objective.value(point.data());
@@ -103,6 +249,9 @@ class FeasibleArmijo final : public LineSearch {
   }
 
   LineSearchOptions options_;
+  // model_step: whether the model's step is evaluated with its gradient at once (it was kept the
+  // last time it was tried), or by value first.
+  bool trust_model_ = true;
 };
 
 class StrongWolfe final : public LineSearch {

@@ -9,6 +9,12 @@
 //                    [0.1 a, 0.5 a] (or is a / 2 without interpolation); after an infeasible one
 //                    it is `infeasible_factor` a. A first trial that is accepted is doubled while
 //                    F keeps decreasing (extrapolation).
+//                    With `model_step` (not the paper's; worst-cg's option) the search is instead
+//                    built to need one F and one F + gradient per iteration: value-only trials
+//                    until one is finite, then the step goes to the minimizer of the quadratic
+//                    through F(0), F'(0) and F(a) (a value-only trial at 4 a first while that
+//                    minimizer lies beyond 4 a), and that step is evaluated with its gradient, so
+//                    the accepted point needs no second evaluation; see search_model in the source.
 //   strong-wolfe     Nocedal and Wright, Numerical Optimization, Alg. 3.5 / 3.6: bracketing with
 //                    doubling, then a zoom with safeguarded quadratic interpolation, until
 //                    F(x + a d) <= F(x) + c1 a g.d and |g(x + a d).d| <= c2 |g.d|. For objectives
@@ -49,6 +55,8 @@ struct LineSearchOptions {
   // feasible-armijo: give up once the step is below the resolution of x (x + a d == x to
   // rounding); false: only the trial budget ends the search.
   bool stop_at_resolution = true;
+  // feasible-armijo: the model step above instead of the paper's doubling (false: the paper's).
+  bool model_step = false;
 
   bool IsValid(std::string* error) const;
 };

@@ -131,6 +131,9 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
     // Every direction falls back to -g, so a non-descent d means g = 0.
     if (!(slope < 0.0)) return done(Status::kConverged, "zero gradient (stationary point)", false, f);
     double scaled = options.initial_step_length / (reduce.max_abs(d) + 1e-300);
+    // The model step's trial gradient goes into g_prev's storage, dead until the step is taken
+    // (the direction is made): one vector of n less (24 MB at 100^3).
+    if (options.line_search.model_step) work.trial_gradient.swap(g_prev);
     LineSearchResult step =
         line_search->search(counted, x, f, g, d, direction->initial_step(slope, scaled, history), work, abort);
     int trials = step.trials;
@@ -147,12 +150,13 @@ void Solve(const MinimizerOptions& options, Objective& objective, Eigen::VectorX
       if (step.aborted) return done(*limit, "", true, f);
       if (step.alpha == 0.0) return no_step(step);
     }
+    if (options.line_search.model_step) work.trial_gradient.swap(g_prev);
     history = {step.alpha, slope};
     const double previous = f;
     x.swap(work.trial);  // work.trial: the previous iterate until the next search
     g_prev.swap(g);
     if (step.has_gradient) {
-      g.swap(work.trial_gradient);
+      if (!options.line_search.model_step) g.swap(work.trial_gradient);  // model step: g_prev's storage, now g's
       f = step.value;
     } else {
       f = counted.value_and_gradient(x.data(), g.data());

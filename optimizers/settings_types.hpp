@@ -64,6 +64,11 @@ struct WorstCgSettings {
   // order had all below 5), which doubled the shape stage's evaluations; the third sweep is
   // cheap (bad cells' nodes only) and ends where node order did (bench/README.md).
   int presmooth_sweeps = 3;
+  // The stages' line search: "paper" (paper-cg's feasible Armijo, doubling an accepted first
+  // trial) or "model" (the same rejection of tangled trials, but the step taken to the
+  // minimizer of a quadratic fitted along the line and evaluated with its gradient: about one F
+  // and one F + gradient per iteration; line_search.hpp, model_step).
+  std::string line_search = "paper";
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -76,6 +81,7 @@ struct WorstCgSettings {
     v.field("stall_stages", s.stall_stages, 0, 12);
     v.field("presmooth_above", s.presmooth_above, 1.0, 1e300);
     v.field("presmooth_sweeps", s.presmooth_sweeps, 0, 100);
+    v.field("line_search", s.line_search, {"paper", "model"});
   }
   static WorstCgSettings parse(const nlohmann::json& settings) { return parse_settings<WorstCgSettings>(settings, "worst-cg"); }
   bool IsValid(std::string* why) const { return check_fields(*this, why); }

@@ -53,7 +53,8 @@ class WorstCg final : public Optimizer {
     const double presmooth_above = settings.presmooth_above;
     const int presmooth_sweeps = settings.presmooth_sweeps;
 
-    const MinimizerOptions cg = paper_cg_minimizer(PaperCgSettings{}, problem);
+    MinimizerOptions cg = paper_cg_minimizer(PaperCgSettings{}, problem);
+    cg.line_search.model_step = settings.line_search == "model";
     IterationMonitor monitor(problem, options, name());
     if (presmooth_sweeps > 0) {
       const NodeColours& colours = problem.node_colours();
