@@ -39,19 +39,29 @@ class FeasibleArmijo final : public LineSearch {
       reduce.max(largest, 2);
       resolution = 1e-15 * (largest[0] + 1e-300) / (largest[1] + 1e-300);
     }
-    if (options_.model_step) return search_model(objective, x, value, direction, initial_alpha, slope, resolution, work, abort);
+    if (options_.model_step && trust_model_)
+      return search_model(objective, x, value, direction, initial_alpha, slope, resolution, work, abort);
     Eigen::VectorXd& trial = work.trial;
     double alpha = initial_alpha;
+    double first_alpha = 0.0, first_value = kInf;  // model_step: the first finite trial
     for (int t = 0; t < options_.max_trials && alpha > resolution; ++t) {
       trial = x + alpha * direction;
       const double f = evaluate(objective, trial, work.trial_gradient);
       ++result.trials;
+      if (f < kInf && first_alpha == 0.0) first_alpha = alpha, first_value = f;
       if (f < kInf && f <= value + options_.armijo * alpha * slope) {
         result.alpha = alpha;
         result.value = f;
         result.has_gradient = options_.gradient_at_trials;
         if (t == 0) extrapolate(objective, x, direction, work, result);
         if (!options_.gradient_at_trials) trial = x + result.alpha * direction;
+        if (options_.model_step) {
+          // Trust the model again when its step from the first finite trial is within a factor
+          // 2 of the step found here (which is within a factor 2 of the line's minimum).
+          const double curvature = first_value - value - slope * first_alpha;
+          const double m = curvature > 0 ? -slope * first_alpha * first_alpha / (2.0 * curvature) : kInf;
+          trust_model_ = m >= 0.5 * result.alpha && m <= 2.0 * result.alpha;
+        }
         return result;
       }
       double next;
@@ -103,9 +113,11 @@ class FeasibleArmijo final : public LineSearch {
   // least half as much as b (then one F and one F + g per iteration, no second evaluation of the
   // accepted point); else b is accepted (the minimizer evaluates its gradient), or without b the
   // search backtracks from the step with value-only trials as the paper's does. After a rejected
-  // step the model is not trusted: the next searches evaluate their step by value first (and the
-  // better of it and b is accepted), until one such step is kept. A tangled point is never
-  // accepted.
+  // step the model is not trusted: the next searches are the paper's (which doubles an accepted
+  // first trial: far from the optimum, near-degenerate cells make F along d far from a
+  // quadratic, and the long steps the doubling finds lower F more), until the model's step from
+  // one's first finite trial lies within a factor 2 of the step it found. A tangled point is
+  // never accepted.
   LineSearchResult search_model(Objective& objective, const Eigen::VectorXd& x, double value,
                                 const Eigen::VectorXd& direction, double initial_alpha, double slope, double resolution,
                                 LineSearchWorkspace& work, const std::function<bool()>& abort) {
@@ -160,29 +172,17 @@ class FeasibleArmijo final : public LineSearch {
       break;
     }
     if (step > 0.0 && result.trials < options_.max_trials) {
-      double f;
-      if (trust_model_) {
-        work.trial = x + step * direction;
-        work.trial_gradient.resize(x.size());
-        f = objective.value_and_gradient(work.trial.data(), work.trial_gradient.data());
-        ++result.trials;
-        if (armijo(step, f) && (best_alpha == 0.0 || f - value <= kCandidateShare * (best_value - value))) {
-          result.alpha = step;
-          result.value = f;
-          result.has_gradient = true;
-          return result;
-        }
-        trust_model_ = false;
-      } else {
-        f = value_at(step);
-        // Trusted again once its step would have been kept.
-        if (armijo(step, f) && (best_alpha == 0.0 || f - value <= kCandidateShare * (best_value - value)))
-          trust_model_ = true;
-        if (armijo(step, f) && f < best_value) {
-          best_alpha = step;
-          best_value = f;
-        }
+      work.trial = x + step * direction;
+      work.trial_gradient.resize(x.size());
+      const double f = objective.value_and_gradient(work.trial.data(), work.trial_gradient.data());
+      ++result.trials;
+      if (armijo(step, f) && (best_alpha == 0.0 || f - value <= kCandidateShare * (best_value - value))) {
+        result.alpha = step;
+        result.value = f;
+        result.has_gradient = true;
+        return result;
       }
+      trust_model_ = false;
       if (best_alpha == 0.0) {
         // Backtrack from the step, value only, as the paper's search does.
         alpha = f < kInf ? std::clamp(model_minimum(step, f), 0.1 * step, 0.5 * step) : options_.infeasible_factor * step;

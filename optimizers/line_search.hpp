@@ -14,7 +14,9 @@
 //                    until one is finite, then the step goes to the minimizer of the quadratic
 //                    through F(0), F'(0) and F(a) (a value-only trial at 4 a first while that
 //                    minimizer lies beyond 4 a), and that step is evaluated with its gradient, so
-//                    the accepted point needs no second evaluation; see search_model in the source.
+//                    the accepted point needs no second evaluation. After a rejected model step
+//                    the searches are the paper's until the model predicts their step again
+//                    (a factor 2); see search_model in the source.
 //   strong-wolfe     Nocedal and Wright, Numerical Optimization, Alg. 3.5 / 3.6: bracketing with
 //                    doubling, then a zoom with safeguarded quadratic interpolation, until
 //                    F(x + a d) <= F(x) + c1 a g.d and |g(x + a d).d| <= c2 |g.d|. For objectives

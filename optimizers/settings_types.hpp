@@ -64,11 +64,13 @@ struct WorstCgSettings {
   // order had all below 5), which doubled the shape stage's evaluations; the third sweep is
   // cheap (bad cells' nodes only) and ends where node order did (bench/README.md).
   int presmooth_sweeps = 3;
-  // The stages' line search: "paper" (paper-cg's feasible Armijo, doubling an accepted first
-  // trial) or "model" (the same rejection of tangled trials, but the step taken to the
-  // minimizer of a quadratic fitted along the line and evaluated with its gradient: about one F
-  // and one F + gradient per iteration; line_search.hpp, model_step).
-  std::string line_search = "paper";
+  // The stages' line search: "model" (paper-cg's feasible Armijo search, rejecting tangled
+  // trials, but the step taken to the minimizer of a quadratic fitted along the line and
+  // evaluated with its gradient: about one F and one F + gradient per iteration; the paper's
+  // doubling while the model mispredicts; line_search.hpp, model_step) or "paper" (paper-cg's
+  // search as it is). "model" halved the evaluations of converged grid runs and of the real
+  // meshes' runs (bench/README.md, evals15e).
+  std::string line_search = "model";
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {

@@ -40,6 +40,7 @@ std::vector<nlohmann::json> bad_settings() {
       {{"initial_step", "long"}},
       {{"tolerance", -1.0}},
       {{"scheme", "sor"}},
+      {{"line_search", "wolfe"}},
       {{"stages", 2.5}},
       {{"growth", 100.0}},
       {{"memory", 0}},
@@ -77,6 +78,8 @@ TEST(Settings, MessagesNameTheKey) {
             "settings.relaxation: unknown setting for smart-laplace (known: record_every, tolerance)");
   EXPECT_EQ(error_of([] { optimizers::validate_settings("worst-cg", {{"stages", 13}}); }),
             "settings.stages: expected an integer in [1, 12]");
+  EXPECT_EQ(error_of([] { optimizers::validate_settings("worst-cg", {{"line_search", "wolfe"}}); }),
+            "settings.line_search: expected one of model, paper");
   // Checks that need the algorithm: a global NLopt algorithm needs a box, and gets one by default.
   EXPECT_EQ(error_of([] { optimizers::validate_settings("nlopt:GN_DIRECT", {{"bound", 0.0}}); }),
             "nlopt:GN_DIRECT: a global algorithm needs settings.bound > 0 (a box around the start)");
