@@ -67,10 +67,13 @@ struct WorstCgSettings {
   // The stages' line search: "model" (paper-cg's feasible Armijo search, rejecting tangled
   // trials, but the step taken to the minimizer of a quadratic fitted along the line and
   // evaluated with its gradient: about one F and one F + gradient per iteration; the paper's
-  // doubling while the model mispredicts; line_search.hpp, model_step) or "paper" (paper-cg's
-  // search as it is). "model" halved the evaluations of converged grid runs and of the real
-  // meshes' runs (bench/README.md, evals15e).
-  std::string line_search = "model";
+  // doubling while the model mispredicts; line_search.hpp, model_step), "paper" (paper-cg's
+  // search as it is), or "auto": "model" with a fixed boundary, "paper" when the boundary slides.
+  // With a fixed boundary "model" halved the evaluations of converged grid runs and of the real
+  // meshes' runs; with --boundary slide it gave dragon_in a far better worst kappa and min SJ
+  // but a two-sided surface deviation 12 % larger, past the published result's (bench/README.md,
+  // evals15e), so sliding runs keep the paper's search.
+  std::string line_search = "auto";
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -83,7 +86,7 @@ struct WorstCgSettings {
     v.field("stall_stages", s.stall_stages, 0, 12);
     v.field("presmooth_above", s.presmooth_above, 1.0, 1e300);
     v.field("presmooth_sweeps", s.presmooth_sweeps, 0, 100);
-    v.field("line_search", s.line_search, {"paper", "model"});
+    v.field("line_search", s.line_search, {"auto", "model", "paper"});
   }
   static WorstCgSettings parse(const nlohmann::json& settings) { return parse_settings<WorstCgSettings>(settings, "worst-cg"); }
   bool IsValid(std::string* why) const { return check_fields(*this, why); }

@@ -54,7 +54,8 @@ class WorstCg final : public Optimizer {
     const int presmooth_sweeps = settings.presmooth_sweeps;
 
     MinimizerOptions cg = paper_cg_minimizer(PaperCgSettings{}, problem);
-    cg.line_search.model_step = settings.line_search == "model";
+    cg.line_search.model_step =
+        settings.line_search == "model" || (settings.line_search == "auto" && !problem.options().surface);
     IterationMonitor monitor(problem, options, name());
     if (presmooth_sweeps > 0) {
       const NodeColours& colours = problem.node_colours();

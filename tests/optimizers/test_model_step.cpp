@@ -1,5 +1,5 @@
 // worst-cg's line search, the feasible Armijo search with a model step (line_search.hpp,
-// LineSearchOptions::model_step; worst-cg's setting line_search "model", its default): the step
+// LineSearchOptions::model_step; worst-cg's setting line_search "model", its default "auto" with a fixed boundary): the step
 // goes to the minimizer of the quadratic through F(0), F'(0) and a value-only trial and is
 // evaluated with its gradient, so an iteration costs one F and one F + gradient where the paper's
 // search doubles an accepted first trial (two or more F, then F + gradient); a tangled trial is

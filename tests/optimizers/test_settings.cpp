@@ -79,7 +79,7 @@ TEST(Settings, MessagesNameTheKey) {
   EXPECT_EQ(error_of([] { optimizers::validate_settings("worst-cg", {{"stages", 13}}); }),
             "settings.stages: expected an integer in [1, 12]");
   EXPECT_EQ(error_of([] { optimizers::validate_settings("worst-cg", {{"line_search", "wolfe"}}); }),
-            "settings.line_search: expected one of model, paper");
+            "settings.line_search: expected one of auto, model, paper");
   // Checks that need the algorithm: a global NLopt algorithm needs a box, and gets one by default.
   EXPECT_EQ(error_of([] { optimizers::validate_settings("nlopt:GN_DIRECT", {{"bound", 0.0}}); }),
             "nlopt:GN_DIRECT: a global algorithm needs settings.bound > 0 (a box around the start)");
