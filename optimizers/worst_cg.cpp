@@ -6,7 +6,9 @@
 // their maximum as q grows. Each stage starts where the previous one ended; the iterate with
 // the lowest worst element condition is returned. Floor and culling still apply. Each stage is
 // paper-cg's minimizer on its own Objective (ProblemObjective with the stage's power); the
-// Problem itself is never changed.
+// Problem itself is never changed. The stages' line search is paper-cg's with its model step
+// (line_search.hpp, model_step: about one F and one F + gradient per iteration instead of the
+// paper's doubling) unless the boundary slides or the setting `line_search` says otherwise.
 //
 // When to stop: the L^q objectives are means of growing powers, which go on decreasing long
 // after the worst element stopped moving (on the polycube meshes of meshes/real, 300-400
