@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace hexshape::optimizers {
@@ -386,6 +387,33 @@ class Polisher {
     return q;
   }
 
+  // local(v) when a trial position is acceptable (untangled, smallest SJ above `sj_above`, worst
+  // kappa/3 at most `kappa_cap`), computed as local() computes it, so the same bits; nothing
+  // when it is not. Most trials fail (the last iteration of every visit tries 12 steps in
+  // vain), and a failing one is refused at its first corner or centre that decides it (one
+  // at or below `sj_above`, one above the cap or tangled: the minimum or the maximum over all
+  // of them is then decided too), instead of after measuring every cell around the node.
+  std::optional<Local> acceptable(int v, double sj_above, double kappa_cap) const {
+    Local q;
+    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
+      const Eigen::Matrix<double, 3, 8> x = mesh::cell_points(mesh_, topology_.node_cells[e]);
+      const int lv = topology_.node_corners[e];
+      for (int k = 0; k < 8; ++k) {
+        if (!depends(k, lv)) continue;
+        const Corner c = corner_of(x, k);
+        if (c.sj <= sj_above || c.kappa > kappa_cap || !(c.kappa < kInf)) return std::nullopt;
+        q.sj = std::min(q.sj, c.sj);
+        q.kappa = std::max(q.kappa, c.kappa);
+        q.tangled |= !(c.kappa < kInf);
+      }
+      const double centre = centre_sj(x);
+      if (centre <= sj_above) return std::nullopt;
+      q.sj = std::min(q.sj, centre);
+    }
+    if (q.tangled || !(q.sj > sj_above) || !(q.kappa <= kappa_cap)) return std::nullopt;
+    return q;
+  }
+
   // Tangent basis of a sliding node at p (3 columns: the identity, for a free node and for a
   // sliding node off the surface).
   Eigen::Matrix3d tangent_projector(int v, const Eigen::Vector3d& p) const {
@@ -705,10 +733,10 @@ class Polisher {
         const Eigen::Vector3d q = place(v, p + step * direction);
         if (!near_enough(v, q, distance)) continue;
         mesh_.points.col(v) = q;
-        const Local next = local(v);
-        if (!next.tangled && next.sj > now.sj + kMinGain && next.kappa <= kappa_cap && within_bound(v)) {
+        const std::optional<Local> next = acceptable(v, now.sj + kMinGain, kappa_cap);
+        if (next && within_bound(v)) {
           moved = true;
-          after_step = next;
+          after_step = *next;
         }
       }
       if (!moved) {
