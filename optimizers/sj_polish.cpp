@@ -194,6 +194,15 @@ class Polisher {
         if (options.surface->kind(v) == NodeKind::kCorner && used && !fixed) free_[v] = mesh.num_points();
       }
     }
+    // Remembering failed visits needs every move of a node around v to be seen here: not with
+    // a surface (lifting, the pull-back, the two-sided bound's witnesses) nor distributed (the
+    // exchange moves the ghost nodes).
+    if (!options.surface && !options.distribution) {
+      moved_at_.assign(mesh.num_points(), -1);
+      failed_at_.assign(mesh.num_points(), -1);
+      failed_cap_.assign(mesh.num_points(), 0.0);
+      failed_trade_.assign(mesh.num_points(), 0);
+    }
   }
 
   SjPolishReport run() {
@@ -278,6 +287,7 @@ class Polisher {
         const std::vector<int>& group = groups[c];
         const int n = static_cast<int>(group.size());
         long accepted = 0;
+        ++colour_step_;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads) reduction(+ : accepted) if (n >= 64)
         for (int t = 0; t < n; ++t) accepted += improve(group[t]);
         moves += accepted;
@@ -714,6 +724,22 @@ class Polisher {
       const bool may_trade = now.sj <= sweep_lowest_ + options_.trade_band &&
                              (!options_.surface || options_.surface->kind(v) == NodeKind::kInterior);
       const double kappa_cap = may_trade ? std::max(now.kappa, sweep_worst_) : now.kappa;
+      if (iteration == 0 && !failed_at_.empty()) {
+        // A visit is a function of the positions of the nodes of the cells around v, of
+        // may_trade and of the cap: one that failed (moved nothing) fails again while none of
+        // them changed, so it is not made again (the same result, only sooner).
+        if (failed_at_[v] >= 0 && failed_trade_[v] == may_trade && failed_cap_[v] == kappa_cap && !moved_around(v, failed_at_[v]))
+          return 0;
+        failed_at_[v] = -1;
+      }
+      const auto fail = [&] {
+        if (iteration == 0 && !failed_at_.empty()) {
+          failed_at_[v] = colour_step_;
+          failed_trade_[v] = may_trade;
+          failed_cap_[v] = kappa_cap;
+        }
+        return accepted;
+      };
       gradients_.clear();
       for_each_cell_around(v, [&](const Eigen::Matrix<double, 3, 8>& x, int lv) {
         for (int k = 0; k < 8; ++k) {
@@ -723,10 +749,10 @@ class Polisher {
           if (c.kappa >= kKappaNear * kappa_cap) add(-(P * corner_kappa_gradient(x, k, lv)));
         }
       });
-      if (gradients_.empty()) return accepted;
+      if (gradients_.empty()) return fail();
       const Eigen::Vector3d z = min_norm_point(gradients_);
       const double norm = z.norm();
-      if (!(norm > 1e-9)) return accepted;  // stationary for the local minimum
+      if (!(norm > 1e-9)) return fail();  // stationary for the local minimum
       const Eigen::Vector3d direction = z / norm;
       bool moved = false;
       for (int trial = 0; trial < 12 && !moved; ++trial, step *= 0.5) {
@@ -741,13 +767,22 @@ class Polisher {
       }
       if (!moved) {
         mesh_.points.col(v) = p;
-        return accepted;
+        return fail();
       }
+      if (!moved_at_.empty()) moved_at_[v] = colour_step_;
       ++accepted;
       step *= 4.0;  // the loop halved it once past the accepted step
       step = std::min(step, 0.25 * shortest);
     }
     return accepted;
+  }
+
+  // Whether a node of a cell around v moved at or after colour step `since`.
+  bool moved_around(int v, int since) const {
+    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
+      for (int u : mesh_.cells[topology_.node_cells[e]])
+        if (moved_at_[u] >= since) return true;
+    return false;
   }
 
   mesh::HexMesh& mesh_;
@@ -775,6 +810,13 @@ class Polisher {
   std::vector<double> node_bound_;
   // The mesh's min SJ and worst kappa/3 at the start of the current sweep.
   double sweep_lowest_ = 0.0, sweep_worst_ = 0.0;
+  // Failed visits remembered (fixed boundary, one process; empty otherwise): colour steps are
+  // numbered; per node the step of its last move, and of its last visit that moved nothing
+  // (-1: none kept) with that visit's may_trade and kappa cap.
+  int colour_step_ = 0;
+  std::vector<int> moved_at_, failed_at_;
+  std::vector<double> failed_cap_;
+  std::vector<std::uint8_t> failed_trade_;
 };
 
 thread_local std::vector<Eigen::Vector3d> Polisher::gradients_;
