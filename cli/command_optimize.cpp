@@ -101,6 +101,7 @@ int command_optimize(const Args& argv) {
   optimizers::OptimizeRequest request;
   std::string preset_name = "fast", optimizer;
   double floor = -1.0;
+  double target_budget = -1.0;
   bool json = false, quiet = false, no_cull = false, cull = false, in_place = false, to_convergence = false,
        write_partial = false, paper = false, allow_worse = false, no_sj_polish = false;
   Arguments args("optimize", "IN OUT [options]",
@@ -134,6 +135,10 @@ int command_optimize(const Args& argv) {
   args.flag("--cull", "cull: move only the nodes of elements at or above P (default: the preset's)", &cull);
   args.flag("--no-cull", "optimize over all elements", &no_cull);
   args.flag("--converge", "ignore P as a stopping test and run to the optimizer's own convergence", &to_convergence);
+  args.option("--target-budget", "N",
+              "past P, go on converging while evaluations x active cells stay below N cell-evaluations\n"
+              "(default: the preset's: fast 250000, so small meshes converge; paper 0: stop at P)",
+              &target_budget);
   args.option("--gradient", "analytic|numerical", "gradient (default: the preset's): analytic or finite differences (the paper's)",
               &gradient);
   args.option("--time-limit", "SECONDS", "stop after this much wall time (the paper's q), untangling included",
@@ -211,6 +216,11 @@ int command_optimize(const Args& argv) {
     request.problem.floor = floor;
   }
   if (cull || no_cull) request.problem.cull = cull;
+  if (args.given("--target-budget")) {
+    if (!(target_budget >= 0.0 && target_budget <= 1e18 && target_budget == std::floor(target_budget)))
+      throw UsageError("--target-budget: expected a whole number of cell-evaluations >= 0");
+    request.options.target_budget = static_cast<long>(target_budget);
+  }
   request.problem.measure = optimizers::parse_element_measure(measure);
   if (args.given("--gradient")) request.problem.gradient = optimizers::parse_gradient_mode(gradient);
   request.options.stop_at_target = !to_convergence;

@@ -44,6 +44,15 @@ std::optional<Status> IterationMonitor::check_limits() const {
   return local_limits(interrupted, out_of_time, out_of_evaluations);
 }
 
+bool IterationMonitor::within_target_budget(int iteration) const {
+  if (options_.target_budget <= 0) return false;
+  // Cell-evaluations spent: the problem's evaluations (all stages of a staged optimizer) times
+  // its active cells; an optimizer that evaluates nothing (laplace) is held by its iterations.
+  const long cells = std::max(1L, problem_.total_active_cells());
+  const long allowed = options_.target_budget / cells;
+  return problem_.evaluations() < allowed && iteration < allowed;
+}
+
 std::optional<Status> IterationMonitor::record(int iteration, const double* x, double objective, const double* g) {
   if (options_.on_iterate) options_.on_iterate(x);
   // The run's first row is the assessment of the start (the one optimize() reports as before).
@@ -80,7 +89,8 @@ std::optional<Status> IterationMonitor::record(int iteration, const double* x, d
     last_progress_ = row.seconds;
   }
 
-  if (options_.stop_at_target && last_quality_.max_condition < problem_.target()) return Status::kTargetReached;
+  if (options_.stop_at_target && last_quality_.max_condition < problem_.target() && !within_target_budget(iteration))
+    return Status::kTargetReached;
   if (have_gradient && row.max_gradient <= options_.gradient_tolerance) return Status::kConverged;
   if (options_.objective_tolerance > 0 && std::isfinite(previous_objective_) &&
       previous_objective_ - objective <= options_.objective_tolerance * (std::abs(objective) + 1e-300))

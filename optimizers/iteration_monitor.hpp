@@ -31,6 +31,8 @@ class IterationMonitor {
   const IterateQuality& last_quality() const { return last_quality_; }
   const OptimizerOptions& options() const { return options_; }
   static std::string describe(Status status);
+  // Whether a run whose iterate is below p goes on (OptimizerOptions::target_budget).
+  bool within_target_budget(int iteration) const;
 
  private:
   Problem& problem_;

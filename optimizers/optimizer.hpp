@@ -50,6 +50,13 @@ struct OptimizerOptions {
   // Stop when an iteration decreases F by less than this fraction of |F| + 1e-300.
   double objective_tolerance = 0.0;
   bool stop_at_target = true;  // stop as soon as the worst element condition is below p
+  // With stop_at_target: past p, go on (to the optimizer's own convergence) while the work
+  // spent, the problem's evaluations times its active cells (over all processes), is below this
+  // many cell-evaluations; the first iterate below p once it is spent ends the run. A count of
+  // evaluations, not seconds, so the result does not depend on timing or threads: a small mesh
+  // converges, one whose evaluations to reach p already cost the budget stops at p as without
+  // it. 0: stop at p (the paper's procedure). The fast preset sets it (presets.cpp).
+  long target_budget = 0;
   // Stop (kConverged) when the worst element condition w has not come closer to its ideal, 1, by
   // this fraction of its excess (w - 1 below (1 - stall_tolerance) (w_best - 1)) in
   // stall_iterations accepted iterations (0: never). worst-cg's stages stop on it.

@@ -257,6 +257,15 @@ class Polisher {
       report.seconds = elapsed();
       return report;  // tangled: not this stage's job
     }
+    // No SJ exceeds 1, so within `tolerance` of it a sweep can raise the min SJ by less than the
+    // tolerance, and every cell's shortfall below the band stays above band - tolerance, so the
+    // total shortfall falls by less than kDeficitProgress: the first sweep would end the stage
+    // having gained nothing that counts. A mesh that converged to the ideal skips it (on the
+    // biased Mesquite block, 729 visits that each end at a stationary point).
+    if (1.0 - report.min_sj_before < options_.tolerance && options_.tolerance < kDeficitProgress * options_.band) {
+      report.seconds = elapsed();
+      return report;
+    }
     const bool bounded = options_.surface && options_.anchor && options_.max_deviation < kInf;
     if (bounded) setup_bound();
     double lowest = report.min_sj_before;
