@@ -348,6 +348,7 @@ nlohmann::json to_json(const OptimizeResult& r, bool with_trace) {
                                                      {"sweeps", r.sj_polish->sweeps},
                                                      {"moves", r.sj_polish->moves},
                                                      {"visits", r.sj_polish->visits},
+                                                     {"skipped_visits", r.sj_polish->skipped},
                                                      {"lifted_nodes", r.sj_polish->lifted},
                                                      {"pulled_nodes", r.sj_polish->pulled},
                                                      {"deviation_refusals", r.sj_polish->deviation_refusals},

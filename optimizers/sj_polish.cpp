@@ -197,7 +197,7 @@ class Polisher {
     // Remembering failed visits needs every move of a node around v to be seen here: not with
     // a surface (lifting, the pull-back, the two-sided bound's witnesses) nor distributed (the
     // exchange moves the ghost nodes).
-    if (!options.surface && !options.distribution) {
+    if (options.remember_failed_visits && !options.surface && !options.distribution) {
       moved_at_.assign(mesh.num_points(), -1);
       failed_at_.assign(mesh.num_points(), -1);
       failed_cap_.assign(mesh.num_points(), 0.0);
@@ -315,8 +315,10 @@ class Polisher {
       report.pulled = pull_back(report.min_sj_after, report.worst_condition_after);
       if (report.pulled > 0) std::tie(report.min_sj_after, report.worst_condition_after) = measure();
     }
-    double counts[3] = {static_cast<double>(moves), static_cast<double>(lifted_), static_cast<double>(refusals_)};
-    reduce.sum(counts, 3);
+    double counts[4] = {static_cast<double>(moves), static_cast<double>(lifted_), static_cast<double>(refusals_),
+                        static_cast<double>(skipped_)};
+    reduce.sum(counts, 4);
+    report.skipped = static_cast<long>(counts[3]);
     report.moves = static_cast<long>(counts[0]);
     report.lifted = static_cast<int>(counts[1]);
     report.deviation_refusals = static_cast<long>(counts[2]);
@@ -737,8 +739,10 @@ class Polisher {
         // A visit is a function of the positions of the nodes of the cells around v, of
         // may_trade and of the cap: one that failed (moved nothing) fails again while none of
         // them changed, so it is not made again (the same result, only sooner).
-        if (failed_at_[v] >= 0 && failed_trade_[v] == may_trade && failed_cap_[v] == kappa_cap && !moved_around(v, failed_at_[v]))
+        if (failed_at_[v] >= 0 && failed_trade_[v] == may_trade && failed_cap_[v] == kappa_cap && !moved_around(v, failed_at_[v])) {
+          skipped_.fetch_add(1, std::memory_order_relaxed);
           return 0;
+        }
         failed_at_[v] = -1;
       }
       const auto fail = [&] {
@@ -803,6 +807,7 @@ class Polisher {
   std::vector<std::uint8_t> off_;  // per node: moves in space, not on the surface (off_surface > 0)
   double off_limit_ = 0.0;         // off_surface in the mesh's units
   std::atomic<int> lifted_{0};
+  std::atomic<long> skipped_{0};
   mutable std::atomic<long> refusals_{0};
   int threads_ = 1;
   // The two-sided bound (max_deviation): the boundary quads of the whole mesh (those of the own

@@ -97,6 +97,10 @@ struct SjPolishOptions {
   // the piece's numbering): each process moves the nodes it owns, and the result is the single
   // process's (the pull-back's nodes decided one after another in the single process's order).
   std::shared_ptr<const Distribution> distribution;
+  // A visit that moved nothing is not made again while no node of the cells around it has
+  // moved and its kappa cap is the same (it would fail again: the same result, sooner). Fixed
+  // boundary on one process only (with a surface or distributed it is off whatever this says).
+  bool remember_failed_visits = true;
   // Set: the node colours come from this cache (shared with the run's shape stage, whose
   // presmoothing sweeps the same colours: ProblemOptions::colours); unset: computed here.
   std::shared_ptr<NodeColourCache> colours;
@@ -108,6 +112,7 @@ struct SjPolishReport {
   int sweeps = 0;
   long moves = 0;   // accepted node moves
   long visits = 0;  // node visits over all sweeps
+  long skipped = 0; // of those, failed visits not made again (remember_failed_visits)
   int lifted = 0;   // sliding nodes that left the surface (off_surface)
   int pulled = 0;   // boundary nodes pulled back towards their input position (max_displacement)
   // With max_deviation: steps refused because they broke the two-sided bound (over all sweeps

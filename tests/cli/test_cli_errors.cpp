@@ -188,6 +188,10 @@ TEST(CliErrors, UsageErrorsExitTwoWithOneLine) {
   expect_one_line_error(run_hexshape({"generate", out, "--seed", "12345678901234567890"}), 2, "--seed");
   expect_one_line_error(run_hexshape({"generate", out, "--lo", "1", "--hi", "0"}), 2, "--hi");
   expect_one_line_error(run_hexshape({"surface", ok}), 2, "missing OUT");
+  const std::string o = (dir / "o.vtk").string();
+  expect_one_line_error(run_hexshape({"optimize", ok, o, "--target-budget", "-1"}), 2, "--target-budget");
+  expect_one_line_error(run_hexshape({"optimize", ok, o, "--target-budget", "2.5"}), 2, "--target-budget");
+  expect_one_line_error(run_hexshape({"optimize", ok, o, "--target-budget", "x"}), 2, "--target-budget");
   EXPECT_TRUE(entries(dir.path()) == std::vector<std::string>{"ok.vtk"});
   // Without any arguments: the overview, and the usage exit code.
   const RunResult bare = run_hexshape({});

@@ -64,8 +64,11 @@ TEST_F(OptimizePresets, NoOptionIsFastAndPaperIsThePaperPreset) {
 
 TEST_F(OptimizePresets, OptionsOverrideThePreset) {
   // The paper preset with culling off, floor 0 and worst-cg is the fast preset without its
-  // do-no-harm and its scaled-Jacobian polish.
-  EXPECT_EQ(run({"--paper", "--no-cull", "--floor", "0", "--optimizer", "worst-cg"}), run({"--allow-worse", "--no-sj-polish"}));
+  // do-no-harm, its scaled-Jacobian polish and its budget past p; with the budget, the same.
+  EXPECT_EQ(run({"--paper", "--no-cull", "--floor", "0", "--optimizer", "worst-cg"}),
+            run({"--allow-worse", "--no-sj-polish", "--target-budget", "0"}));
+  EXPECT_EQ(run({"--paper", "--no-cull", "--floor", "0", "--optimizer", "worst-cg", "--target-budget", "250000"}),
+            run({"--allow-worse", "--no-sj-polish"}));
   EXPECT_EQ(run({"--cull"})["active_cells"], run({"--paper"})["active_cells"]);
   EXPECT_EQ(run({"--optimizer", "lbfgs"})["optimizer"], "lbfgs");
 }

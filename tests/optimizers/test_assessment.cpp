@@ -92,6 +92,9 @@ TEST(Assessment, ThePolishedMeshsReportsAreItsOwn) {
   optimizers::OptimizeRequest request;
   optimizers::apply(optimizers::preset("fast"), request);
   request.problem.threads = 2;
+  // Stopped at p (within the fast preset's budget this small box converges to the grid, and
+  // the polish of an ideal mesh moves nothing).
+  request.options.target_budget = 0;
   const optimizers::OptimizeResult r = optimizers::optimize(m, request);
   ASSERT_TRUE(r.sj_polish);
   ASSERT_GT(r.sj_polish->moves, 0);

@@ -236,6 +236,7 @@ TEST(NodeColours, ARunColoursTheMeshOnce) {
   optimizers::apply(optimizers::preset("fast"), request);
   request.problem.threads = 2;
   request.options.settings = {{"presmooth_above", 1.5}};
+  request.options.target_budget = 0;  // stopped at p, so the polish has nodes to move
   mesh::HexMesh computed = input;
   const long before = optimizers::node_colourings();
   const optimizers::OptimizeResult r = optimizers::optimize(computed, request);

@@ -306,5 +306,38 @@ TEST(SjPolish, AStartFartherThanTheBoundGetsNoFarther) {
     EXPECT_LE(after.node_distance[v], std::max(cap, before.node_distance[v]) * (1 + 1e-12)) << "node " << v;
 }
 
+// A visit that moved nothing is not made again while nothing around it moved: the same mesh and
+// the same report as making every visit, bit for bit, with fewer visits made.
+TEST(SjPolish, AFailedVisitIsNotMadeAgainUntilACellAroundItChanges) {
+  for (const mesh::HexMesh& input : {perturbed_box(6, 0.35, 11),
+                                     mesh::take_hex_mesh(mesh::read_mesh_file(shared_mesh("mesquite/1000hex-block-internal-bias.vtk")))}) {
+    optimizers::SjPolishOptions every;
+    every.remember_failed_visits = false;
+    mesh::HexMesh remembered = input, made = input;
+    const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(remembered, {});
+    const optimizers::SjPolishReport all = optimizers::polish_scaled_jacobian(made, every);
+    expect_polished(input, remembered, r);
+    EXPECT_TRUE(remembered.points == made.points) << "remembering failed visits changed the result";
+    EXPECT_EQ(r.moves, all.moves);
+    EXPECT_EQ(r.visits, all.visits);
+    EXPECT_EQ(r.sweeps, all.sweeps);
+    EXPECT_EQ(r.min_sj_after, all.min_sj_after);
+    EXPECT_EQ(r.worst_condition_after, all.worst_condition_after);
+    EXPECT_GT(r.skipped, 0) << "no visit was remembered";
+    EXPECT_EQ(all.skipped, 0);
+  }
+}
+
+// No SJ exceeds 1: a mesh whose min SJ is within the tolerance of it is left as it is, no sweep made.
+TEST(SjPolish, AnIdealMeshIsLeftAsItIs) {
+  const mesh::HexMesh input = mesh::structured_box(4, 4, 4);
+  mesh::HexMesh out = input;
+  const optimizers::SjPolishReport r = optimizers::polish_scaled_jacobian(out, {});
+  EXPECT_EQ(r.sweeps, 0);
+  EXPECT_EQ(r.visits, 0);
+  EXPECT_TRUE(out.points == input.points);
+  EXPECT_EQ(r.min_sj_after, r.min_sj_before);
+}
+
 }  // namespace
 }  // namespace hexshape::testing
