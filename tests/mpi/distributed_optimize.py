@@ -82,7 +82,10 @@ CONFIGURATIONS = {
     "paper-cg": ["--preset", "paper"],
     "lbfgs": ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"],
     "worst-cg": ["--optimizer", "worst-cg", "--settings", '{"presmooth_sweeps": 0}', "--p", "1.3", "--no-sj-polish"],
-    "default": [],
+    # The fast preset stopped at p (within its budget past p this 504-cell grid converges to the
+    # ideal one, where the polish has nothing to do); "converged" is the preset as it is.
+    "default": ["--target-budget", "0"],
+    "converged": [],
 }
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -314,7 +317,7 @@ with tempfile.TemporaryDirectory() as tmp:
         LBFGS = ["--optimizer", "lbfgs", "--no-cull", "--floor", "0", "--p", "1.3", "--no-sj-polish"]
         for label, path, config, options, tolerance in (
                 ("grid", grid, "shape", ["--no-sj-polish"], {"": 1e-9}),
-                ("grid", grid, "default", [], {"": 1e-9}),
+                ("grid", grid, "default", ["--target-budget", "0"], {"": 1e-9}),
                 ("screw2", screw, "short", [*LBFGS, "--max-iterations", "3"], {"": 1e-9}),
                 ("screw2", screw, "default", [], {"": 1e-9})):
             common = ["--json", "--threads", "1", "--boundary", "slide", *options]
