@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace hexshape::optimizers {
@@ -193,6 +194,15 @@ class Polisher {
         if (options.surface->kind(v) == NodeKind::kCorner && used && !fixed) free_[v] = mesh.num_points();
       }
     }
+    // Remembering failed visits needs every move of a node around v to be seen here: not with
+    // a surface (lifting, the pull-back, the two-sided bound's witnesses) nor distributed (the
+    // exchange moves the ghost nodes).
+    if (options.remember_failed_visits && !options.surface && !options.distribution) {
+      moved_at_.assign(mesh.num_points(), -1);
+      failed_at_.assign(mesh.num_points(), -1);
+      failed_cap_.assign(mesh.num_points(), 0.0);
+      failed_trade_.assign(mesh.num_points(), 0);
+    }
   }
 
   SjPolishReport run() {
@@ -247,6 +257,15 @@ class Polisher {
       report.seconds = elapsed();
       return report;  // tangled: not this stage's job
     }
+    // No SJ exceeds 1, so within `tolerance` of it a sweep can raise the min SJ by less than the
+    // tolerance, and every cell's shortfall below the band stays above band - tolerance, so the
+    // total shortfall falls by less than kDeficitProgress: the first sweep would end the stage
+    // having gained nothing that counts. A mesh that converged to the ideal skips it (on the
+    // biased Mesquite block, 729 visits that each end at a stationary point).
+    if (1.0 - report.min_sj_before < options_.tolerance && options_.tolerance < kDeficitProgress * options_.band) {
+      report.seconds = elapsed();
+      return report;
+    }
     const bool bounded = options_.surface && options_.anchor && options_.max_deviation < kInf;
     if (bounded) setup_bound();
     double lowest = report.min_sj_before;
@@ -277,6 +296,7 @@ class Polisher {
         const std::vector<int>& group = groups[c];
         const int n = static_cast<int>(group.size());
         long accepted = 0;
+        ++colour_step_;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads) reduction(+ : accepted) if (n >= 64)
         for (int t = 0; t < n; ++t) accepted += improve(group[t]);
         moves += accepted;
@@ -295,8 +315,10 @@ class Polisher {
       report.pulled = pull_back(report.min_sj_after, report.worst_condition_after);
       if (report.pulled > 0) std::tie(report.min_sj_after, report.worst_condition_after) = measure();
     }
-    double counts[3] = {static_cast<double>(moves), static_cast<double>(lifted_), static_cast<double>(refusals_)};
-    reduce.sum(counts, 3);
+    double counts[4] = {static_cast<double>(moves), static_cast<double>(lifted_), static_cast<double>(refusals_),
+                        static_cast<double>(skipped_)};
+    reduce.sum(counts, 4);
+    report.skipped = static_cast<long>(counts[3]);
     report.moves = static_cast<long>(counts[0]);
     report.lifted = static_cast<int>(counts[1]);
     report.deviation_refusals = static_cast<long>(counts[2]);
@@ -383,6 +405,33 @@ class Polisher {
       }
       q.sj = std::min(q.sj, centre_sj(x));
     });
+    return q;
+  }
+
+  // local(v) when a trial position is acceptable (untangled, smallest SJ above `sj_above`, worst
+  // kappa/3 at most `kappa_cap`), computed as local() computes it, so the same bits; nothing
+  // when it is not. Most trials fail (the last iteration of every visit tries 12 steps in
+  // vain), and a failing one is refused at its first corner or centre that decides it (one
+  // at or below `sj_above`, one above the cap or tangled: the minimum or the maximum over all
+  // of them is then decided too), instead of after measuring every cell around the node.
+  std::optional<Local> acceptable(int v, double sj_above, double kappa_cap) const {
+    Local q;
+    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e) {
+      const Eigen::Matrix<double, 3, 8> x = mesh::cell_points(mesh_, topology_.node_cells[e]);
+      const int lv = topology_.node_corners[e];
+      for (int k = 0; k < 8; ++k) {
+        if (!depends(k, lv)) continue;
+        const Corner c = corner_of(x, k);
+        if (c.sj <= sj_above || c.kappa > kappa_cap || !(c.kappa < kInf)) return std::nullopt;
+        q.sj = std::min(q.sj, c.sj);
+        q.kappa = std::max(q.kappa, c.kappa);
+        q.tangled |= !(c.kappa < kInf);
+      }
+      const double centre = centre_sj(x);
+      if (centre <= sj_above) return std::nullopt;
+      q.sj = std::min(q.sj, centre);
+    }
+    if (q.tangled || !(q.sj > sj_above) || !(q.kappa <= kappa_cap)) return std::nullopt;
     return q;
   }
 
@@ -686,6 +735,24 @@ class Polisher {
       const bool may_trade = now.sj <= sweep_lowest_ + options_.trade_band &&
                              (!options_.surface || options_.surface->kind(v) == NodeKind::kInterior);
       const double kappa_cap = may_trade ? std::max(now.kappa, sweep_worst_) : now.kappa;
+      if (iteration == 0 && !failed_at_.empty()) {
+        // A visit is a function of the positions of the nodes of the cells around v, of
+        // may_trade and of the cap: one that failed (moved nothing) fails again while none of
+        // them changed, so it is not made again (the same result, only sooner).
+        if (failed_at_[v] >= 0 && failed_trade_[v] == may_trade && failed_cap_[v] == kappa_cap && !moved_around(v, failed_at_[v])) {
+          skipped_.fetch_add(1, std::memory_order_relaxed);
+          return 0;
+        }
+        failed_at_[v] = -1;
+      }
+      const auto fail = [&] {
+        if (iteration == 0 && !failed_at_.empty()) {
+          failed_at_[v] = colour_step_;
+          failed_trade_[v] = may_trade;
+          failed_cap_[v] = kappa_cap;
+        }
+        return accepted;
+      };
       gradients_.clear();
       for_each_cell_around(v, [&](const Eigen::Matrix<double, 3, 8>& x, int lv) {
         for (int k = 0; k < 8; ++k) {
@@ -695,31 +762,40 @@ class Polisher {
           if (c.kappa >= kKappaNear * kappa_cap) add(-(P * corner_kappa_gradient(x, k, lv)));
         }
       });
-      if (gradients_.empty()) return accepted;
+      if (gradients_.empty()) return fail();
       const Eigen::Vector3d z = min_norm_point(gradients_);
       const double norm = z.norm();
-      if (!(norm > 1e-9)) return accepted;  // stationary for the local minimum
+      if (!(norm > 1e-9)) return fail();  // stationary for the local minimum
       const Eigen::Vector3d direction = z / norm;
       bool moved = false;
       for (int trial = 0; trial < 12 && !moved; ++trial, step *= 0.5) {
         const Eigen::Vector3d q = place(v, p + step * direction);
         if (!near_enough(v, q, distance)) continue;
         mesh_.points.col(v) = q;
-        const Local next = local(v);
-        if (!next.tangled && next.sj > now.sj + kMinGain && next.kappa <= kappa_cap && within_bound(v)) {
+        const std::optional<Local> next = acceptable(v, now.sj + kMinGain, kappa_cap);
+        if (next && within_bound(v)) {
           moved = true;
-          after_step = next;
+          after_step = *next;
         }
       }
       if (!moved) {
         mesh_.points.col(v) = p;
-        return accepted;
+        return fail();
       }
+      if (!moved_at_.empty()) moved_at_[v] = colour_step_;
       ++accepted;
       step *= 4.0;  // the loop halved it once past the accepted step
       step = std::min(step, 0.25 * shortest);
     }
     return accepted;
+  }
+
+  // Whether a node of a cell around v moved at or after colour step `since`.
+  bool moved_around(int v, int since) const {
+    for (int e = topology_.node_offsets[v]; e < topology_.node_offsets[v + 1]; ++e)
+      for (int u : mesh_.cells[topology_.node_cells[e]])
+        if (moved_at_[u] >= since) return true;
+    return false;
   }
 
   mesh::HexMesh& mesh_;
@@ -731,6 +807,7 @@ class Polisher {
   std::vector<std::uint8_t> off_;  // per node: moves in space, not on the surface (off_surface > 0)
   double off_limit_ = 0.0;         // off_surface in the mesh's units
   std::atomic<int> lifted_{0};
+  std::atomic<long> skipped_{0};
   mutable std::atomic<long> refusals_{0};
   int threads_ = 1;
   // The two-sided bound (max_deviation): the boundary quads of the whole mesh (those of the own
@@ -747,6 +824,13 @@ class Polisher {
   std::vector<double> node_bound_;
   // The mesh's min SJ and worst kappa/3 at the start of the current sweep.
   double sweep_lowest_ = 0.0, sweep_worst_ = 0.0;
+  // Failed visits remembered (fixed boundary, one process; empty otherwise): colour steps are
+  // numbered; per node the step of its last move, and of its last visit that moved nothing
+  // (-1: none kept) with that visit's may_trade and kappa cap.
+  int colour_step_ = 0;
+  std::vector<int> moved_at_, failed_at_;
+  std::vector<double> failed_cap_;
+  std::vector<std::uint8_t> failed_trade_;
 };
 
 thread_local std::vector<Eigen::Vector3d> Polisher::gradients_;
