@@ -14,6 +14,7 @@
 #include "optimizers/registry.hpp"
 #include "optimizers/settings_types.hpp"
 #include "optimizers/sj_polish.hpp"
+#include "optimizers/untangle_problem.hpp"
 #include "optimizers/untangle_stage.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/partition.hpp"
@@ -161,9 +162,8 @@ int on_root(const parallel::Communicator& comm, const std::function<void()>& wor
   return code;
 }
 
-// What cannot run distributed, in one line; empty when the request can. `replicated`: the runs of
-// a distributed `hexshape run` (optimize_replicated).
-std::string not_distributed(const optimizers::OptimizeRequest& request, int ranks, bool replicated = false) {
+// What cannot run distributed, in one line; empty when the request can.
+std::string not_distributed(const optimizers::OptimizeRequest& request, int ranks) {
   const std::string where = " cannot run distributed (mpirun -np " + std::to_string(ranks) + ")";
   const std::string& name = request.optimizer;
   const optimizers::OptimizerEntry entry = optimizers::optimizer_entry(name);
@@ -173,8 +173,6 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   // halo exchange per colour (node_colouring.hpp); these three move one node at a time.
   if (name == "laplace" || name == "smart-laplace" || name == "newton-colour")
     return "optimize: " + name + " moves one node at a time (Gauss-Seidel) and" + where + "; use paper-cg, lbfgs or worst-cg";
-  if (replicated && request.boundary == optimizers::BoundaryMode::kSlide)
-    return "optimize: boundary slide in a distributed `hexshape run`" + where + "; run it with one process, or use mpirun hexshape optimize";
   return "";
 }
 
@@ -357,6 +355,10 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     }
   }
 
+  // A quad is tangled along its reference normal (a mirrored quad too, which the quality summary
+  // does not count): counted as optimize() counts it, over the pieces.
+  if constexpr (K == 4)
+    if (request.untangle == optimizers::UntangleMode::kAuto) tangled = optimizers::count_tangled(piece.mesh, run.distribution);
   const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
   const bool untangles = request.untangle == optimizers::UntangleMode::kAlways ||
                          (request.untangle == optimizers::UntangleMode::kAuto && tangled > 0);
@@ -473,7 +475,7 @@ metrics::QualityAssessment assess_piece(const parallel::Communicator& comm, cons
 // which moves the nodes the single process's polish moves. The problem is freed first (as the
 // single process does before the polish). Returns the piece's assessment, its summary reduced.
 template <int K>
-metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, const DistributedJob& job, PieceRun& run,
+metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, const optimizers::OptimizeRequest& request, PieceRun& run,
                                         parallel::Piece<K>& piece, const metrics::QualitySummary* start,
                                         optimizers::OptimizeResult& result) {
   const auto assess = [&] { return assess_piece(comm, piece); };
@@ -485,7 +487,7 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
   run.group->exchange(end);
   piece.mesh.points = end;
   metrics::QualityAssessment after = assess();
-  if (job.request.do_no_harm && start) {
+  if (request.do_no_harm && start) {
     // As optimize()'s: the sliding nodes of a partial move projected back onto their patch or curve.
     const boundary::SurfaceModel* surface = run.surface.get();
     const auto move_to = [&](double t) {
@@ -505,20 +507,20 @@ metrics::QualityAssessment finish_piece(const parallel::Communicator& comm, cons
     if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
   }
   if constexpr (K == 8) {
-    if (job.request.polish_scaled_jacobian && after.summary.tangled == 0) {
+    if (request.polish_scaled_jacobian && after.summary.tangled == 0) {
       optimizers::SjPolishOptions polish;
       polish.distribution = run.distribution;
       polish.colours = run.colours;
       polish.threads = run.threads;
       if (run.surface) {
         polish.surface = run.surface;
-        polish.off_surface = job.request.surface_tolerance;
-        polish.max_displacement = job.request.max_boundary_displacement;
-        polish.max_deviation = optimizers::surface_deviation_bound(job.request);
+        polish.off_surface = request.surface_tolerance;
+        polish.max_displacement = request.max_boundary_displacement;
+        polish.max_deviation = optimizers::surface_deviation_bound(request);
         polish.anchor = &run.input_points;
       }
-      polish.time_limit = job.request.options.time_limit - result.summary.wall_seconds;
-      polish.interrupt = job.request.options.interrupt;
+      polish.time_limit = request.options.time_limit - result.summary.wall_seconds;
+      polish.interrupt = request.options.interrupt;
       const optimizers::SjPolishReport& p = *(result.sj_polish = optimizers::polish_scaled_jacobian(piece.mesh, polish));
       if (p.moves > 0) after = assess();
       result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + optimizers::describe(p);
@@ -593,70 +595,13 @@ void gather_owned_points(const parallel::Communicator& comm, const parallel::Pie
     for (int k = 0; k < 3; ++k) whole->points(k, all_ids[i]) = all_coordinates[3 * i + k];
 }
 
-// One optimize run of a distributed `hexshape run`: every rank holds the same whole mesh (each
-// built it from the spec), partitions it the same way (METIS, fixed seed), optimizes its piece
-// with the others and receives every rank's positions, so every rank returns the same result;
-// the steps after the shape stage (do no harm, the assessment) are optimize()'s on the whole mesh.
-template <int K>
-optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& comm, mesh::CellMesh<K>& mesh,
-                                               const optimizers::OptimizeRequest& request) {
-  if (const std::string refusal = not_distributed(request, comm.size(), true); !refusal.empty()) throw InputError(refusal);
-  optimizers::OptimizeResult result;
-  metrics::QualityAssessment initial = metrics::assess(mesh);
-  result.before = initial.summary;
-  if (request.keep_input_cells) result.before_cells = initial.cells;
-  result.target_matrix = request.problem.target_matrix;
-  parallel::Piece<K> piece = parallel::make_piece(mesh, parallel::partition_cells(mesh, comm.size()), comm.rank());
-  result.elements_per_rank.resize(comm.size());
-  MPI_Allgather(&piece.own_cells, 1, MPI_INT, result.elements_per_rank.data(), 1, MPI_INT, comm.comm());
-
-  PieceRun run = optimize_piece(comm, request, piece, nullptr, initial.summary.tangled);
-  // Rank 0 has thrown what every rank met; the others' message is not printed.
-  if (run.code >= 0) throw InputError("the distributed run failed (rank 0 says why)");
-  result.untangle = run.untangle;
-  if (run.untangle) gather_owned_points(comm, piece, *run.distribution, piece.mesh.points, &mesh, true);
-  if (untangle_failed(run)) {
-    result.summary = run.untangle->summary;
-    result.summary.reason = "could not untangle: " + run.untangle->summary.reason;
-    metrics::QualityAssessment after = metrics::assess(mesh);
-    result.after = std::move(after.summary);
-    result.after_cells = std::move(after.cells);
-    return result;
-  }
-  const metrics::QualitySummary start_summary = run.untangle ? metrics::summarize(mesh) : initial.summary;
-  const Eigen::Matrix3Xd start = mesh.points;
-  gather_owned_points(comm, piece, *run.distribution, run.problem->points_at(run.x.data()), &mesh, true);
-  result.summary = run.summary;
-  result.shape_stage = true;
-  result.active_cells = static_cast<int>(run.problem->total_active_cells());
-  result.free_nodes = static_cast<int>(run.problem->total_variables() / 3);
-  metrics::QualityAssessment after = metrics::assess(mesh);
-  if (request.do_no_harm) {
-    result.no_harm = optimizers::keep_no_worse(mesh, start, start_summary, nullptr, after);
-    if (result.no_harm->applied) result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + result.no_harm->reason;
-  }
-  if constexpr (K == 8) {
-    if (request.polish_scaled_jacobian && after.summary.tangled == 0) {
-      // optimize()'s polish on every rank's copy of the whole mesh (colour passes: the same moves
-      // for any thread count), bounded by node visits, not by the clock or a signal, which could
-      // stop the copies at different nodes.
-      optimizers::SjPolishOptions polish;
-      polish.threads = run.threads;
-      const optimizers::SjPolishReport& p = *(result.sj_polish = optimizers::polish_scaled_jacobian(mesh, polish));
-      if (p.moves > 0) after = metrics::assess(mesh);
-      result.summary.reason += (result.summary.reason.empty() ? "" : "; ") + optimizers::describe(p);
-    }
-  }
-  result.after = std::move(after.summary);
-  result.after_cells = std::move(after.cells);
-  return result;
-}
-
 // Boundary slide: the surface's figures as one process reports them (its nodes counted once, by
-// their owners) and, on rank 0, the deviation of `whole` (the result, gathered) from `input`.
+// their owners) and the deviation of `whole` (the result, gathered) from `input`, on rank 0 or,
+// with `everyone` (every rank holds both), on every rank.
 template <int K>
 void report_boundary(const parallel::Communicator& comm, const optimizers::OptimizeRequest& request, const PieceRun& run,
-                     const mesh::CellMesh<K>* input, const mesh::CellMesh<K>* whole, optimizers::OptimizeResult& result) {
+                     const mesh::CellMesh<K>* input, const mesh::CellMesh<K>* whole, optimizers::OptimizeResult& result,
+                     bool everyone = false) {
   if (!run.surface) return;
   const boundary::SurfaceModel& surface = *run.surface;
   double counts[3] = {0.0, 0.0, 0.0};  // corners, sliding, released
@@ -676,8 +621,62 @@ void report_boundary(const parallel::Communicator& comm, const optimizers::Optim
   b.sliding_nodes = static_cast<int>(counts[1]);
   b.released_nodes = static_cast<int>(counts[2]);
   if constexpr (K == 8)
-    if (comm.rank() == 0) b.deviation = boundary::surface_deviation(*input, *whole);
+    if (everyone || comm.rank() == 0) b.deviation = boundary::surface_deviation(*input, *whole);
   result.boundary = std::move(b);
+}
+
+// One optimize run of a distributed `hexshape run`: every rank holds the same whole mesh (each
+// built it from the spec), partitions it the same way (METIS, fixed seed) and runs the steps of
+// `mpirun hexshape optimize` on its piece with the others (untangling, the shape stage, do no
+// harm, the polish; with slide the surface of the whole boundary from the gathered faces, as
+// there), then receives every rank's positions, so every rank returns the same result: the
+// single process's (the sums are exact and the colour passes move the same nodes).
+template <int K>
+optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& comm, mesh::CellMesh<K>& mesh,
+                                               const optimizers::OptimizeRequest& request) {
+  if (const std::string refusal = not_distributed(request, comm.size()); !refusal.empty()) throw InputError(refusal);
+  optimizers::OptimizeResult result;
+  metrics::QualityAssessment initial = metrics::assess(mesh);
+  result.before = initial.summary;
+  if (request.keep_input_cells) result.before_cells = initial.cells;
+  result.target_matrix = request.problem.target_matrix;
+  parallel::Piece<K> piece = parallel::make_piece(mesh, parallel::partition_cells(mesh, comm.size()), comm.rank());
+  result.elements_per_rank.resize(comm.size());
+  MPI_Allgather(&piece.own_cells, 1, MPI_INT, result.elements_per_rank.data(), 1, MPI_INT, comm.comm());
+  // Boundary slide: the deviation is measured against the input, the surface's diagonal is the
+  // whole mesh's (its unused points too), as one process takes them.
+  std::optional<mesh::CellMesh<K>> input;
+  std::optional<double> diagonal;
+  if (request.boundary == optimizers::BoundaryMode::kSlide) {
+    input = mesh;
+    if constexpr (K == 8) diagonal = whole_mesh_diagonal(mesh);
+  }
+  const mesh::CellMesh<K>* input_mesh = input ? &*input : nullptr;
+
+  PieceRun run = optimize_piece(comm, request, piece, nullptr, initial.summary.tangled, diagonal);
+  // Rank 0 has thrown what every rank met; the others' message is not printed.
+  if (run.code >= 0) throw InputError("the distributed run failed (rank 0 says why)");
+  result.untangle = run.untangle;
+  if (run.untangle) gather_owned_points(comm, piece, *run.distribution, piece.mesh.points, &mesh, true);
+  const auto finish = [&](metrics::QualityAssessment after) {
+    result.after = std::move(after.summary);
+    result.after_cells = std::move(after.cells);
+    report_boundary(comm, request, run, input_mesh, &mesh, result, true);
+  };
+  if (untangle_failed(run)) {
+    result.summary = run.untangle->summary;
+    result.summary.reason = "could not untangle: " + run.untangle->summary.reason;
+    finish(metrics::assess(mesh));
+    return result;
+  }
+  // Do no harm compares with the start's summary (the untangled mesh's when untangling ran).
+  const metrics::QualitySummary start_summary = run.untangle ? metrics::summarize(mesh) : initial.summary;
+  result.summary = run.summary;
+  result.shape_stage = true;
+  finish_piece(comm, request, run, piece, &start_summary, result);
+  gather_owned_points(comm, piece, *run.distribution, piece.mesh.points, &mesh, true);
+  finish(metrics::assess(mesh));
+  return result;
 }
 
 constexpr const char* kScattered = "rank 0 reads, scatters, gathers and writes";
@@ -739,7 +738,7 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   if (job.request.do_no_harm) start = assess_piece(comm, piece).summary;
   result.summary = run.summary;
   result.shape_stage = true;
-  finish_piece(comm, job, run, piece, start ? &*start : nullptr, result);
+  finish_piece(comm, job.request, run, piece, start ? &*start : nullptr, result);
   gather_points(piece.mesh.points);
   report_boundary(comm, job.request, run, input ? &*input : nullptr, whole, result);
   if (root) {
@@ -772,7 +771,7 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
   const metrics::QualitySummary start_summary = run.untangle ? assess().summary : input.summary;
   result.summary = run.summary;
   result.shape_stage = true;
-  const metrics::QualityAssessment after = finish_piece(comm, job, run, piece, &start_summary, result);
+  const metrics::QualityAssessment after = finish_piece(comm, job.request, run, piece, &start_summary, result);
   result.after = after.summary;
 
   std::vector<mesh::PvtuArray> point_arrays, cell_arrays;
@@ -904,7 +903,7 @@ bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments:
     throw UsageError("run: an experiment of type '" + spec.type + "' is not distributed" + where +
                      "; only optimize experiments are (run it without mpirun)");
   for (std::size_t i = 0; i < spec.runs.size(); ++i)
-    if (const std::string refusal = not_distributed(spec.runs[i].request, comm->size(), true); !refusal.empty())
+    if (const std::string refusal = not_distributed(spec.runs[i].request, comm->size()); !refusal.empty())
       throw UsageError("run: run " + std::to_string(i) + (spec.runs[i].label.empty() ? "" : " (" + spec.runs[i].label + ")") +
                        ": " + refusal.substr(refusal.find(": ") + 2));
   if (comm->rank() != 0) {

@@ -22,7 +22,8 @@ std::string run_id(int index, int total) {
   return std::string(width - std::min<int>(width, s.size()), '0') + s;
 }
 
-// F without the floor over the same culled list and free nodes, at the initial and final points.
+// F without the floor over the same culled list and free nodes, at the initial and final points
+// (with slide, every node at its final point).
 template <int K>
 void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3Xd& final_points,
                          const optimizers::OptimizeRequest& request, RunRecord& rec) {
@@ -33,6 +34,16 @@ void unfloored_objective(const mesh::CellMesh<K>& initial, const Eigen::Matrix3X
   if (problem->num_active_cells() == 0) return;
   Eigen::VectorXd x = problem->initial_point();
   rec.unfloored_initial = problem->value(x.data());
+  if (request.boundary == optimizers::BoundaryMode::kSlide) {
+    // The boundary nodes moved too (they are not the problem's variables without the surface):
+    // the same cells and free nodes (culled from the input's qualities) at the final points.
+    mesh::CellMesh<K> final_mesh = initial;
+    final_mesh.points = final_points;
+    const std::unique_ptr<optimizers::Problem> at_end =
+        optimizers::make_problem(final_mesh, request.metric, options, rec.result.before_cells);
+    rec.unfloored_final = at_end->value(at_end->initial_point().data());
+    return;
+  }
   const auto& nodes = problem->free_nodes().nodes;
   for (int i = 0; i < static_cast<int>(nodes.size()); ++i) x.segment<3>(3 * i) = final_points.col(nodes[i]);
   rec.unfloored_final = problem->value(x.data());

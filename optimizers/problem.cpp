@@ -767,6 +767,10 @@ double Problem::value(const double* x, metrics::Power power) {
 }
 
 double Problem::value_and_gradient(const double* x, double* g, metrics::Power power) {
+  // A process owning no free node has an empty gradient, whose data() may be null, and evaluate()
+  // reads a null g as "the value only": it would skip the statistics' reductions the others make.
+  double nothing = 0.0;
+  if (!g && num_variables() == 0) g = &nothing;
   ++evaluations_;
   ++gradient_evaluations_;
   if (options_.gradient == GradientMode::kAnalytic) return evaluate(x, g, power);

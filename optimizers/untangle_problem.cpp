@@ -95,8 +95,6 @@ class CellUntangleProblem final : public UntangleProblem {
     // Distributed: `movable` from each node's owner; the variables are the owned movable nodes.
     std::vector<std::uint8_t> movable(mesh.num_points(), 0);
     if (distribution_) {
-      if constexpr (K == 4)
-        throw InputError("untangling a quad mesh is not available in a distributed run (its reference normals are the whole mesh's); untangle it with one process");
       movable = movable_anywhere(*distribution_, free.nodes, mesh.num_points());
       mesh::FreeNodes owned;
       owned.index.assign(mesh.num_points(), -1);
@@ -364,46 +362,82 @@ class CellUntangleProblem final : public UntangleProblem {
     return sum;
   }
 
-  static std::vector<Frame> reference_frames(const mesh::CellMesh<K>& mesh, const mesh::Topology<K>& topology) {
-    const int m = mesh.num_cells();
+  // Each quad's reference normal: on a planar mesh the total vector area's direction, otherwise
+  // the sum of the vertex areas at its corners (a node's vertex area: the vector areas of the
+  // cells around it, in cell order). Distributed, the total and the planarity test's sums are
+  // exact over the processes' own cells and nodes, and each vertex area is its owner's (all the
+  // cells around an owned node are in the piece) through one exchange, so every piece's normals,
+  // its ghost cells' included, are the single process's bits.
+  std::vector<Frame> reference_frames(const mesh::CellMesh<K>& mesh, const mesh::Topology<K>& topology) const {
+    const int m = mesh.num_cells(), n = mesh.num_points();
+    const Distribution* d = distribution_.get();
     std::vector<Eigen::Vector3d> area(m);
-    Eigen::Vector3d total = Eigen::Vector3d::Zero();
     for (int c = 0; c < m; ++c) {
       const auto x = mesh::cell_points(mesh, c);
       area[c] = 0.5 * (x.col(2) - x.col(0)).cross(x.col(3) - x.col(1));
-      total += area[c];
     }
+    // The nodes this process counts: the used ones it owns (every node of a piece is used).
+    std::vector<int> counted;
+    for (int v = 0; v < n; ++v)
+      if (topology.node_offsets[v + 1] > topology.node_offsets[v] && (!d || d->owned[v])) counted.push_back(v);
+    ExactSum exact[4];
+    for (int c = 0; c < own_cells_; ++c)
+      for (int k = 0; k < 3; ++k) exact[k].add(area[c](k));
+    double sums[4];
+    reduction().sum_exact(exact, 3, sums);
+    const Eigen::Vector3d total(sums[0], sums[1], sums[2]);
     // Planar when every used node lies within a tiny fraction of the mesh's extent of the plane
     // through their centroid normal to the total vector area.
     bool planar = total.norm() > 0.0;
     if (planar) {
-      const Eigen::Vector3d n = total.normalized();
-      Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo, centroid = Eigen::Vector3d::Zero();
-      int used = 0;
-      for (int v = 0; v < mesh.num_points(); ++v) {
-        if (topology.node_offsets[v + 1] == topology.node_offsets[v]) continue;
-        lo = lo.cwiseMin(mesh.points.col(v));
-        hi = hi.cwiseMax(mesh.points.col(v));
-        centroid += mesh.points.col(v);
-        ++used;
-      }
-      centroid /= std::max(used, 1);
+      const Eigen::Vector3d normal = total.normalized();
+      double box[6];  // -lo, hi
+      std::fill(std::begin(box), std::end(box), -kInf);
+      ExactSum centroid[4];
+      for (int v : counted)
+        for (int k = 0; k < 3; ++k) {
+          box[k] = std::max(box[k], -mesh.points(k, v));
+          box[3 + k] = std::max(box[3 + k], mesh.points(k, v));
+          centroid[k].add(mesh.points(k, v));
+        }
+      centroid[3].add(static_cast<double>(counted.size()));
+      reduction().max(box, 6);
+      reduction().sum_exact(centroid, 4, sums);
+      const Eigen::Vector3d lo(-box[0], -box[1], -box[2]), hi(box[3], box[4], box[5]);
+      const Eigen::Vector3d middle = Eigen::Vector3d(sums[0], sums[1], sums[2]) / std::max(sums[3], 1.0);
       const double tolerance = 1e-9 * (hi - lo).norm();
-      for (int v = 0; v < mesh.num_points() && planar; ++v)
-        if (topology.node_offsets[v + 1] > topology.node_offsets[v])
-          planar = std::abs((mesh.points.col(v) - centroid).dot(n)) <= tolerance;
+      double off_plane = 0.0;
+      for (int v : counted)
+        if (!(std::abs((mesh.points.col(v) - middle).dot(normal)) <= tolerance)) off_plane = 1.0;
+      planar = reduction().max_of(off_plane) == 0.0;
+    }
+    Eigen::Matrix3Xd vertex_area;
+    if (!planar) {
+      vertex_area = Eigen::Matrix3Xd::Zero(3, n);
+      std::vector<std::pair<int, int>> around;  // (cell in the whole mesh's order, cell)
+      for (int v : counted) {
+        around.clear();
+        for (int e = topology.node_offsets[v]; e < topology.node_offsets[v + 1]; ++e) {
+          const int c = topology.node_cells[e];
+          around.emplace_back(d ? d->global_cell[c] : c, c);
+        }
+        std::sort(around.begin(), around.end());
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (const auto& a : around) sum += area[a.second];
+        vertex_area.col(v) = sum;
+      }
+      if (d) d->group->exchange(vertex_area);
     }
     std::vector<Frame> frames(m);
     for (int c = 0; c < m; ++c) {
-      Eigen::Vector3d n = total;
+      Eigen::Vector3d normal = total;
       if (!planar) {
-        n.setZero();
-        for (int v : mesh.cells[c])
-          for (int e = topology.node_offsets[v]; e < topology.node_offsets[v + 1]; ++e) n += area[topology.node_cells[e]];
-        if (n.norm() == 0.0) n = area[c];
+        normal.setZero();
+        for (int v : mesh.cells[c]) normal += vertex_area.col(v);
+        if (normal.norm() == 0.0) normal = area[c];
       }
-      if (n.norm() == 0.0) n = Eigen::Vector3d::UnitZ();
-      frames[c].n = n.normalized();
+      if (normal.norm() == 0.0) normal = Eigen::Vector3d::UnitZ();
+      frames[c].n = normal.normalized();
       frames[c].u = frames[c].n.unitOrthogonal();
       frames[c].v = frames[c].n.cross(frames[c].u);
     }
@@ -470,16 +504,19 @@ std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& 
 }
 
 template <int K>
-int count_tangled(const mesh::CellMesh<K>& mesh) {
+int count_tangled(const mesh::CellMesh<K>& mesh, std::shared_ptr<const Distribution> distribution) {
   if constexpr (K == 8) {
-    // A hex's corner determinants need no reference: one pass over the cells, no topology.
-    const int m = mesh.num_cells();
+    // A hex's corner determinants need no reference: one pass over the (own) cells, no topology.
+    const int m = distribution ? distribution->own_cells : mesh.num_cells();
     int tangled = 0;
 #pragma omp parallel for schedule(static) reduction(+ : tangled)
     for (int c = 0; c < m; ++c) tangled += mesh::cell_tangled(mesh::cell_points(mesh, c));
-    return tangled;
+    if (!distribution) return tangled;
+    double total = tangled;
+    distribution->group->sum(&total, 1);
+    return static_cast<int>(total);
   } else {
-    CellUntangleProblem<K> problem(mesh, 0, nullptr, nullptr);
+    CellUntangleProblem<K> problem(mesh, 0, nullptr, std::move(distribution));
     return problem.check(problem.initial_point().data()).tangled_cells;
   }
 }
@@ -490,7 +527,7 @@ template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::Cell
 template std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<4>&, int,
                                                                 std::shared_ptr<const boundary::SurfaceModel>,
                                                                 std::shared_ptr<const Distribution>);
-template int count_tangled(const mesh::CellMesh<8>&);
-template int count_tangled(const mesh::CellMesh<4>&);
+template int count_tangled(const mesh::CellMesh<8>&, std::shared_ptr<const Distribution>);
+template int count_tangled(const mesh::CellMesh<4>&, std::shared_ptr<const Distribution>);
 
 }  // namespace hexshape::optimizers

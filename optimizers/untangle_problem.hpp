@@ -21,7 +21,8 @@
 // Quads: a quad's corner determinants are signed along a reference normal fixed at construction,
 // not along the cell's own plane (a mirrored quad has positive determinants in its own plane).
 // For a planar mesh it is the plane normal oriented by the mesh's total vector area (the way most
-// of the mesh is oriented); otherwise, per cell, the vector area of the cells around it.
+// of the mesh is oriented); otherwise, per cell, the sum of its corners' vertex areas (a node's
+// vertex area: the vector areas of the cells around it).
 //
 // Evaluation runs over cells in parallel (OpenMP) without allocation; the gradient is gathered
 // per node from per-cell contributions and sums are taken over fixed blocks, so results do not
@@ -96,19 +97,21 @@ class UntangleProblem : public Objective {
 };
 
 // With a surface (made from the same mesh), boundary nodes slide on it (node_map.hpp). With a
-// distribution (hexes, boundary fixed), `mesh` is one piece of a partitioned mesh and the problem
-// is this process's part of the whole mesh's, as the shape Problem's (distribution.hpp): the
-// variables are the free nodes it owns, F and the corner checks are over all processes (each
-// counts its own cells), and the positions of the nodes it holds but does not own come from
-// their owners once per evaluation; every process must make the same calls.
+// distribution, `mesh` is one piece of a partitioned mesh and the problem is this process's part
+// of the whole mesh's, as the shape Problem's (distribution.hpp): the variables are the free
+// nodes it owns, F and the corner checks are over all processes (each counts its own cells), and
+// the positions of the nodes it holds but does not own come from their owners once per
+// evaluation; a quad piece's reference normals are the whole mesh's (its exact sums reduced, the
+// vertex areas from their owners); every process must make the same calls.
 template <int K>
 std::unique_ptr<UntangleProblem> make_untangle_problem(const mesh::CellMesh<K>& mesh, int threads = 0,
                                                        std::shared_ptr<const boundary::SurfaceModel> surface = nullptr,
                                                        std::shared_ptr<const Distribution> distribution = nullptr);
 
 // Cells with a corner determinant <= 0, quads measured along the reference normals above (so a
-// mirrored quad counts as tangled, unlike metrics::quad_quality).
+// mirrored quad counts as tangled, unlike metrics::quad_quality). With a distribution, `mesh` is
+// a piece and the count is the whole mesh's (each process its own cells; every process calls it).
 template <int K>
-int count_tangled(const mesh::CellMesh<K>& mesh);
+int count_tangled(const mesh::CellMesh<K>& mesh, std::shared_ptr<const Distribution> distribution = nullptr);
 
 }  // namespace hexshape::optimizers

@@ -96,6 +96,7 @@ if(TARGET hexshape_mpi)
   add_distributed_check(optimize_matches_single_process match 1 2 3 4)
   add_distributed_check(optimize_per_rank_pieces pieces 1 2 3)
   add_distributed_check(run_experiment run 2 3)
+  add_distributed_check(run_experiment_slide run-slide 2 3)
   add_distributed_check(optimize_untangles untangle 1 2 3)
   add_distributed_check(optimize_slide_matches_single_process slide 1 2 3)
   # dragon_in (84 tangled hexes) untangled, optimized and polished with slide under np 2, against

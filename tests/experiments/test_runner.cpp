@@ -126,6 +126,25 @@ TEST(Runner, WritesEveryOutput) {
   EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 17);  // header + iterations 0..15
 }
 
+// With slide the boundary nodes move too: F without the floor at the end is taken with every node
+// at its final point (with the boundary nodes left at the input's, screw2's cells tangled: none).
+TEST(Runner, TheUnflooredObjectiveOfASlideRunIsAtTheFinalBoundary) {
+  ScratchDir dir;
+  Json spec = Json::parse(R"({"name": "slide", "preset": "fast", "problem": {"boundary": "slide"}, "stop": {"max_iterations": 3}})");
+  spec["mesh"] = {{"file", shared_mesh("real/hexsmoothing_screw2_2699.mesh").string()}};
+  experiments::RunContext options;
+  options.out_dir = dir / "out";
+  options.quiet = true;
+  options.threads = 1;
+  ASSERT_EQ(experiments::run_experiment_file(write_spec(dir, spec), options).status, "complete");
+  const Json run = Json::parse(read_text(options.out_dir / "results.json"))["runs"][0];
+  ASSERT_GT(run["boundary"]["deviation"]["max"].get<double>(), 0.0);
+  ASSERT_TRUE(run["objective_unfloored"]["final"].is_number());
+  // The fast preset's floor is 0: the unfloored F at the end is the mesh's F, from its qualities.
+  EXPECT_NEAR(run["objective_unfloored"]["final"].get<double>(), run["after"]["objective"].get<double>(), 1e-12);
+  EXPECT_LT(run["objective_unfloored"]["final"].get<double>(), run["objective_unfloored"]["initial"].get<double>());
+}
+
 TEST(Runner, SameSeedsGiveTheSameResultsExceptTimings) {
   ScratchDir dir;
   const auto spec = write_spec(dir, small_spec());

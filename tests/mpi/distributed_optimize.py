@@ -21,7 +21,10 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              alike to 1e-12, and the single process's figures: hex_5_tangled (14 untangling
              iterations) within 1e-9 with the same iterations; pave2 (65 L-BFGS iterations with
              the strong Wolfe search, smoothing included) drifts by rounding to ~1e-5, compared
-             to 1e-3; out of time while untangling: exit 4, one line on stderr, no output
+             to 1e-3; out of time while untangling: exit 4, one line on stderr, no output;
+             the tangled quad meshes (Mesquite's tangled_quad and inverted-hole-1, planar, and a
+             curved one made here) the same way: the single process's iterations and figures
+             (1e-9) and file
   run NP     `hexshape run` of an optimize experiment (paper-cg on a perturbed box, the biased Mesquite
              block and a quad grid) under np NP: every run distributed ("ranks" = NP and
              elements_per_rank in results.json), results within 1e-9 of the single process's
@@ -36,8 +39,14 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              SJ, F and boundary deviation (max and mean, on the gathered mesh) within 1e-9 of the
              single process's, and the same file (the sums are exact, so the iterates are the
              single process's bits); the colour passes alone the single process's file bit for
-             bit; a .pvtu of per-rank pieces goes through rank 0; slide on a quad mesh and in a
-             distributed `hexshape run`: one line
+             bit; a .pvtu of per-rank pieces goes through rank 0; slide on a quad mesh: one line
+  run-slide NP  `hexshape run` of an optimize experiment with --boundary slide (the fast preset: worst-cg,
+             then the polish lifting and pulling boundary nodes) on the perturbed grid and screw2
+             (curved patches, features, corners) under np NP: every run distributed, the single
+             process's `run`: the same status, iterations, polish and boundary counts, every figure
+             of results.json within 1e-9 (F, F without the floor, worst kappa/n, min SJ, the
+             deviation, the largest displacement), the same files, the same traces but for their
+             seconds, and the same written meshes, byte for byte
   slide-untangle NP  dragon_in (84 tangled hexes, two with every node on the boundary) untangled
              with --boundary slide over NP ranks, then the default run: untangled by the same
              tries as the single process (stages), the same 377 nodes released, nothing tangled,
@@ -293,6 +302,62 @@ with tempfile.TemporaryDirectory() as tmp:
             print(f"{mesh}: np {NP}: tangled {p['before']['tangled']} -> 0 in {p['untangle']['iterations']} untangling iterations "
                   f"(single {s['untangle']['iterations']}), worst {p['after']['condition']['max']:.12g} (rank 0 reads "
                   f"{c['after']['condition']['max']:.12g}, single {s['after']['condition']['max']:.12g})")
+        # Quad meshes: corner determinants along reference normals that are the whole mesh's (the
+        # total vector area of a planar mesh, the vertex areas of a curved one), so the pieces
+        # untangle as one process does: the same iterations and the single process's file.
+        curved = os.path.join(tmp, "curved_tangled_quads.vtk")
+        n = 8
+        with open(curved, "w") as f:
+            f.write("# vtk DataFile Version 3.0\ncurved tangled quads\nASCII\nDATASET UNSTRUCTURED_GRID\n")
+            f.write(f"POINTS {(n + 1) ** 2} double\n")
+            for j in range(n + 1):
+                for i in range(n + 1):
+                    x, y = i / n, j / n
+                    if (i, j) in ((3, 3), (5, 4)):
+                        x += 1.6 / n  # past its neighbour: the quads around it fold
+                    f.write(f"{x!r} {y!r} {0.4 * (x * x + y * y)!r}\n")
+            f.write(f"CELLS {n * n} {5 * n * n}\n")
+            for j in range(n):
+                for i in range(n):
+                    a = j * (n + 1) + i
+                    f.write(f"4 {a} {a + 1} {a + n + 2} {a + n + 1}\n")
+            f.write(f"CELL_TYPES {n * n}\n" + "9\n" * (n * n))
+        quads = os.path.join(shared, "quads")
+        for path in (os.path.join(quads, "tangled_quad.vtk"), os.path.join(quads, "inverted-hole-1.vtk"), curved):
+            mesh = os.path.basename(path)
+            parts = os.path.join(tmp, mesh + "_parts")
+            r = run(["partition", path, parts, "--parts", str(NP), "--quiet"])
+            check(r.returncode == 0, f"partition {mesh}: {r.stderr}")
+            index = next((os.path.join(parts, f) for f in os.listdir(parts) if f.endswith(".pvtu")), "") if r.returncode == 0 else ""
+            serial = run(["optimize", path, os.path.join(tmp, "quads_serial.vtu"), *common])
+            scattered = run(["optimize", path, os.path.join(tmp, "quads_scattered.vtu"), *common], ranks=NP)
+            pieces = run(["optimize", index, os.path.join(tmp, "quads_pieces.pvtu"), *common], ranks=NP)
+            for label, r in (("single", serial), ("scattered", scattered), ("pieces", pieces)):
+                check(r.returncode == 0, f"{mesh}: {label}: exit {r.returncode}: {r.stderr}")
+            if failures:
+                break
+            s, c, p = (json.loads(r.stdout) for r in (serial, scattered, pieces))
+            check(s["before"]["tangled"] > 0 and s["untangle"]["status"] == "untangled", f"{mesh}: single process {s['untangle']}")
+            check(p["mpi"]["io"] == "per-rank pieces" and c["mpi"]["io"] != "per-rank pieces", f"{mesh}: io {c['mpi']['io']}, {p['mpi']['io']}")
+            for label, d in (("scattered", c), ("pieces", p)):
+                u, su = d["untangle"], s["untangle"]
+                check(d["ranks"] == NP and u is not None and u["status"] == "untangled" and d["after"]["tangled"] == 0,
+                      f"{mesh}: {label}: untangle {u}, tangled {d['after']['tangled']}")
+                if u is None:
+                    continue
+                check((u["iterations"], u["evaluations"], u["free_nodes"], u["tangled"]) ==
+                      (su["iterations"], su["evaluations"], su["free_nodes"], su["tangled"]) and d["iterations"] == s["iterations"],
+                      f"{mesh}: {label}: untangling {u} and {d['iterations']} iterations against {su} and {s['iterations']}")
+                for what, a, b in (("untangled min determinant", u["min_determinant"]["after"], su["min_determinant"]["after"]),
+                                   ("F + 1", 1 + d["summary"]["final_objective"], 1 + s["summary"]["final_objective"]),
+                                   ("worst", d["after"]["condition"]["max"], s["after"]["condition"]["max"]),
+                                   ("min SJ", d["after"]["scaled_jacobian"]["min"], s["after"]["scaled_jacobian"]["min"])):
+                    check(relative(a, b) <= 1e-9, f"{mesh}: {label}: {what} {a!r} against {b!r} (single)")
+            with open(os.path.join(tmp, "quads_serial.vtu"), "rb") as a, open(os.path.join(tmp, "quads_scattered.vtu"), "rb") as b:
+                check(a.read() == b.read(), f"{mesh}: np {NP} wrote another file than the single process")
+            print(f"{mesh}: np {NP}: tangled {s['before']['tangled']} -> 0 in {c['untangle']['iterations']} untangling iterations "
+                  f"(single {s['untangle']['iterations']}, pieces {p['untangle']['iterations']}), worst {c['after']['condition']['max']!r} "
+                  f"(single {s['after']['condition']['max']!r}, pieces {p['after']['condition']['max']!r})")
         # Out of time during the untangling stage (one rank's clock stops them all): exit 4, one
         # line on stderr, nothing written, as one process.
         out = os.path.join(tmp, "failed.vtu")
@@ -388,14 +453,70 @@ with tempfile.TemporaryDirectory() as tmp:
         r = run(["optimize", quads, os.path.join(tmp, "q.vtu"), "--boundary", "slide", "--quiet"], ranks=NP, quiet_mpirun=True)
         lines = [l for l in r.stderr.splitlines() if l.strip()]
         check(r.returncode != 0 and len(lines) == 1 and "quad mesh is a surface" in lines[0], f"slide on quads under np {NP}: {r.stderr!r}")
-        # A distributed `hexshape run` keeps refusing slide, in one line.
-        spec = os.path.join(tmp, "slide_run.json")
-        with open(spec, "w") as f:
-            json.dump({"name": "slide-run", "metric": "condition", "optimizer": "paper-cg", "mesh": {"file": grid},
-                       "problem": {"boundary": "slide"}}, f)
-        r = run(["run", spec, "--out", os.path.join(tmp, "slide_run")], ranks=NP, quiet_mpirun=True)
-        lines = [l for l in r.stderr.splitlines() if l.strip()]
-        check(NP == 1 or (r.returncode == 2 and len(lines) == 1 and "boundary slide" in lines[0]), f"run with slide under np {NP}: {r.stderr!r}")
+
+    elif CHECK == "run-slide":
+        shared = os.environ["HEXSHAPE_SHARED_DIR"]
+        screw = f"{shared}/meshes/real/hexsmoothing_screw2_2699.mesh"
+        spec = {"name": "mpi-run-slide", "preset": "fast", "metric": "condition", "mesh": {"file": grid},
+                "problem": {"boundary": "slide"},
+                "sweep": {"paths": ["label", "mesh"], "values": [
+                    ["grid", {"file": grid}],
+                    ["screw2", {"file": screw}]]},
+                "outputs": {"meshes": "final", "format": "vtu"}}
+        path = os.path.join(tmp, "exp.json")
+        with open(path, "w") as f:
+            json.dump(spec, f)
+        single, multi = os.path.join(tmp, "single"), os.path.join(tmp, "multi")
+        r1 = run(["run", path, "--out", single, "--threads", "1", "--quiet"])
+        r2 = run(["run", path, "--out", multi, "--threads", "1", "--quiet"], ranks=NP)
+        check(r1.returncode == 0, f"run-slide, single process: {r1.stderr}")
+        check(r2.returncode == 0, f"run-slide under np {NP}: exit {r2.returncode}: {r2.stderr}")
+        if not failures:
+            a, b = (json.load(open(os.path.join(d, "results.json"))) for d in (single, multi))
+            check(sorted(os.listdir(single)) == sorted(os.listdir(multi)), f"files {os.listdir(multi)} against {os.listdir(single)}")
+            check(len(a["runs"]) == len(b["runs"]) == 2, f"runs {len(b['runs'])} against {len(a['runs'])}")
+            for x, y in zip(a["runs"], b["runs"]):
+                label = x["label"]
+                check("ranks" not in x and y.get("ranks") == NP and sum(y.get("elements_per_rank", [])) == x["mesh"]["cells"],
+                      f"run-slide {label}: ranks {y.get('ranks')}, elements per rank {y.get('elements_per_rank')}")
+                xb, yb = x["boundary"], y["boundary"]
+                check(xb["mode"] == yb["mode"] == "slide" and xb["sliding_nodes"] > 0, f"run-slide {label}: boundary {yb} against {xb}")
+                for key in ("patches", "curves", "corners", "sliding_nodes", "released_nodes"):
+                    check(xb[key] == yb[key], f"run-slide {label}: {key} {yb[key]} against {xb[key]}")
+                check(y["after"]["tangled"] == 0 and y["status"] == x["status"] and x["iterations"] == y["iterations"],
+                      f"run-slide {label}: {y['status']} after {y['iterations']} iterations, tangled {y['after']['tangled']} "
+                      f"against {x['status']} after {x['iterations']}")
+                check((x["untangle"] is None) == (y["untangle"] is None) and
+                      (x["untangle"] is None or (x["untangle"]["iterations"] == y["untangle"]["iterations"] and
+                                                 [st["method"] for st in x["untangle"]["stages"]] ==
+                                                 [st["method"] for st in y["untangle"]["stages"]])),
+                      f"run-slide {label}: untangle {y['untangle']} against {x['untangle']}")
+                for key in ("moves", "visits", "sweeps", "lifted_nodes", "pulled_nodes"):
+                    check(x["sj_polish"][key] == y["sj_polish"][key], f"run-slide {label}: polish {key} {y['sj_polish'][key]} against {x['sj_polish'][key]}")
+                for what, u, v in (("F", x["objective"]["final"], y["objective"]["final"]),
+                                   ("F unfloored", x["objective_unfloored"]["final"], y["objective_unfloored"]["final"]),
+                                   ("worst", x["after"]["condition"]["max"], y["after"]["condition"]["max"]),
+                                   ("mean", x["after"]["condition"]["mean"], y["after"]["condition"]["mean"]),
+                                   ("min SJ", x["after"]["scaled_jacobian"]["min"], y["after"]["scaled_jacobian"]["min"]),
+                                   ("deviation max", xb["deviation"]["max"], yb["deviation"]["max"]),
+                                   ("deviation mean", xb["deviation"]["mean"], yb["deviation"]["mean"]),
+                                   ("max displacement", x["max_displacement"], y["max_displacement"])):
+                    check(u is not None and v is not None and relative(u, v) <= 1e-9,
+                          f"run-slide {label}: {what} {v!r} against {u!r} (single)")
+                check(x["after"]["condition"]["max"] < x["before"]["condition"]["max"] and xb["deviation"]["max"] > 0,
+                      f"run-slide {label}: nothing improved or the boundary did not move: {x['after']['condition']['max']}, {xb['deviation']}")
+                check(x["files"] == y["files"] and any(f.startswith("mesh-") for f in x["files"]),
+                      f"run-slide {label}: files {y['files']} against {x['files']}")
+                for name in x["files"]:
+                    with open(os.path.join(single, name), "rb") as f1, open(os.path.join(multi, name), "rb") as f2:
+                        one, other = f1.read(), f2.read()
+                    if name.startswith("trace-"):  # the same rows but for the seconds (last column)
+                        one, other = ([line.rsplit(b",", 1)[0] for line in t.splitlines()] for t in (one, other))
+                    check(one == other, f"run-slide {label}: np {NP} wrote another {name} than the single process")
+            print(f"run-slide: np {NP}: " + ", ".join(
+                f"{y['label']} {y['iterations']} iterations, worst {y['after']['condition']['max']:.12g} "
+                f"(single {x['after']['condition']['max']:.12g}), deviation {y['boundary']['deviation']['max']:.6g}, "
+                f"{y['sj_polish']['lifted_nodes']} lifted, on {y.get('elements_per_rank')}" for x, y in zip(a["runs"], b["runs"])))
 
     elif CHECK == "slide-untangle":
         dragon = os.path.join(os.environ["HEXSHAPE_SHARED_DIR"], "meshes", "real", "livesu2015_dragon_in.mesh")

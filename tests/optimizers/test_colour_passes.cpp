@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <barrier>
 #include <set>
 #include <stdexcept>
@@ -54,19 +56,24 @@ TEST(NodeColours, NoTwoNodesOfOneColourShareACell) {
 
 // Threads playing the processes of a partitioned mesh: reductions and the halo exchange meet at
 // a barrier; the exchange goes through the whole mesh's point array, by global node id.
+// Threads playing processes. Every collective first checks that all ranks make the same call
+// (kind and count), as MPI needs: on a mismatch the test fails and every later collective returns
+// at once, so the threads end instead of waiting at each other's barriers.
 class Ranks {
  public:
-  explicit Ranks(int n, int nodes) : n_(n), slots_(n), word_slots_(n), points_(3, nodes), barrier_(n) {}
+  explicit Ranks(int n, int nodes) : n_(n), calls_(n), slots_(n), word_slots_(n), points_(3, nodes), barrier_(n) {}
 
+  template <int K>
   class Group final : public optimizers::ProcessGroup {
    public:
-    Group(Ranks& ranks, int rank, const parallel::Piece<8>& piece) : ranks_(ranks), rank_(rank), piece_(piece) {}
+    Group(Ranks& ranks, int rank, const parallel::Piece<K>& piece) : ranks_(ranks), rank_(rank), piece_(piece) {}
     int rank() const override { return rank_; }
     int size() const override { return ranks_.n_; }
     void sum(double* values, int count) const override { ranks_.combine(rank_, values, count, false); }
     void max(double* values, int count) const override { ranks_.combine(rank_, values, count, true); }
     void sum_words(std::int64_t* words, int count) const override { ranks_.combine_words(rank_, words, count); }
     void exchange(Eigen::Matrix3Xd& points) const override {
+      if (!ranks_.agree(rank_, {0, 0})) return;
       const int nodes = static_cast<int>(piece_.global_node.size());
       for (int v = 0; v < nodes; ++v)
         if (piece_.node_owner[v] == rank_) ranks_.points_.col(piece_.global_node[v]) = points.col(v);
@@ -79,11 +86,28 @@ class Ranks {
    private:
     Ranks& ranks_;
     int rank_;
-    const parallel::Piece<8>& piece_;
+    const parallel::Piece<K>& piece_;
   };
 
  private:
+  // Whether every rank makes this call (kind, count); false from the first mismatch on.
+  bool agree(int rank, std::pair<int, int> call) {
+    if (mismatched_) return false;
+    calls_[rank] = call;
+    barrier_.arrive_and_wait();
+    const bool same = std::all_of(calls_.begin(), calls_.end(), [&](const auto& c) { return c == calls_[0]; });
+    barrier_.arrive_and_wait();
+    if (same) return true;
+    if (rank == 0) {
+      mismatched_ = true;
+      ADD_FAILURE() << "the ranks made different collective calls";
+    }
+    barrier_.arrive_and_wait();
+    return false;
+  }
+
   void combine(int rank, double* values, int count, bool take_max) {
+    if (!agree(rank, {take_max ? 2 : 1, count})) return;
     slots_[rank].assign(values, values + count);
     barrier_.arrive_and_wait();
     for (int i = 0; i < count; ++i) {
@@ -95,6 +119,7 @@ class Ranks {
   }
 
   void combine_words(int rank, std::int64_t* words, int count) {
+    if (!agree(rank, {3, count})) return;
     word_slots_[rank].assign(words, words + count);
     barrier_.arrive_and_wait();
     for (int i = 0; i < count; ++i) {
@@ -106,13 +131,16 @@ class Ranks {
   }
 
   int n_;
+  std::vector<std::pair<int, int>> calls_;
+  std::atomic<bool> mismatched_ = false;
   std::vector<std::vector<double>> slots_;
   std::vector<std::vector<std::int64_t>> word_slots_;
   Eigen::Matrix3Xd points_;
   std::barrier<> barrier_;
 };
 
-std::shared_ptr<optimizers::Distribution> distribution_of(const parallel::Piece<8>& piece, int rank,
+template <int K>
+std::shared_ptr<optimizers::Distribution> distribution_of(const parallel::Piece<K>& piece, int rank,
                                                           std::shared_ptr<const optimizers::ProcessGroup> group) {
   auto d = std::make_shared<optimizers::Distribution>();
   d->group = std::move(group);
@@ -125,8 +153,8 @@ std::shared_ptr<optimizers::Distribution> distribution_of(const parallel::Piece<
 }
 
 // Runs work(rank, piece, distribution) on `parts` threads over the METIS pieces of m.
-template <class Work>
-void on_pieces(const mesh::HexMesh& m, int parts, std::vector<parallel::Piece<8>>& pieces, Work&& work) {
+template <int K, class Work>
+void on_pieces(const mesh::CellMesh<K>& m, int parts, std::vector<parallel::Piece<K>>& pieces, Work&& work) {
   const parallel::Partition partition = parallel::partition_cells(m, parts);
   pieces.clear();
   for (int p = 0; p < parts; ++p) pieces.push_back(parallel::make_piece(m, partition, p));
@@ -134,7 +162,7 @@ void on_pieces(const mesh::HexMesh& m, int parts, std::vector<parallel::Piece<8>
   std::vector<std::thread> threads;
   for (int p = 0; p < parts; ++p)
     threads.emplace_back([&, p] {
-      auto group = std::make_shared<Ranks::Group>(ranks, p, pieces[p]);
+      auto group = std::make_shared<Ranks::Group<K>>(ranks, p, pieces[p]);
       work(p, pieces[p], distribution_of(pieces[p], p, group));
     });
   for (auto& t : threads) t.join();
@@ -317,6 +345,44 @@ TEST(ExactReductions, TheShapeStageOfThePiecesIsTheSingleProcesssBitForBit) {
   }
 }
 
+// A piece that owns no free node (a 2x2x2 box has one, owned by one of the three parts) has an
+// empty gradient, whose data() is null; it must still make the reductions of a gradient
+// evaluation with the others (it took the value-only path, and MPI failed: MPI_ERR_TRUNCATE).
+TEST(ExactReductions, APieceOwningNoFreeNodeMakesTheSameReductions) {
+  const mesh::HexMesh input = perturbed_box(2, 0.3, 4);
+  optimizers::ProblemOptions po;
+  po.threads = 1;
+  po.cull = false;
+  optimizers::OptimizerOptions oo;
+  oo.max_iterations = 5;
+  oo.stop_at_target = false;
+  auto whole = optimizers::make_problem(input, "condition", po);
+  ASSERT_EQ(whole->num_variables(), 3);
+  Eigen::VectorXd x = whole->initial_point();
+  const optimizers::Summary w = optimizers::make_optimizer("paper-cg")->minimize(*whole, x, oo);
+  const Eigen::Matrix3Xd expected = whole->points_at(x.data());
+  std::vector<parallel::Piece<8>> pieces;
+  std::vector<int> variables(3);
+  std::vector<optimizers::Summary> summaries(3);
+  std::vector<Eigen::Matrix3Xd> result(3);
+  on_pieces(input, 3, pieces, [&](int p, parallel::Piece<8>& piece, std::shared_ptr<optimizers::Distribution> d) {
+    optimizers::ProblemOptions piece_options = po;
+    piece_options.distribution = d;
+    auto problem = optimizers::make_problem(piece.mesh, "condition", piece_options);
+    variables[p] = problem->num_variables();
+    Eigen::VectorXd xp = problem->initial_point();
+    summaries[p] = optimizers::make_optimizer("paper-cg")->minimize(*problem, xp, oo);
+    result[p] = problem->points_at(xp.data());
+  });
+  EXPECT_EQ(std::count(variables.begin(), variables.end(), 0), 2);
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_EQ(summaries[p].iterations, w.iterations);
+    EXPECT_EQ(summaries[p].final_objective, w.final_objective);
+    for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
+      ASSERT_TRUE(result[p].col(v) == expected.col(pieces[p].global_node[v])) << "piece " << p << ", node " << pieces[p].global_node[v];
+  }
+}
+
 // Untangling on the pieces (Knupp's and the regularized method, L-BFGS with the strong Wolfe
 // search, beta from the mean |det|) ends where the single process does, bit for bit.
 TEST(ExactReductions, UntanglingThePiecesIsUntanglingTheWholeMesh) {
@@ -343,6 +409,47 @@ TEST(ExactReductions, UntanglingThePiecesIsUntanglingTheWholeMesh) {
       for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
         ASSERT_TRUE(pieces[p].mesh.points.col(v) == whole.points.col(pieces[p].global_node[v]))
             << optimizers::to_string(method) << ", piece " << p << ", node " << pieces[p].global_node[v];
+    }
+  }
+}
+
+// A quad's reference normals are the whole mesh's (the total vector area of a planar mesh, the
+// vertex areas of a curved one: optimizers/untangle_problem.hpp), so untangling the pieces of a
+// tangled quad mesh, planar in a tilted plane or curved, ends where the single process does.
+TEST(ExactReductions, UntanglingThePiecesOfAQuadMeshIsUntanglingTheWholeMesh) {
+  mesh::QuadMesh tilted = tangled_rectangle(8, 0.9, 11);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  tilted.points = (R * tilted.points).colwise() + Eigen::Vector3d(3, -1, 2);
+  mesh::QuadMesh curved = tangled_rectangle(8, 0.9, 12);
+  for (int v = 0; v < curved.num_points(); ++v)
+    curved.points(2, v) = 0.4 * (curved.points(0, v) * curved.points(0, v) + curved.points(1, v) * curved.points(1, v));
+  for (const auto& [label, input] : {std::pair{"tilted", tilted}, std::pair{"curved", curved}}) {
+    const int tangled = optimizers::count_tangled(input);
+    ASSERT_GT(tangled, 0) << label;
+    optimizers::UntangleOptions u;
+    u.threads = 2;
+    mesh::QuadMesh whole = input;
+    const optimizers::UntangleResult w = optimizers::untangle(whole, u);
+    ASSERT_TRUE(w.success()) << label;
+    for (int parts : {2, 3}) {
+      std::vector<parallel::Piece<4>> pieces;
+      std::vector<optimizers::UntangleResult> results(parts);
+      std::vector<int> counted(parts);
+      on_pieces(input, parts, pieces, [&](int p, parallel::Piece<4>& piece, std::shared_ptr<optimizers::Distribution> d) {
+        counted[p] = optimizers::count_tangled(piece.mesh, d);
+        optimizers::UntangleOptions pu = u;
+        pu.threads = 1;
+        pu.distribution = d;
+        results[p] = optimizers::untangle(piece.mesh, pu);
+      });
+      for (int p = 0; p < parts; ++p) {
+        EXPECT_EQ(counted[p], tangled) << label << ", " << parts << " parts";
+        EXPECT_EQ(results[p].summary.iterations, w.summary.iterations) << label << ", " << parts << " parts";
+        EXPECT_EQ(results[p].summary.evaluations, w.summary.evaluations) << label << ", " << parts << " parts";
+        for (std::size_t v = 0; v < pieces[p].global_node.size(); ++v)
+          ASSERT_TRUE(pieces[p].mesh.points.col(v) == whole.points.col(pieces[p].global_node[v]))
+              << label << ", " << parts << " parts, piece " << p << ", node " << pieces[p].global_node[v];
+      }
     }
   }
 }
