@@ -16,8 +16,8 @@
 // --boundary slide: every rank builds the whole input boundary's surface model from the gathered
 // boundary faces (distributed_surface.hpp); through rank 0 only (the deviation is measured on the
 // gathered mesh). Not distributed (refused with one line under np > 1; with one process under
-// mpirun they run as without it): NLopt's serial algorithms, the node-by-node smoothers, the
-// untangling-only optimizers, and slide in a distributed `hexshape run`.
+// mpirun they run as without it): NLopt's serial algorithms, the node-by-node smoothers and the
+// untangling-only optimizers.
 #include "cli/commands.hpp"
 #include "experiments/run_context.hpp"
 #include "experiments/spec.hpp"
@@ -57,7 +57,8 @@ std::optional<int> optimize_distributed(const DistributedJob& job);
 // `mpirun -np N hexshape run EXP.json` (N > 1): sets the context's hooks so that every run of an
 // optimize experiment is distributed over the N processes, each of which runs the whole
 // experiment (the same meshes, the same runs, the same decisions) while rank 0 alone writes and
-// prints. Throws UsageError (one line) for another experiment type or a run whose request is not
+// prints; each run is `mpirun hexshape optimize`'s on the pieces (slide too), whose result every
+// rank then receives. Throws UsageError (one line) for another experiment type or a run whose request is not
 // distributed. False (nothing set) on one process.
 bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments::RunContext& context);
 
