@@ -198,7 +198,8 @@ std::vector<T> gather_one(const parallel::Communicator& comm, T value, MPI_Datat
   return all;
 }
 
-// Every rank does `work`; when some threw, the lowest of them rethrows (main prints its one line)
+// Every rank does `work`; when some threw, rank 0 throws the error of the lowest of them (its
+// message sent to rank 0: main prints the one line there, and rank 0's exit code is the job's)
 // and the others return the same exit code silently; 0 when all succeeded.
 int on_every_rank(const parallel::Communicator& comm, const std::function<void()>& work) {
   std::exception_ptr error;
@@ -206,7 +207,29 @@ int on_every_rank(const parallel::Communicator& comm, const std::function<void()
   int reporter = error ? comm.rank() : comm.size();
   MPI_Allreduce(MPI_IN_PLACE, &code, 1, MPI_INT, MPI_MAX, comm.comm());
   MPI_Allreduce(MPI_IN_PLACE, &reporter, 1, MPI_INT, MPI_MIN, comm.comm());
-  if (error && reporter == comm.rank()) std::rethrow_exception(error);
+  if (reporter == comm.size()) return kExitOk;
+  std::string message;
+  int code_of_reporter = kExitOk;
+  if (reporter == comm.rank()) {
+    code_of_reporter = run_keeping_error([&] { std::rethrow_exception(error); }, error);
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      message = e.what();
+    } catch (...) {
+      message = "unknown error";
+    }
+  }
+  int length = static_cast<int>(message.size());
+  MPI_Bcast(&code_of_reporter, 1, MPI_INT, reporter, comm.comm());
+  MPI_Bcast(&length, 1, MPI_INT, reporter, comm.comm());
+  message.resize(length);
+  MPI_Bcast(message.data(), length, MPI_CHAR, reporter, comm.comm());
+  if (comm.rank() == 0) {
+    if (reporter == 0) std::rethrow_exception(error);
+    if (code_of_reporter == kExitUsage) throw UsageError(message);
+    throw InputError(message);
+  }
   return code;
 }
 
@@ -839,6 +862,28 @@ int run_per_rank(const parallel::Communicator& comm, const DistributedJob& job) 
   return run_pieces<4>(comm, job, std::move(*any.quad));
 }
 
+// `mpirun hexshape optimize` once its request is known to be distributed: the exit code of this
+// rank (a non-zero one on the other ranks only mirrors what rank 0 reports).
+int run_job(const parallel::Communicator& comm, const DistributedJob& job) {
+  if (comm.rank() == 0 && comm.size() > 1) {
+    struct sigaction action {};
+    action.sa_handler = on_job_ended;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGTERM, &action, nullptr);
+  }
+  if (reads_per_rank(comm, job)) return run_per_rank(comm, job);
+  std::optional<InputMesh> input;
+  int hex = 0;
+  if (const int code = on_root(comm, [&] {
+        input = load_mesh(job.input, job.kind, job.quiet || job.json, job.fixed_nodeset);
+        hex = input->hex ? 1 : 0;
+      }))
+    return code;
+  MPI_Bcast(&hex, 1, MPI_INT, 0, comm.comm());
+  if (hex) return run_distributed<8>(comm, job, input ? &*input->hex : nullptr);
+  return run_distributed<4>(comm, job, input ? &*input->quad : nullptr);
+}
+
 }  // namespace
 
 bool launched_by_mpirun() {
@@ -871,28 +916,19 @@ std::optional<int> optimize_distributed(const DistributedJob& job) {
   if (!g_mpi_started) return std::nullopt;
   const parallel::Communicator comm;
   const std::string refusal = not_distributed(job.request, comm.size());
-  if (!refusal.empty()) {
-    if (comm.size() == 1) return std::nullopt;
-    if (comm.rank() == 0) throw UsageError(refusal);
-    return kExitUsage;
+  if (refusal.empty() || comm.size() > 1) {
+    // mpirun ends the job as soon as one rank exits non-zero, and rank 0 may still be printing
+    // its error or report then (its SIGTERM handler would add a second line, "ended by mpirun"):
+    // the ranks that print nothing exit 0, so that the job's exit code is the reporting rank's.
+    int code = kExitOk;
+    if (refusal.empty()) {
+      code = run_job(comm, job);
+    } else if (comm.rank() == 0) {
+      throw UsageError(refusal);
+    }
+    return comm.rank() == 0 ? code : kExitOk;
   }
-  if (comm.rank() == 0 && comm.size() > 1) {
-    struct sigaction action {};
-    action.sa_handler = on_job_ended;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGTERM, &action, nullptr);
-  }
-  if (reads_per_rank(comm, job)) return run_per_rank(comm, job);
-  std::optional<InputMesh> input;
-  int hex = 0;
-  if (const int code = on_root(comm, [&] {
-        input = load_mesh(job.input, job.kind, job.quiet || job.json, job.fixed_nodeset);
-        hex = input->hex ? 1 : 0;
-      }))
-    return code;
-  MPI_Bcast(&hex, 1, MPI_INT, 0, comm.comm());
-  if (hex) return run_distributed<8>(comm, job, input ? &*input->hex : nullptr);
-  return run_distributed<4>(comm, job, input ? &*input->quad : nullptr);
+  return std::nullopt;
 }
 
 bool distribute_experiment(const experiments::ExperimentSpec& spec, experiments::RunContext& context) {

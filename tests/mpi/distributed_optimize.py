@@ -58,6 +58,7 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -246,6 +247,18 @@ with tempfile.TemporaryDirectory() as tmp:
         again = run(["optimize", os.path.join(tmp, "worst-cg_out.pvtu"), os.path.join(tmp, "again.pvtu"), "--json", "--threads", "1",
                      *CONFIGURATIONS["worst-cg"]], ranks=NP)
         check(again.returncode == 0 and json.loads(again.stdout)["mpi"]["io"] == "per-rank pieces", f"a second run on OUT: {again.stderr}")
+        # A bad piece read by another rank than 0: rank 0 says it in one line (the reading rank's
+        # error sent to it) and is the one to exit non-zero, so mpirun ends nobody mid-report.
+        if NP > 1:
+            broken = os.path.join(tmp, "broken")
+            shutil.copytree(parts, broken)
+            with open(os.path.join(broken, "grid_1.vtu"), "w") as f:
+                f.write("not a piece\n")
+            out = os.path.join(tmp, "broken_out.pvtu")
+            r = run(["optimize", os.path.join(broken, "grid.pvtu"), out, "--quiet"], ranks=NP, quiet_mpirun=True)
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            check(r.returncode == 1 and len(lines) == 1 and "piece 1" in lines[0] and "grid_1.vtu" in lines[0] and not os.path.exists(out),
+                  f"a bad piece 1 under np {NP}: exit {r.returncode}, {r.stderr!r}")
         # Another number of parts than ranks: rank 0 reads the joined pieces.
         other = os.path.join(tmp, "other")
         r = run(["partition", grid, other, "--parts", str(NP + 1), "--quiet"])
