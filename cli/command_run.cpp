@@ -37,7 +37,8 @@ int command_run(const Args& argv) {
   if (threads < 0) throw UsageError("run: --threads must be >= 0");
 
   // Distributed, every process runs the same experiment and meets the same errors: rank 0 says
-  // them (main), the others exit with the same code silently.
+  // them (main) and exits with the code; the others exit 0 silently, since mpirun ends the job
+  // (rank 0 too, maybe before it has said it) as soon as one rank exits non-zero.
   const bool distributed = mpi_size() > 1;
   experiments::RunOutcome outcome;
   experiments::RunContext context;
@@ -51,10 +52,10 @@ int command_run(const Args& argv) {
     distribute_experiment(spec, context);
     outcome = experiments::record_experiment(spec, context);
   } catch (const UsageError&) {
-    if (distributed && mpi_rank() != 0) return kExitUsage;
+    if (distributed && mpi_rank() != 0) return kExitOk;
     throw;
   } catch (const std::exception&) {
-    if (distributed && mpi_rank() != 0) return kExitInputError;
+    if (distributed && mpi_rank() != 0) return kExitOk;
     throw;
   }
   if (!context.quiet) std::cerr << "run: " << outcome.status << "; results in " << (context.out_dir / "results.json").string() << "\n";

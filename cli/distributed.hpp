@@ -17,7 +17,9 @@
 // boundary faces (distributed_surface.hpp); through rank 0 only (the deviation is measured on the
 // gathered mesh). Not distributed (refused with one line under np > 1; with one process under
 // mpirun they run as without it): NLopt's serial algorithms, the node-by-node smoothers and the
-// untangling-only optimizers.
+// untangling-only optimizers. An error is printed by rank 0 alone (a piece's error met by another
+// rank is sent to it), and only rank 0 exits non-zero: mpirun's exit code is its code, and no
+// rank's early exit makes mpirun end rank 0 while it reports.
 #include "cli/commands.hpp"
 #include "experiments/run_context.hpp"
 #include "experiments/spec.hpp"

@@ -88,9 +88,10 @@ int main(int argc, char** argv) {
     try {
       if (mpi_size() > 1 && name != "optimize" && name != "run") {
         // Only optimize and run are distributed; N copies of another command would race on its outputs.
-        if (mpi_rank() == 0)
-          std::cerr << "hexshape: " << name << " is not distributed: under mpirun with " << mpi_size()
-                    << " processes only `optimize` and `run` are (run it without mpirun)\n";
+        // Rank 0 alone exits non-zero: another rank's exit code would make mpirun end it first.
+        if (mpi_rank() != 0) return kExitOk;
+        std::cerr << "hexshape: " << name << " is not distributed: under mpirun with " << mpi_size()
+                  << " processes only `optimize` and `run` are (run it without mpirun)\n";
         return kExitUsage;
       }
       return c.run(args);
