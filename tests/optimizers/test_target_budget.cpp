@@ -3,6 +3,7 @@
 // without it, and the result does not depend on the thread count.
 #include "optimizer_test_util.hpp"
 
+#include "optimizers/line_search.hpp"
 #include "optimizers/optimize.hpp"
 #include "optimizers/presets.hpp"
 #include "tests/support/test_support.hpp"
@@ -34,7 +35,11 @@ TEST(TargetBudget, TheBiasedMesquiteBlockConvergesUnderTheFastPreset) {
   const optimizers::OptimizeResult r = optimizers::optimize(m, fast(2));
   EXPECT_LT(r.after.condition.max, 1.0 + 1e-6);
   EXPECT_GT(r.after.scaled_jacobian.min, 1.0 - 1e-6);
-  EXPECT_LE(r.summary.evaluations * r.active_cells, optimizers::preset("fast").target_budget + 10L * r.active_cells);
+  // The budget is looked at once per iteration, so the run may pass it by one iteration's line
+  // search at most: its trials, its extrapolations and the gradient at the accepted point.
+  const optimizers::LineSearchOptions search;
+  const long one_search = search.max_trials + search.max_extrapolations + 1;
+  EXPECT_LE(r.summary.evaluations * r.active_cells, optimizers::preset("fast").target_budget + one_search * r.active_cells);
 
   optimizers::OptimizeRequest at_p = fast(2);
   at_p.options.target_budget = 0;
