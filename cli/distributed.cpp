@@ -168,7 +168,6 @@ std::string not_distributed(const optimizers::OptimizeRequest& request, int rank
   const std::string& name = request.optimizer;
   const optimizers::OptimizerEntry entry = optimizers::optimizer_entry(name);
   if (name.rfind("nlopt:", 0) == 0) return "optimize: " + name + " is one of NLopt's serial algorithms and" + where + "; use paper-cg, lbfgs or worst-cg";
-  if (entry.value.untangles_only) return "optimize: the untangling stage (" + name + ")" + where + "; untangle with one process";
   // worst-cg's presmoothing and the scaled-Jacobian polish sweep over node colours with one
   // halo exchange per colour (node_colouring.hpp); these three move one node at a time.
   if (name == "laplace" || name == "smart-laplace" || name == "newton-colour")
@@ -316,6 +315,9 @@ struct PieceRun {
   std::shared_ptr<MpiProcessGroup> group;
   std::shared_ptr<optimizers::Distribution> distribution;
   std::optional<optimizers::UntangleResult> untangle;  // set when the untangling stage ran
+  // The optimizer is an untangler (untangle, untangle-knupp, untangle-regularized): the untangling
+  // stage alone ran, as optimize() runs it; no shape stage, do no harm or polish follows.
+  bool untangle_only = false;
   // Boundary slide: the input's surface seen from the piece (its nodes released by the untangling
   // marked), and the piece's input points (the polish pulls far boundary nodes back to them).
   std::shared_ptr<const boundary::SurfaceModel> surface;
@@ -330,6 +332,13 @@ struct PieceRun {
 };
 
 bool untangle_failed(const PieceRun& run) { return run.untangle && !run.untangle->success(); }
+
+// An untangler's run that untangled: its summary is the stage's, as optimize() reports it.
+optimizers::Summary untangled_summary(const PieceRun& run) {
+  optimizers::Summary summary = run.untangle->summary;
+  summary.reason = "untangled: " + summary.reason;
+  return summary;
+}
 
 // `tangled`: the input's tangled cells over all ranks. When the untangling stage runs (as in
 // optimize(): a tangled input, or --untangle always), every rank untangles its part together and
@@ -383,7 +392,10 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
   if constexpr (K == 4)
     if (request.untangle == optimizers::UntangleMode::kAuto) tangled = optimizers::count_tangled(piece.mesh, run.distribution);
   const long reductions_before = comm.reductions(), exchanges_before = run.group->exchanges();
-  const bool untangles = request.untangle == optimizers::UntangleMode::kAlways ||
+  const std::unique_ptr<optimizers::Optimizer> optimizer = optimizers::make_optimizer(request.optimizer);
+  const auto* untangler = dynamic_cast<const optimizers::UntangleOptimizer*>(optimizer.get());
+  run.untangle_only = untangler != nullptr;
+  const bool untangles = untangler || request.untangle == optimizers::UntangleMode::kAlways ||
                          (request.untangle == optimizers::UntangleMode::kAuto && tangled > 0);
   if (untangles) {
     optimizers::UntangleOptions u = request.untangling;
@@ -393,11 +405,12 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     u.threads = request.problem.threads;
     u.distribution = run.distribution;
     try {
-      if (run.surface) {
-        // optimize()'s sequence of tries with the boundary sliding, on the pieces together.
+      if (run.surface || untangler) {
+        // optimize()'s stage: with the boundary sliding its sequence of tries, for an untangler
+        // its method; on the pieces together.
         optimizers::OptimizeRequest r = request;
         r.untangling.distribution = run.distribution;
-        run.untangle = optimizers::untangle_stage(piece.mesh, r, nullptr, run.surface);
+        run.untangle = optimizers::untangle_stage(piece.mesh, r, untangler, run.surface);
       } else {
         run.untangle = optimizers::untangle(piece.mesh, u);
       }
@@ -409,6 +422,12 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     }
     if (!run.untangle->success()) {
       run.summary = run.untangle->summary;
+      run.reductions = comm.reductions() - reductions_before;
+      run.exchanges = run.group->exchanges() - exchanges_before;
+      return run;
+    }
+    if (untangler) {
+      run.summary = untangled_summary(run);
       run.reductions = comm.reductions() - reductions_before;
       run.exchanges = run.group->exchanges() - exchanges_before;
       return run;
@@ -429,7 +448,6 @@ PieceRun optimize_piece(const parallel::Communicator& comm, optimizers::Optimize
     run.code = kExitInputError;
     return run;
   }
-  const std::unique_ptr<optimizers::Optimizer> optimizer = optimizers::make_optimizer(request.optimizer);
   run.x = run.problem->initial_point();
   // The counters of the shape stage alone (the untangling stage's are in its own figures).
   const long shape_reductions = comm.reductions(), shape_exchanges = run.group->exchanges();
@@ -692,6 +710,11 @@ optimizers::OptimizeResult optimize_replicated(const parallel::Communicator& com
     finish(metrics::assess(mesh));
     return result;
   }
+  if (run.untangle_only) {
+    result.summary = run.summary;
+    finish(metrics::assess(mesh));
+    return result;
+  }
   // Do no harm compares with the start's summary (the untangled mesh's when untangling ran).
   const metrics::QualitySummary start_summary = run.untangle ? metrics::summarize(mesh) : initial.summary;
   result.summary = run.summary;
@@ -757,11 +780,13 @@ int run_distributed(const parallel::Communicator& comm, const DistributedJob& jo
   }
   // Do no harm compares with the start's summary (the untangled mesh's when untangling ran),
   // reduced from the pieces (its minima and maxima, which decide, are rank 0's exactly).
-  std::optional<metrics::QualitySummary> start;
-  if (job.request.do_no_harm) start = assess_piece(comm, piece).summary;
   result.summary = run.summary;
-  result.shape_stage = true;
-  finish_piece(comm, job.request, run, piece, start ? &*start : nullptr, result);
+  if (!run.untangle_only) {
+    std::optional<metrics::QualitySummary> start;
+    if (job.request.do_no_harm) start = assess_piece(comm, piece).summary;
+    result.shape_stage = true;
+    finish_piece(comm, job.request, run, piece, start ? &*start : nullptr, result);
+  }
   gather_points(piece.mesh.points);
   report_boundary(comm, job.request, run, input ? &*input : nullptr, whole, result);
   if (root) {
@@ -790,11 +815,14 @@ int run_pieces(const parallel::Communicator& comm, const DistributedJob& job, pa
   result.before = input.summary;
   result.untangle = run.untangle;
   if (untangle_failed(run)) return report_untangle_failure(comm, job, result, run, assess().summary);
-  // Where the shape stage started: the untangled piece when untangling ran.
-  const metrics::QualitySummary start_summary = run.untangle ? assess().summary : input.summary;
   result.summary = run.summary;
-  result.shape_stage = true;
-  const metrics::QualityAssessment after = finish_piece(comm, job.request, run, piece, &start_summary, result);
+  // Where the shape stage started: the untangled piece when untangling ran.
+  const auto shape_stage = [&] {
+    const metrics::QualitySummary start_summary = run.untangle ? assess().summary : input.summary;
+    result.shape_stage = true;
+    return finish_piece(comm, job.request, run, piece, &start_summary, result);
+  };
+  const metrics::QualityAssessment after = run.untangle_only ? assess() : shape_stage();
   result.after = after.summary;
 
   std::vector<mesh::PvtuArray> point_arrays, cell_arrays;

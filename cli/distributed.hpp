@@ -12,12 +12,12 @@
 // from each rank's own cells, rank r writes piece r of OUT and rank 0 the index after every piece
 // is in place ("mpi": {"io": "per-rank pieces"}).
 //
-// A tangled input is untangled first, distributed the same way (optimizers/untangle_problem.hpp).
+// A tangled input is untangled first, distributed the same way (optimizers/untangle_problem.hpp),
+// and so is the untangling stage alone (the untangling optimizers).
 // --boundary slide: every rank builds the whole input boundary's surface model from the gathered
 // boundary faces (distributed_surface.hpp); through rank 0 only (the deviation is measured on the
 // gathered mesh). Not distributed (refused with one line under np > 1; with one process under
-// mpirun they run as without it): NLopt's serial algorithms, the node-by-node smoothers and the
-// untangling-only optimizers. An error is printed by rank 0 alone (a piece's error met by another
+// mpirun they run as without it): NLopt's serial algorithms and the node-by-node smoothers. An error is printed by rank 0 alone (a piece's error met by another
 // rank is sent to it), and only rank 0 exits non-zero: mpirun's exit code is its code, and no
 // rank's early exit makes mpirun end rank 0 while it reports.
 #include "cli/commands.hpp"

@@ -24,7 +24,9 @@ usage: distributed_optimize.py HEXSHAPE MPIEXEC CHECK [NP]
              to 1e-3; out of time while untangling: exit 4, one line on stderr, no output;
              the tangled quad meshes (Mesquite's tangled_quad and inverted-hole-1, planar, and a
              curved one made here) the same way: the single process's iterations and figures
-             (1e-9) and file
+             (1e-9) and file; the untangling optimizers (untangle, untangle-knupp,
+             untangle-regularized) alone on pave2 and tangled_quad: the single process's file and
+             figures (1e-9), reading on rank 0 and per-rank pieces
   run NP     `hexshape run` of an optimize experiment (paper-cg on a perturbed box, the biased Mesquite
              block and a quad grid) under np NP: every run distributed ("ranks" = NP and
              elements_per_rank in results.json), results within 1e-9 of the single process's
@@ -374,6 +376,40 @@ with tempfile.TemporaryDirectory() as tmp:
             print(f"{mesh}: np {NP}: tangled {s['before']['tangled']} -> 0 in {c['untangle']['iterations']} untangling iterations "
                   f"(single {s['untangle']['iterations']}, pieces {p['untangle']['iterations']}), worst {c['after']['condition']['max']!r} "
                   f"(single {s['after']['condition']['max']!r}, pieces {p['after']['condition']['max']!r})")
+        # The untangling optimizers (the stage alone, no shape stage, do no harm or polish), hexes
+        # and quads, rank 0 reading and per-rank pieces: the single process's file and figures.
+        for path in (os.path.join(shared, "pave2.e.vtk"), os.path.join(quads, "tangled_quad.vtk")):
+            mesh = os.path.basename(path)
+            parts = os.path.join(tmp, mesh + "_untangler_parts")
+            r = run(["partition", path, parts, "--parts", str(NP), "--quiet"])
+            check(r.returncode == 0, f"partition {mesh}: {r.stderr}")
+            index = next((os.path.join(parts, f) for f in os.listdir(parts) if f.endswith(".pvtu")), "") if r.returncode == 0 else ""
+            for untangler in ("untangle", "untangle-knupp", "untangle-regularized"):
+                options = ["--json", "--threads", "1", "--optimizer", untangler]
+                serial = run(["optimize", path, os.path.join(tmp, "u_serial.vtu"), *options])
+                scattered = run(["optimize", path, os.path.join(tmp, "u_scattered.vtu"), *options], ranks=NP)
+                pieces = run(["optimize", index, os.path.join(tmp, "u_pieces.pvtu"), *options], ranks=NP)
+                for label, r in (("single", serial), ("scattered", scattered), ("pieces", pieces)):
+                    check(r.returncode == 0, f"{mesh} {untangler}: {label}: exit {r.returncode}: {r.stderr}")
+                if failures:
+                    break
+                s, c, p = (json.loads(r.stdout) for r in (serial, scattered, pieces))
+                check(s["before"]["tangled"] > 0 and s["after"]["tangled"] == 0 and s["reason"].startswith("untangled"),
+                      f"{mesh} {untangler}: single process {s['reason']!r}, tangled {s['after']['tangled']}")
+                for label, d in (("scattered", c), ("pieces", p)):
+                    check(d["ranks"] == NP and d["after"]["tangled"] == 0 and d["reason"] == s["reason"] and
+                          d["iterations"] == s["iterations"] and d["untangle"]["iterations"] == s["untangle"]["iterations"],
+                          f"{mesh} {untangler}: {label}: {d['reason']!r}, {d['iterations']} iterations against "
+                          f"{s['reason']!r}, {s['iterations']}")
+                    for what, a, b in (("worst", d["after"]["condition"]["max"], s["after"]["condition"]["max"]),
+                                       ("min SJ", d["after"]["scaled_jacobian"]["min"], s["after"]["scaled_jacobian"]["min"]),
+                                       ("untangled min determinant", d["untangle"]["min_determinant"]["after"],
+                                        s["untangle"]["min_determinant"]["after"])):
+                        check(relative(a, b) <= 1e-9, f"{mesh} {untangler}: {label}: {what} {a!r} against {b!r} (single)")
+                with open(os.path.join(tmp, "u_serial.vtu"), "rb") as a, open(os.path.join(tmp, "u_scattered.vtu"), "rb") as b:
+                    check(a.read() == b.read(), f"{mesh} {untangler}: np {NP} wrote another file than the single process")
+                print(f"{mesh}: {untangler} under np {NP}: tangled {s['before']['tangled']} -> 0 in {c['iterations']} iterations "
+                      f"(single {s['iterations']}), worst {c['after']['condition']['max']!r}")
         # Out of time during the untangling stage (one rank's clock stops them all): exit 4, one
         # line on stderr, nothing written, as one process.
         out = os.path.join(tmp, "failed.vtu")
