@@ -202,7 +202,8 @@ std::vector<T> gather_one(const parallel::Communicator& comm, T value, MPI_Datat
 // and the others return the same exit code silently; 0 when all succeeded.
 int on_every_rank(const parallel::Communicator& comm, const std::function<void()>& work) {
   std::exception_ptr error;
-  int code = run_keeping_error(work, error);
+  const int own_code = run_keeping_error(work, error);
+  int code = own_code;
   int reporter = error ? comm.rank() : comm.size();
   MPI_Allreduce(MPI_IN_PLACE, &code, 1, MPI_INT, MPI_MAX, comm.comm());
   MPI_Allreduce(MPI_IN_PLACE, &reporter, 1, MPI_INT, MPI_MIN, comm.comm());
@@ -210,7 +211,7 @@ int on_every_rank(const parallel::Communicator& comm, const std::function<void()
   std::string message;
   int code_of_reporter = kExitOk;
   if (reporter == comm.rank()) {
-    code_of_reporter = run_keeping_error([&] { std::rethrow_exception(error); }, error);
+    code_of_reporter = own_code;
     try {
       std::rethrow_exception(error);
     } catch (const std::exception& e) {

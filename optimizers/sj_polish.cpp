@@ -425,13 +425,12 @@ class Polisher {
         if (c.sj <= sj_above || c.kappa > kappa_cap || !(c.kappa < kInf)) return std::nullopt;
         q.sj = std::min(q.sj, c.sj);
         q.kappa = std::max(q.kappa, c.kappa);
-        q.tangled |= !(c.kappa < kInf);
       }
       const double centre = centre_sj(x);
       if (centre <= sj_above) return std::nullopt;
       q.sj = std::min(q.sj, centre);
     }
-    if (q.tangled || !(q.sj > sj_above) || !(q.kappa <= kappa_cap)) return std::nullopt;
+    if (!(q.sj > sj_above) || !(q.kappa <= kappa_cap)) return std::nullopt;  // a tangled corner returned above
     return q;
   }
 

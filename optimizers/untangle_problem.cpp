@@ -380,7 +380,7 @@ class CellUntangleProblem final : public UntangleProblem {
     std::vector<int> counted;
     for (int v = 0; v < n; ++v)
       if (topology.node_offsets[v + 1] > topology.node_offsets[v] && (!d || d->owned[v])) counted.push_back(v);
-    ExactSum exact[4];
+    ExactSum exact[3];
     for (int c = 0; c < own_cells_; ++c)
       for (int k = 0; k < 3; ++k) exact[k].add(area[c](k));
     double sums[4];
