@@ -86,6 +86,13 @@ def run(args, ranks=None, timeout=300, env=ENV, quiet_mpirun=False):
     return subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env)
 
 
+def partition(path, parts):
+    """`hexshape partition PATH PARTS` into NP pieces; the .pvtu index ("" when it failed)."""
+    r = run(["partition", path, parts, "--parts", str(NP), "--quiet"])
+    check(r.returncode == 0, f"partition {os.path.basename(path)}: {r.stderr}")
+    return next((os.path.join(parts, f) for f in os.listdir(parts) if f.endswith(".pvtu")), "") if r.returncode == 0 else ""
+
+
 def relative(a, b):
     return abs(a - b) / max(abs(a), abs(b), 1e-300)
 
@@ -344,9 +351,7 @@ with tempfile.TemporaryDirectory() as tmp:
         for path in (os.path.join(quads, "tangled_quad.vtk"), os.path.join(quads, "inverted-hole-1.vtk"), curved):
             mesh = os.path.basename(path)
             parts = os.path.join(tmp, mesh + "_parts")
-            r = run(["partition", path, parts, "--parts", str(NP), "--quiet"])
-            check(r.returncode == 0, f"partition {mesh}: {r.stderr}")
-            index = next((os.path.join(parts, f) for f in os.listdir(parts) if f.endswith(".pvtu")), "") if r.returncode == 0 else ""
+            index = partition(path, parts)
             serial = run(["optimize", path, os.path.join(tmp, "quads_serial.vtu"), *common])
             scattered = run(["optimize", path, os.path.join(tmp, "quads_scattered.vtu"), *common], ranks=NP)
             pieces = run(["optimize", index, os.path.join(tmp, "quads_pieces.pvtu"), *common], ranks=NP)
@@ -381,9 +386,7 @@ with tempfile.TemporaryDirectory() as tmp:
         for path in (os.path.join(shared, "pave2.e.vtk"), os.path.join(quads, "tangled_quad.vtk")):
             mesh = os.path.basename(path)
             parts = os.path.join(tmp, mesh + "_untangler_parts")
-            r = run(["partition", path, parts, "--parts", str(NP), "--quiet"])
-            check(r.returncode == 0, f"partition {mesh}: {r.stderr}")
-            index = next((os.path.join(parts, f) for f in os.listdir(parts) if f.endswith(".pvtu")), "") if r.returncode == 0 else ""
+            index = partition(path, parts)
             for untangler in ("untangle", "untangle-knupp", "untangle-regularized"):
                 options = ["--json", "--threads", "1", "--optimizer", untangler]
                 serial = run(["optimize", path, os.path.join(tmp, "u_serial.vtu"), *options])
